@@ -1,0 +1,179 @@
+#include "spec_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <stdexcept>
+
+#include "../version.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+const std::set<std::string>& known_keys() {
+  static const std::set<std::string> keys = {
+      "phi",  "u",      "b_n", "seed", "omega", "vibrated_wall",   "amplitude", "mode",
+      "stress", "L_y", "aspect", "dt", "t_end", "sample_interval", "bin_height"};
+  return keys;
+}
+
+double read_number(const json& object, const std::string& key) {
+  const json& value = object.at(key);
+  if (!value.is_number()) {
+    throw std::invalid_argument("spec: '" + key + "' = " + value.dump() + " must be a number");
+  }
+  return value.get<double>();
+}
+
+std::string read_string(const json& object, const std::string& key) {
+  const json& value = object.at(key);
+  if (!value.is_string()) {
+    throw std::invalid_argument("spec: '" + key + "' = " + value.dump() + " must be a string");
+  }
+  return value.get<std::string>();
+}
+
+std::uint64_t read_seed(const json& object) {
+  const json& value = object.at("seed");
+  if (value.is_number_unsigned()) return value.get<std::uint64_t>();
+  if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
+    return static_cast<std::uint64_t>(value.get<std::int64_t>());
+  }
+  throw std::invalid_argument("spec: 'seed' = " + value.dump() +
+                              " must be a non-negative integer");
+}
+
+void require_key(const json& object, const std::string& key) {
+  if (!object.contains(key)) {
+    throw std::invalid_argument("spec: '" + key + "' is required");
+  }
+}
+
+// Quantises a float to 12 significant digits so that 0.1 + 0.2 and 0.3 name one job.
+std::string quantised(double value) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.12g", value);
+  return buffer;
+}
+
+}  // namespace
+
+ExperimentSpec spec_from_json(const json& object) {
+  if (!object.is_object()) {
+    throw std::invalid_argument("spec: must be a JSON object, got " + object.dump());
+  }
+  for (const auto& item : object.items()) {
+    if (!known_keys().count(item.key())) {
+      throw std::invalid_argument("spec: unknown key '" + item.key() + "' (value " +
+                                  item.value().dump() + ")");
+    }
+  }
+  require_key(object, "phi");
+  require_key(object, "seed");
+  require_key(object, "t_end");
+  ExperimentSpec spec;
+  spec.phi = read_number(object, "phi");
+  spec.seed = read_seed(object);
+  spec.t_end = read_number(object, "t_end");
+  auto optional_number = [&](const char* key, double& field) {
+    if (object.contains(key)) field = read_number(object, key);
+  };
+  optional_number("u", spec.u);
+  optional_number("b_n", spec.b_n);
+  optional_number("omega", spec.omega);
+  optional_number("amplitude", spec.amplitude);
+  optional_number("stress", spec.stress);
+  optional_number("L_y", spec.L_y);
+  optional_number("aspect", spec.aspect);
+  optional_number("dt", spec.dt);
+  optional_number("sample_interval", spec.sample_interval);
+  optional_number("bin_height", spec.bin_height);
+  if (object.contains("vibrated_wall")) {
+    spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
+  }
+  if (object.contains("mode")) spec.mode = parse_drive_mode(read_string(object, "mode"));
+  spec.validate();
+  return spec;
+}
+
+json spec_to_json(const ExperimentSpec& spec) {
+  return json{{"phi", spec.phi},
+              {"u", spec.u},
+              {"b_n", spec.b_n},
+              {"seed", spec.seed},
+              {"omega", spec.omega},
+              {"vibrated_wall", to_string(spec.vibrated_wall)},
+              {"amplitude", spec.amplitude},
+              {"mode", to_string(spec.mode)},
+              {"stress", spec.stress},
+              {"L_y", spec.L_y},
+              {"aspect", spec.aspect},
+              {"dt", spec.dt},
+              {"t_end", spec.t_end},
+              {"sample_interval", spec.sample_interval},
+              {"bin_height", spec.bin_height}};
+}
+
+std::string canonical_spec(const ExperimentSpec& spec) {
+  json canonical = json::object();
+  for (const auto& item : spec_to_json(spec).items()) {
+    canonical[item.key()] =
+        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  }
+  canonical["engine"] = kEngineVersion;
+  return canonical.dump();  // nlohmann::json objects keep keys sorted
+}
+
+json sample_to_json(const Sample& s) {
+  return json{{"index", s.index},
+              {"step", s.step},
+              {"time", s.time},
+              {"bin_height", s.bin_height},
+              {"v_x", s.v_x},
+              {"v_y", s.v_y},
+              {"dvy2", s.dvy2},
+              {"phi", s.phi},
+              {"shear_stress", s.shear_stress},
+              {"shear_stress_kinetic", s.shear_stress_kinetic},
+              {"shear_stress_conservative", s.shear_stress_conservative},
+              {"shear_stress_damping", s.shear_stress_damping},
+              {"wall_stress_top", s.wall_stress_top},
+              {"wall_stress_bottom", s.wall_stress_bottom},
+              {"top_wall_displacement", s.top_wall_displacement},
+              {"strain", s.strain},
+              {"kinetic_energy", s.kinetic_energy},
+              {"potential_energy", s.potential_energy},
+              {"contact_number", s.contact_number}};
+}
+
+Sample sample_from_json(const json& o) {
+  try {
+    Sample s;
+    s.index = o.at("index").get<std::uint64_t>();
+    s.step = o.at("step").get<std::uint64_t>();
+    s.time = o.at("time").get<double>();
+    s.bin_height = o.at("bin_height").get<double>();
+    s.v_x = o.at("v_x").get<std::vector<double>>();
+    s.v_y = o.at("v_y").get<std::vector<double>>();
+    s.dvy2 = o.at("dvy2").get<std::vector<double>>();
+    s.phi = o.at("phi").get<std::vector<double>>();
+    s.shear_stress = o.at("shear_stress").get<double>();
+    s.shear_stress_kinetic = o.at("shear_stress_kinetic").get<double>();
+    s.shear_stress_conservative = o.at("shear_stress_conservative").get<double>();
+    s.shear_stress_damping = o.at("shear_stress_damping").get<double>();
+    s.wall_stress_top = o.at("wall_stress_top").get<double>();
+    s.wall_stress_bottom = o.at("wall_stress_bottom").get<double>();
+    s.top_wall_displacement = o.at("top_wall_displacement").get<double>();
+    s.strain = o.at("strain").get<double>();
+    s.kinetic_energy = o.at("kinetic_energy").get<double>();
+    s.potential_energy = o.at("potential_energy").get<double>();
+    s.contact_number = o.at("contact_number").get<double>();
+    return s;
+  } catch (const json::exception& error) {
+    throw std::invalid_argument(std::string("sample: ") + error.what());
+  }
+}
+
+}  // namespace shearflow

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "../sample.hpp"
+#include "../spec.hpp"
+
+namespace shearflow {
+
+// Parses and validates a spec; unknown keys, wrong types and bad values throw
+// std::invalid_argument naming the key and the value.
+ExperimentSpec spec_from_json(const nlohmann::json& object);
+nlohmann::json spec_to_json(const ExperimentSpec& spec);
+
+// The canonical form that identifies a job: every key, sorted, floats quantised to
+// 12 significant digits, plus the engine version.
+std::string canonical_spec(const ExperimentSpec& spec);
+
+nlohmann::json sample_to_json(const Sample& sample);
+Sample sample_from_json(const nlohmann::json& object);  // throws std::invalid_argument
+
+}  // namespace shearflow

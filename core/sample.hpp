@@ -1,0 +1,34 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace shearflow {
+
+// One sample: observables time-averaged over one sample interval (profiles per bin,
+// bin 0 at the bottom wall), plus the instantaneous top-wall state at its end.
+struct Sample {
+  std::uint64_t index = 0;  // 0-based sample number
+  std::uint64_t step = 0;   // step at the end of the interval
+  double time = 0.0;        // simulated time at the end of the interval
+
+  double bin_height = 0.0;          // actual bin height, L_y / bin count
+  std::vector<double> v_x;          // <v_x>(y)
+  std::vector<double> v_y;          // <v_y>(y)
+  std::vector<double> dvy2;         // <dv_y^2>(y) = <v_y^2> - <v_y>^2
+  std::vector<double> phi;          // packing fraction per bin (disk area inside the bin)
+
+  double shear_stress = 0.0;              // Eq. (4), total
+  double shear_stress_kinetic = 0.0;      // Eq. (4), velocity-fluctuation part
+  double shear_stress_conservative = 0.0; // Eq. (4), spring part of the pair forces
+  double shear_stress_damping = 0.0;      // Eq. (4), damping part of the pair forces
+  double wall_stress_top = 0.0;           // F_x on the top wall from the bulk / L_x
+  double wall_stress_bottom = 0.0;        // F_x on the bottom wall from the bulk / L_x
+  double top_wall_displacement = 0.0;     // x displacement of the top wall since t = 0
+  double strain = 0.0;                    // top_wall_displacement / L_y
+  double kinetic_energy = 0.0;            // bulk particles, per particle
+  double potential_energy = 0.0;          // all computed pairs, per bulk particle
+  double contact_number = 0.0;            // mean overlapping neighbours of a bulk particle
+};
+
+}  // namespace shearflow

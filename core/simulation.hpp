@@ -1,0 +1,70 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "sample.hpp"
+#include "spec.hpp"
+
+namespace shearflow {
+
+struct ParticleSystem;
+
+using SampleSink = std::function<void(const Sample&)>;
+
+// A planar-shear experiment: the prepared packing, its walls and drive, the
+// integrator and the sample accumulator, advanced step by step. Deterministic: a
+// spec fixes every bit of the trajectory, and a checkpoint resumes it bit-exactly.
+class Simulation {
+ public:
+  // Prepares the packing of `spec` (random positions, energy minimum, walls cut).
+  explicit Simulation(const ExperimentSpec& spec);
+  // Resumes from checkpoint bytes; `spec` may only differ from the saved one in t_end.
+  // Throws std::invalid_argument for truncated, corrupted or mismatched checkpoints.
+  static Simulation resume(const ExperimentSpec& spec, std::span<const std::uint8_t> checkpoint);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  // Advances at most `max_steps` steps, not beyond t_end; each completed sample goes
+  // to `sink`. Returns the steps taken.
+  std::uint64_t advance(std::uint64_t max_steps, const SampleSink& sink);
+
+  bool finished() const;
+  std::uint64_t step() const;
+  double time() const;
+  std::uint64_t total_steps() const;
+  std::uint64_t samples_done() const;
+  const ExperimentSpec& spec() const;
+  const ParticleSystem& system() const;
+
+  // The complete state as a versioned, checksummed binary checkpoint.
+  std::vector<std::uint8_t> checkpoint() const;
+
+ private:
+  struct Impl;
+  explicit Simulation(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shearflow
+
+namespace shearflow {
+
+// What a checkpoint says about itself, read without building a Simulation.
+struct CheckpointInfo {
+  std::uint32_t format_version = 0;
+  std::uint64_t step = 0;
+  double time = 0.0;
+  std::uint64_t samples_done = 0;  // samples 0 .. samples_done-1 precede this state
+  ExperimentSpec spec;
+};
+
+// Checks magic, version, length and checksum and reads the header; throws
+// std::invalid_argument saying what is wrong with a truncated or corrupted file.
+CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes);
+
+}  // namespace shearflow

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace shearflow {
+
+enum class VibratedWall { None, Top, Bottom };
+enum class DriveMode { Velocity, Stress };
+
+std::string to_string(VibratedWall wall);
+std::string to_string(DriveMode mode);
+VibratedWall parse_vibrated_wall(const std::string& text);  // throws std::invalid_argument
+DriveMode parse_drive_mode(const std::string& text);        // throws std::invalid_argument
+
+// One experiment: a parameter point of the paper's planar-shear model plus a seed.
+// Plain value type; validate() throws std::invalid_argument naming the key and value.
+struct ExperimentSpec {
+  double phi = 0.0;                  // packing fraction (required)
+  double u = 0.0;                    // top-wall velocity in velocity mode
+  double b_n = 0.0375;               // normal damping coefficient (e = 0.92 small-small)
+  std::uint64_t seed = 0;            // random initial positions (required)
+  double omega = 0.0;                // vibration angular frequency
+  VibratedWall vibrated_wall = VibratedWall::None;
+  double amplitude = 0.2;            // vibration amplitude A
+  DriveMode mode = DriveMode::Velocity;
+  double stress = 0.0;               // applied shear stress F/L_x in stress mode
+  double L_y = 72.7;                 // distance between the walls
+  double aspect = 0.25;              // L_x / L_y
+  double dt = 0.01;                  // time step: about t_collision / 220 for small-small pairs
+  double t_end = 0.0;                // simulated time to reach (required; not part of identity)
+  double sample_interval = 10.0;     // time between samples
+  double bin_height = 2.8;           // target bin height, about 2 large diameters
+
+  void validate() const;
+
+  double L_x() const { return aspect * L_y; }
+  std::uint64_t total_steps() const;       // steps to reach t_end
+  std::uint64_t steps_per_sample() const;  // steps in one sample interval
+  int bin_count() const;                   // bins of height about bin_height across L_y
+};
+
+// True when a checkpoint of `a` can continue as `b`: every field but t_end equal.
+bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b);
+
+// Wall slab thickness taken from the doubly periodic packing: two large diameters.
+inline constexpr double kWallThickness = 2.8;
+inline constexpr double kSmallDiameter = 1.0;
+inline constexpr double kLargeDiameter = 1.4;
+
+}  // namespace shearflow

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests mirror the folders: tests/core, tests/server, tests/worker; each
+# folder's *_test.cpp files become one executable.
+function(shearflow_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  if(sources)
+    add_executable(${folder}_tests ${sources})
+    target_link_libraries(${folder}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${folder}_tests PRIVATE
+      SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+      SHEARFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  endif()
+endfunction()
+
+shearflow_test_folder(core shearflow_core shearflow_core_json)
+if(TARGET shearflow_server)
+  shearflow_test_folder(server shearflow_server)
+endif()
+if(TARGET shearflow_worker)
+  shearflow_test_folder(worker shearflow_worker)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()
