@@ -1,0 +1,251 @@
+#include "checkpoint.hpp"
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace shearflow {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'H', 'F', 'L', 'C', 'K', 'P', 'T'};
+constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
+constexpr std::size_t kTrailerBytes = 8;
+
+class ByteWriter {
+ public:
+  template <typename T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* raw = reinterpret_cast<const std::uint8_t*>(&value);
+    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
+  }
+  template <typename T>
+  void put_vector(const std::vector<T>& values) {
+    put<std::uint64_t>(values.size());
+    const auto* raw = reinterpret_cast<const std::uint8_t*>(values.data());
+    bytes_.insert(bytes_.end(), raw, raw + values.size() * sizeof(T));
+  }
+  std::vector<std::uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+class ByteReader {
+ public:
+  explicit ByteReader(std::span<const std::uint8_t> bytes) : bytes_(bytes) {}
+  template <typename T>
+  T get() {
+    require(sizeof(T));
+    T value;
+    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
+    offset_ += sizeof(T);
+    return value;
+  }
+  template <typename T>
+  std::vector<T> get_vector() {
+    const auto count = get<std::uint64_t>();
+    if (count > (bytes_.size() - offset_) / sizeof(T)) {
+      throw std::invalid_argument("checkpoint: array of " + std::to_string(count) +
+                                  " elements at byte " + std::to_string(offset_) +
+                                  " runs past the end of the file");
+    }
+    std::vector<T> values(count);
+    std::memcpy(values.data(), bytes_.data() + offset_, count * sizeof(T));
+    offset_ += count * sizeof(T);
+    return values;
+  }
+  bool at_end() const { return offset_ == bytes_.size(); }
+
+ private:
+  void require(std::size_t n) const {
+    if (bytes_.size() - offset_ < n) {
+      throw std::invalid_argument("checkpoint: truncated at byte " + std::to_string(offset_));
+    }
+  }
+  std::span<const std::uint8_t> bytes_;
+  std::size_t offset_ = 0;
+};
+
+void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
+  for (double value : {spec.phi, spec.u, spec.b_n}) out.put(value);
+  out.put(spec.seed);
+  out.put(spec.omega);
+  out.put(static_cast<std::uint8_t>(spec.vibrated_wall));
+  out.put(spec.amplitude);
+  out.put(static_cast<std::uint8_t>(spec.mode));
+  for (double value : {spec.stress, spec.L_y, spec.aspect, spec.dt, spec.t_end,
+                       spec.sample_interval, spec.bin_height}) {
+    out.put(value);
+  }
+}
+
+ExperimentSpec get_spec(ByteReader& in) {
+  ExperimentSpec spec;
+  spec.phi = in.get<double>();
+  spec.u = in.get<double>();
+  spec.b_n = in.get<double>();
+  spec.seed = in.get<std::uint64_t>();
+  spec.omega = in.get<double>();
+  const auto wall = in.get<std::uint8_t>();
+  if (wall > 2) throw std::invalid_argument("checkpoint: bad vibrated_wall code");
+  spec.vibrated_wall = static_cast<VibratedWall>(wall);
+  spec.amplitude = in.get<double>();
+  const auto mode = in.get<std::uint8_t>();
+  if (mode > 1) throw std::invalid_argument("checkpoint: bad mode code");
+  spec.mode = static_cast<DriveMode>(mode);
+  for (double* field : {&spec.stress, &spec.L_y, &spec.aspect, &spec.dt, &spec.t_end,
+                        &spec.sample_interval, &spec.bin_height}) {
+    *field = in.get<double>();
+  }
+  try {
+    spec.validate();
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(std::string("checkpoint: stored ") + error.what());
+  }
+  return spec;
+}
+
+// Checks the envelope and returns a reader positioned at the payload.
+std::span<const std::uint8_t> payload_of(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < kHeaderBytes + kTrailerBytes) {
+    throw std::invalid_argument("checkpoint: truncated (" + std::to_string(bytes.size()) +
+                                " bytes, shorter than the header)");
+  }
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    throw std::invalid_argument("checkpoint: not a shearflow checkpoint (bad magic)");
+  }
+  ByteReader header(bytes.subspan(8, kHeaderBytes - 8));
+  const auto version = header.get<std::uint32_t>();
+  header.get<std::uint32_t>();
+  const auto payload_bytes = header.get<std::uint64_t>();
+  if (version != kCheckpointFormatVersion) {
+    throw std::invalid_argument("checkpoint: format version " + std::to_string(version) +
+                                " is not supported (this build reads version " +
+                                std::to_string(kCheckpointFormatVersion) + ")");
+  }
+  if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
+    throw std::invalid_argument("checkpoint: truncated or padded (header says " +
+                                std::to_string(payload_bytes) + " payload bytes, file has " +
+                                std::to_string(bytes.size() - kHeaderBytes - kTrailerBytes) +
+                                ")");
+  }
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - kTrailerBytes, sizeof stored);
+  if (stored != fnv1a64(bytes.first(bytes.size() - kTrailerBytes))) {
+    throw std::invalid_argument("checkpoint: checksum mismatch (file corrupted)");
+  }
+  return bytes.subspan(kHeaderBytes, payload_bytes);
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  for (std::uint8_t byte : bytes) {
+    hash ^= byte;
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
+  ByteWriter payload;
+  put_spec(payload, state.spec);
+  payload.put(state.step);
+  payload.put(state.samples_done);
+  payload.put(state.rng_state);
+  const ParticleSystem& s = state.system;
+  payload.put(s.box_x);
+  payload.put(s.box_y);
+  payload.put(s.y_low);
+  payload.put(static_cast<std::uint8_t>(s.periodic_y));
+  for (const auto* array : {&s.x, &s.y, &s.vx, &s.vy, &s.fx, &s.fy, &s.diameter}) {
+    payload.put_vector(*array);
+  }
+  payload.put_vector(s.role);
+  payload.put(state.walls.top_displacement);
+  payload.put(state.walls.top_velocity);
+  payload.put_vector(state.walls.rest_y);
+  payload.put_vector(state.x_ref);
+  payload.put_vector(state.y_ref);
+  const SampleSums& sums = state.sums;
+  payload.put(sums.observations);
+  for (const auto* array : {&sums.count, &sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
+    payload.put_vector(*array);
+  }
+  for (double value : {sums.stress_kinetic, sums.stress_conservative, sums.stress_damping,
+                       sums.wall_top, sums.wall_bottom, sums.kinetic_energy,
+                       sums.potential_energy, sums.contacts}) {
+    payload.put(value);
+  }
+
+  ByteWriter file;
+  for (char c : kMagic) file.put(c);
+  file.put(kCheckpointFormatVersion);
+  file.put(std::uint32_t{0});
+  file.put(static_cast<std::uint64_t>(payload.bytes().size()));
+  auto& bytes = file.bytes();
+  bytes.insert(bytes.end(), payload.bytes().begin(), payload.bytes().end());
+  file.put(fnv1a64(bytes));
+  return std::move(bytes);
+}
+
+SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
+  ByteReader in(payload_of(bytes));
+  SimulationState state;
+  state.spec = get_spec(in);
+  state.step = in.get<std::uint64_t>();
+  state.samples_done = in.get<std::uint64_t>();
+  state.rng_state = in.get<std::array<std::uint64_t, 4>>();
+  ParticleSystem& s = state.system;
+  s.box_x = in.get<double>();
+  s.box_y = in.get<double>();
+  s.y_low = in.get<double>();
+  s.periodic_y = in.get<std::uint8_t>() != 0;
+  for (auto* array : {&s.x, &s.y, &s.vx, &s.vy, &s.fx, &s.fy, &s.diameter}) {
+    *array = in.get_vector<double>();
+  }
+  s.role = in.get_vector<ParticleRole>();
+  state.walls.top_displacement = in.get<double>();
+  state.walls.top_velocity = in.get<double>();
+  state.walls.rest_y = in.get_vector<double>();
+  state.x_ref = in.get_vector<double>();
+  state.y_ref = in.get_vector<double>();
+  SampleSums& sums = state.sums;
+  sums.observations = in.get<std::uint64_t>();
+  for (auto* array : {&sums.count, &sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
+    *array = in.get_vector<double>();
+  }
+  for (double* value : {&sums.stress_kinetic, &sums.stress_conservative, &sums.stress_damping,
+                        &sums.wall_top, &sums.wall_bottom, &sums.kinetic_energy,
+                        &sums.potential_energy, &sums.contacts}) {
+    *value = in.get<double>();
+  }
+  if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
+
+  const std::size_t n = s.x.size();
+  const int bins = state.spec.bin_count();
+  bool consistent = n > 0 && s.y.size() == n && s.vx.size() == n && s.vy.size() == n &&
+                    s.fx.size() == n && s.fy.size() == n && s.diameter.size() == n &&
+                    s.role.size() == n && state.x_ref.size() == n && state.y_ref.size() == n &&
+                    state.walls.rest_y.size() == n - s.count(ParticleRole::Bulk) &&
+                    sums.count.size() == static_cast<std::size_t>(bins);
+  for (auto role : s.role) consistent = consistent && static_cast<int>(role) <= 2;
+  if (!consistent) throw std::invalid_argument("checkpoint: inconsistent array sizes");
+  return state;
+}
+
+CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
+  ByteReader in(payload_of(bytes));
+  CheckpointInfo info;
+  info.format_version = kCheckpointFormatVersion;
+  info.spec = get_spec(in);
+  info.step = in.get<std::uint64_t>();
+  info.samples_done = in.get<std::uint64_t>();
+  info.time = static_cast<double>(info.step) * info.spec.dt;
+  return info;
+}
+
+}  // namespace shearflow

@@ -1,0 +1,163 @@
+#include "neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shearflow {
+namespace {
+
+// Wraps a coordinate into [low, low + period).
+double wrap(double value, double low, double period) {
+  double wrapped = value - period * std::floor((value - low) / period);
+  if (wrapped >= low + period) wrapped -= period;  // rounding at the upper edge
+  return wrapped;
+}
+
+}  // namespace
+
+void NeighborList::build(ParticleSystem& system) {
+  const std::size_t n = system.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    system.x[i] = wrap(system.x[i], 0.0, system.box_x);
+    if (system.periodic_y) system.y[i] = wrap(system.y[i], system.y_low, system.box_y);
+  }
+  x_ref_ = system.x;
+  y_ref_ = system.y;
+  list_pairs(system);
+}
+
+void NeighborList::build_from_reference(const ParticleSystem& system, std::vector<double> x_ref,
+                                        std::vector<double> y_ref) {
+  x_ref_ = std::move(x_ref);
+  y_ref_ = std::move(y_ref);
+  list_pairs(system);
+}
+
+bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
+  if (x_ref_.size() != system.size()) return true;
+  const double limit = 0.25 * skin_ * skin_;
+  const double* x = system.x.data();
+  const double* y = system.y.data();
+  const double* xr = x_ref_.data();
+  const double* yr = y_ref_.data();
+  const std::size_t n = system.size();
+  bool moved = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - xr[i];
+    const double dy = y[i] - yr[i];
+    moved |= dx * dx + dy * dy > limit;
+  }
+  return moved;
+}
+
+bool NeighborList::update(ParticleSystem& system) {
+  if (!needs_rebuild(system)) return false;
+  build(system);
+  return true;
+}
+
+// Cell list with cells at least (largest diameter + skin) wide; a half stencil
+// visits each pair of neighbouring cells once. The order of the pairs depends only on
+// the reference positions, so a rebuild from saved ones gives the same list.
+void NeighborList::list_pairs(const ParticleSystem& system) {
+  ++builds_;
+  const std::size_t n = system.size();
+  first.clear();
+  second.clear();
+  shift_x.clear();
+  shift_y.clear();
+  if (n == 0) return;
+
+  const double max_diameter = *std::max_element(system.diameter.begin(), system.diameter.end());
+  const double reach = max_diameter + skin_;
+  const double lx = system.box_x;
+  const int nx = std::max(1, static_cast<int>(std::floor(lx / reach)));
+  double y_min, span_y;
+  int ny;
+  if (system.periodic_y) {
+    y_min = system.y_low;
+    span_y = system.box_y;
+    ny = std::max(1, static_cast<int>(std::floor(span_y / reach)));
+  } else {
+    const auto [lo, hi] = std::minmax_element(y_ref_.begin(), y_ref_.end());
+    y_min = *lo;
+    span_y = *hi - *lo;
+    ny = static_cast<int>(std::floor(span_y / reach)) + 1;
+  }
+  const double cell_w = lx / nx;
+  const double cell_h = system.periodic_y ? span_y / ny : reach;
+
+  // Counting sort of particles into cells (stable, so the order is deterministic).
+  const int cells = nx * ny;
+  std::vector<std::int32_t> cell_of(n);
+  cell_start_.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::min(nx - 1, static_cast<int>(x_ref_[i] / cell_w));
+    const int cy = std::clamp(static_cast<int>((y_ref_[i] - y_min) / cell_h), 0, ny - 1);
+    cell_of[i] = cy * nx + cx;
+    ++cell_start_[cell_of[i] + 1];
+  }
+  for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_particles_.resize(n);
+  std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_particles_[fill[cell_of[i]]++] = static_cast<int>(i);
+
+  const double half_x = 0.5 * lx;
+  const double half_y = 0.5 * system.box_y;
+  auto try_pair = [&](int i, int j) {
+    if (system.is_wall(i) && system.is_wall(j)) return;
+    double dx = x_ref_[i] - x_ref_[j];
+    double dy = y_ref_[i] - y_ref_[j];
+    double sx = 0.0, sy = 0.0;
+    if (dx > half_x) sx = -lx;
+    else if (dx < -half_x) sx = lx;
+    if (system.periodic_y) {
+      if (dy > half_y) sy = -system.box_y;
+      else if (dy < -half_y) sy = system.box_y;
+    }
+    dx += sx;
+    dy += sy;
+    const double cutoff = 0.5 * (system.diameter[i] + system.diameter[j]) + skin_;
+    if (dx * dx + dy * dy < cutoff * cutoff) {
+      first.push_back(i);
+      second.push_back(j);
+      shift_x.push_back(sx);
+      shift_y.push_back(sy);
+    }
+  };
+
+  // Fewer than three cells along a periodic direction: the stencil would meet a cell
+  // twice, so list all pairs directly (small test systems only).
+  if (nx < 3 || (system.periodic_y && ny < 3)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) try_pair(static_cast<int>(i), static_cast<int>(j));
+    }
+    return;
+  }
+
+  // Half stencil: the cell itself (j after i), east, and the three cells above.
+  constexpr int kStencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+  for (int cy = 0; cy < ny; ++cy) {
+    for (int cx = 0; cx < nx; ++cx) {
+      const int c = cy * nx + cx;
+      for (int a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
+        const int i = cell_particles_[a];
+        for (int b = a + 1; b < cell_start_[c + 1]; ++b) try_pair(i, cell_particles_[b]);
+        for (const auto& offset : kStencil) {
+          int ox = cx + offset[0];
+          int oy = cy + offset[1];
+          if (system.periodic_y) {
+            oy = (oy + ny) % ny;
+          } else if (oy >= ny) {
+            continue;
+          }
+          ox = (ox + nx) % nx;
+          const int o = oy * nx + ox;
+          for (int b = cell_start_[o]; b < cell_start_[o + 1]; ++b) try_pair(i, cell_particles_[b]);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace shearflow

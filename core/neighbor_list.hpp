@@ -1,0 +1,50 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "particle_system.hpp"
+
+namespace shearflow {
+
+// Verlet half list built from a cell list: each pair (i, j) once, with the periodic
+// image shift of j. A pair enters when r < s_ij + skin; the list is rebuilt when any
+// particle has moved more than skin / 2 since the last build. Wall-wall pairs are
+// never listed. Positions are wrapped into the box at each build only, so the shifts
+// stay valid between builds.
+class NeighborList {
+ public:
+  static constexpr double kDefaultSkin = 0.3;
+
+  explicit NeighborList(double skin = kDefaultSkin) : skin_(skin) {}
+
+  // Wraps positions, bins them and lists the pairs; records the reference positions.
+  void build(ParticleSystem& system);
+  // Lists the pairs from saved reference positions (resume): same pairs, same order.
+  void build_from_reference(const ParticleSystem& system, std::vector<double> x_ref,
+                            std::vector<double> y_ref);
+  // True when some particle moved more than skin / 2 since the last build.
+  bool needs_rebuild(const ParticleSystem& system) const;
+  // Rebuilds when needed; returns true if it did.
+  bool update(ParticleSystem& system);
+
+  std::size_t pair_count() const { return first.size(); }
+  double skin() const { return skin_; }
+  std::uint64_t builds() const { return builds_; }
+  const std::vector<double>& x_reference() const { return x_ref_; }
+  const std::vector<double>& y_reference() const { return y_ref_; }
+
+  // The pairs, as parallel arrays (read by the force loop).
+  std::vector<std::int32_t> first, second;
+  std::vector<double> shift_x, shift_y;
+
+ private:
+  void list_pairs(const ParticleSystem& system);
+
+  double skin_;
+  std::uint64_t builds_ = 0;
+  std::vector<double> x_ref_, y_ref_;
+  std::vector<std::int32_t> cell_start_, cell_particles_;
+};
+
+}  // namespace shearflow

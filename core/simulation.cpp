@@ -1,0 +1,193 @@
+#include "simulation.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "checkpoint.hpp"
+#include "force_compute.hpp"
+#include "neighbor_list.hpp"
+#include "observables.hpp"
+#include "packing.hpp"
+#include "rng.hpp"
+#include "wall_drive.hpp"
+
+namespace shearflow {
+namespace {
+
+// Observables are accumulated every ~0.1 time units (a divisor of the sample
+// interval), which resolves the fastest motion (collision time ~2) many times over.
+std::uint64_t observation_stride(const ExperimentSpec& spec) {
+  const std::uint64_t per_sample = spec.steps_per_sample();
+  std::uint64_t stride = std::max<std::uint64_t>(1, std::llround(0.1 / spec.dt));
+  while (per_sample % stride != 0) --stride;
+  return stride;
+}
+
+// Names the first key in which two specs differ (for a mismatched checkpoint).
+std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
+  auto number = [](double v) { return std::to_string(v); };
+  const struct {
+    const char* key;
+    bool differs;
+    std::string left, right;
+  } fields[] = {
+      {"phi", a.phi != b.phi, number(a.phi), number(b.phi)},
+      {"u", a.u != b.u, number(a.u), number(b.u)},
+      {"b_n", a.b_n != b.b_n, number(a.b_n), number(b.b_n)},
+      {"seed", a.seed != b.seed, std::to_string(a.seed), std::to_string(b.seed)},
+      {"omega", a.omega != b.omega, number(a.omega), number(b.omega)},
+      {"vibrated_wall", a.vibrated_wall != b.vibrated_wall, to_string(a.vibrated_wall),
+       to_string(b.vibrated_wall)},
+      {"amplitude", a.amplitude != b.amplitude, number(a.amplitude), number(b.amplitude)},
+      {"mode", a.mode != b.mode, to_string(a.mode), to_string(b.mode)},
+      {"stress", a.stress != b.stress, number(a.stress), number(b.stress)},
+      {"L_y", a.L_y != b.L_y, number(a.L_y), number(b.L_y)},
+      {"aspect", a.aspect != b.aspect, number(a.aspect), number(b.aspect)},
+      {"dt", a.dt != b.dt, number(a.dt), number(b.dt)},
+      {"sample_interval", a.sample_interval != b.sample_interval, number(a.sample_interval),
+       number(b.sample_interval)},
+      {"bin_height", a.bin_height != b.bin_height, number(a.bin_height), number(b.bin_height)},
+  };
+  for (const auto& field : fields) {
+    if (field.differs) {
+      return std::string("'") + field.key + "' is " + field.left + " in the checkpoint, " +
+             field.right + " in the spec";
+    }
+  }
+  return "no difference";
+}
+
+}  // namespace
+
+struct Simulation::Impl {
+  SimulationState state;
+  NeighborList list;
+  ForceCompute forces;
+  WallDrive walls;
+  SampleAccumulator accumulator;
+  std::uint64_t stride;
+
+  explicit Impl(SimulationState initial)
+      : state(std::move(initial)),
+        forces(state.spec.b_n),
+        walls(state.spec, state.system),
+        accumulator(state.spec, walls.bulk_count()),
+        stride(observation_stride(state.spec)) {}
+
+  // One velocity-Verlet step; the damping force sees the half-step velocities (as in
+  // LAMMPS' Verlet), the walls their prescribed velocities at the new time.
+  void step(const SampleSink& sink) {
+    ParticleSystem& s = state.system;
+    const double dt = state.spec.dt;
+    const double half_dt = 0.5 * dt;
+    const std::size_t bulk = walls.bulk_count();
+    double* __restrict x = s.x.data();
+    double* __restrict y = s.y.data();
+    double* __restrict vx = s.vx.data();
+    double* __restrict vy = s.vy.data();
+    const double* __restrict fx = s.fx.data();
+    const double* __restrict fy = s.fy.data();
+    for (std::size_t i = 0; i < bulk; ++i) {
+      vx[i] += half_dt * fx[i];
+      vy[i] += half_dt * fy[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+    }
+    const std::uint64_t next = state.step + 1;
+    const double t_new = static_cast<double>(next) * dt;
+    walls.move(s, state.walls, t_new);
+    list.update(s);
+    const bool observe = next % stride == 0;
+    PairObservables pairs;
+    if (observe) {
+      pairs = forces.compute_observed(s, list);
+    } else {
+      forces.compute(s, list);
+    }
+    for (std::size_t i = 0; i < bulk; ++i) {
+      vx[i] += half_dt * fx[i];
+      vy[i] += half_dt * fy[i];
+    }
+    walls.finish_step(s, state.walls);
+    state.step = next;
+    if (observe) {
+      accumulator.add(state.sums, s, pairs, walls.top_force(s), walls.bottom_force(s));
+    }
+    if (next % state.spec.steps_per_sample() == 0) {
+      const Sample sample = accumulator.finish(state.sums, state.samples_done, next, t_new,
+                                               state.walls.top_displacement);
+      ++state.samples_done;
+      if (sink) sink(sample);
+    }
+  }
+};
+
+Simulation::Simulation(const ExperimentSpec& spec) {
+  spec.validate();
+  Rng rng(spec.seed);
+  SimulationState initial;
+  initial.spec = spec;
+  initial.system = prepare_packing(spec, rng).system;
+  initial.rng_state = rng.state();
+  impl_ = std::make_unique<Impl>(std::move(initial));
+  Impl& impl = *impl_;
+  impl.state.walls = impl.walls.initial_state(impl.state.system);
+  impl.state.sums.reset(spec.bin_count());
+  impl.list.build(impl.state.system);
+  impl.forces.compute(impl.state.system, impl.list);
+}
+
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Simulation Simulation::resume(const ExperimentSpec& spec,
+                              std::span<const std::uint8_t> checkpoint) {
+  spec.validate();
+  SimulationState state = decode_checkpoint(checkpoint);
+  if (!same_trajectory(state.spec, spec)) {
+    throw std::invalid_argument("checkpoint: written for another spec: " +
+                                first_difference(state.spec, spec));
+  }
+  if (state.step > spec.total_steps()) {
+    throw std::invalid_argument("checkpoint: at step " + std::to_string(state.step) +
+                                ", beyond t_end = " + std::to_string(spec.t_end));
+  }
+  state.spec.t_end = spec.t_end;
+  auto x_ref = std::move(state.x_ref);
+  auto y_ref = std::move(state.y_ref);
+  auto impl = std::make_unique<Impl>(std::move(state));
+  impl->list.build_from_reference(impl->state.system, std::move(x_ref), std::move(y_ref));
+  return Simulation(std::move(impl));
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sink) {
+  const std::uint64_t end = impl_->state.spec.total_steps();
+  std::uint64_t taken = 0;
+  while (taken < max_steps && impl_->state.step < end) {
+    impl_->step(sink);
+    ++taken;
+  }
+  return taken;
+}
+
+bool Simulation::finished() const { return impl_->state.step >= total_steps(); }
+std::uint64_t Simulation::step() const { return impl_->state.step; }
+double Simulation::time() const {
+  return static_cast<double>(impl_->state.step) * impl_->state.spec.dt;
+}
+std::uint64_t Simulation::total_steps() const { return impl_->state.spec.total_steps(); }
+std::uint64_t Simulation::samples_done() const { return impl_->state.samples_done; }
+const ExperimentSpec& Simulation::spec() const { return impl_->state.spec; }
+const ParticleSystem& Simulation::system() const { return impl_->state.system; }
+
+std::vector<std::uint8_t> Simulation::checkpoint() const {
+  SimulationState copy = impl_->state;
+  copy.x_ref = impl_->list.x_reference();
+  copy.y_ref = impl_->list.y_reference();
+  return encode_checkpoint(copy);
+}
+
+}  // namespace shearflow
