@@ -1,0 +1,128 @@
+#include "http_client.hpp"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+namespace shearflow::worker {
+namespace {
+
+struct ParsedUrl {
+  std::string scheme_host_port;  // what httplib::Client takes
+  std::string path_prefix;       // "" or "/prefix", without a trailing '/'
+};
+
+ParsedUrl parse_base_url(const std::string& url) {
+  const auto scheme_end = url.find("://");
+  if (scheme_end == std::string::npos) {
+    throw std::invalid_argument("server URL '" + url + "' must start with http:// or https://");
+  }
+  const std::string scheme = url.substr(0, scheme_end);
+  if (scheme != "http" && scheme != "https") {
+    throw std::invalid_argument("server URL '" + url + "' has scheme '" + scheme +
+                                "'; use http or https");
+  }
+  const auto host_start = scheme_end + 3;
+  const auto path_start = url.find('/', host_start);
+  ParsedUrl parsed;
+  parsed.scheme_host_port = url.substr(0, path_start);
+  if (parsed.scheme_host_port.size() == host_start) {
+    throw std::invalid_argument("server URL '" + url + "' has no host");
+  }
+  if (path_start != std::string::npos) {
+    parsed.path_prefix = url.substr(path_start);
+    while (!parsed.path_prefix.empty() && parsed.path_prefix.back() == '/') {
+      parsed.path_prefix.pop_back();
+    }
+  }
+  return parsed;
+}
+
+std::pair<time_t, time_t> split_seconds(double seconds) {
+  const auto whole = static_cast<time_t>(seconds);
+  return {whole, static_cast<time_t>((seconds - static_cast<double>(whole)) * 1e6)};
+}
+
+}  // namespace
+
+struct HttpClient::Impl {
+  Impl(const ParsedUrl& url, std::string token)
+      : client(url.scheme_host_port), path_prefix(url.path_prefix), bearer_token(std::move(token)) {}
+
+  httplib::Headers headers() const {
+    httplib::Headers result;
+    if (!bearer_token.empty()) result.emplace("Authorization", "Bearer " + bearer_token);
+    return result;
+  }
+
+  HttpResponse finish(const httplib::Result& result, const char* method, const std::string& path) {
+    if (!result) {
+      throw HttpTransportError(std::string(method) + " " + path + ": " +
+                               httplib::to_string(result.error()));
+    }
+    HttpResponse response;
+    response.status = result->status;
+    response.body = result->body;
+    response.content_type = result->get_header_value("Content-Type");
+    return response;
+  }
+
+  httplib::Client client;
+  std::string path_prefix;
+  std::string bearer_token;
+};
+
+HttpClient::HttpClient(const std::string& base_url, std::string bearer_token)
+    : base_url_(base_url),
+      impl_(std::make_unique<Impl>(parse_base_url(base_url), std::move(bearer_token))) {
+  impl_->client.set_keep_alive(false);
+  set_timeouts(3.0, 60.0);
+}
+
+HttpClient::~HttpClient() = default;
+HttpClient::HttpClient(HttpClient&&) noexcept = default;
+HttpClient& HttpClient::operator=(HttpClient&&) noexcept = default;
+
+HttpResponse HttpClient::get(const std::string& path) {
+  const std::string full = impl_->path_prefix + path;
+  return impl_->finish(impl_->client.Get(full, impl_->headers()), "GET", full);
+}
+
+HttpResponse HttpClient::post_json(const std::string& path, const std::string& json_body) {
+  const std::string full = impl_->path_prefix + path;
+  return impl_->finish(impl_->client.Post(full, impl_->headers(), json_body, "application/json"),
+                       "POST", full);
+}
+
+HttpResponse HttpClient::put_binary(const std::string& path, std::span<const std::uint8_t> body) {
+  const std::string full = impl_->path_prefix + path;
+  return impl_->finish(
+      impl_->client.Put(full, impl_->headers(), reinterpret_cast<const char*>(body.data()),
+                        body.size(), "application/octet-stream"),
+      "PUT", full);
+}
+
+void HttpClient::set_timeouts(double connect_seconds, double io_seconds) {
+  const auto [connect_sec, connect_usec] = split_seconds(connect_seconds);
+  const auto [io_sec, io_usec] = split_seconds(io_seconds);
+  impl_->client.set_connection_timeout(connect_sec, connect_usec);
+  impl_->client.set_read_timeout(io_sec, io_usec);
+  impl_->client.set_write_timeout(io_sec, io_usec);
+}
+
+std::string error_message(const HttpResponse& response) {
+  const auto parsed = nlohmann::json::parse(response.body, nullptr, false);
+  if (parsed.is_object() && parsed.contains("error")) {
+    const auto& error = parsed["error"];
+    if (error.is_object() && error.contains("message") && error["message"].is_string()) {
+      return error["message"].get<std::string>();
+    }
+    if (error.is_string()) return error.get<std::string>();
+  }
+  std::string text = response.body.substr(0, 300);
+  if (text.empty()) text = "(empty body)";
+  return text;
+}
+
+}  // namespace shearflow::worker

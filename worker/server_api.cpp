@@ -1,0 +1,107 @@
+#include "server_api.hpp"
+
+namespace shearflow::worker {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void throw_unexpected(const char* what, const HttpResponse& response) {
+  throw ServerError(response.status, std::string(what) + ": server answered " +
+                                         std::to_string(response.status) + ": " +
+                                         error_message(response));
+}
+
+json parse_object(const char* what, const HttpResponse& response) {
+  auto parsed = json::parse(response.body, nullptr, false);
+  if (!parsed.is_object()) {
+    throw ServerError(response.status, std::string(what) + ": answer is not a JSON object: " +
+                                           response.body.substr(0, 200));
+  }
+  return parsed;
+}
+
+}  // namespace
+
+WriteOutcome classify(const HttpResponse& response) {
+  const int status = response.status;
+  if (status >= 200 && status < 300) return WriteOutcome::Accepted;
+  if (status == 409) return WriteOutcome::LeaseLost;
+  if (status == 401 || status == 403) return WriteOutcome::Unauthorized;
+  if (status >= 500 || status == 408 || status == 429) return WriteOutcome::Retry;
+  return WriteOutcome::Rejected;
+}
+
+ServerApi::ServerApi(HttpClient client, std::string worker_name)
+    : client_(std::move(client)), worker_name_(std::move(worker_name)) {}
+
+std::optional<Lease> ServerApi::lease() {
+  const HttpResponse response =
+      client_.post_json("/api/v1/leases", json{{"worker", worker_name_}}.dump());
+  if (response.status == 204) return std::nullopt;
+  if (response.status != 200) throw_unexpected("lease", response);
+  const json body = parse_object("lease", response);
+  try {
+    Lease lease;
+    lease.job_id = body.at("job_id").get<std::string>();
+    lease.attempt = body.at("attempt").get<std::uint64_t>();
+    lease.lease_expires_at = body.value("lease_expires_at", 0.0);
+    lease.lease_seconds = body.value("lease_seconds", 60.0);
+    lease.spec_json = body.at("spec");
+    lease.samples_stored = body.value("samples_stored", std::uint64_t{0});
+    if (body.contains("checkpoint") && body["checkpoint"].is_object()) {
+      const json& checkpoint = body["checkpoint"];
+      CheckpointRef ref;
+      ref.step = checkpoint.value("step", std::uint64_t{0});
+      ref.time = checkpoint.value("time", 0.0);
+      ref.samples_done = checkpoint.value("samples_done", std::uint64_t{0});
+      ref.bytes = checkpoint.value("bytes", std::uint64_t{0});
+      ref.url = checkpoint.value("url", "/api/v1/jobs/" + lease.job_id + "/checkpoint");
+      lease.checkpoint = ref;
+    }
+    return lease;
+  } catch (const json::exception& error) {
+    throw ServerError(response.status, std::string("lease: malformed answer: ") + error.what());
+  }
+}
+
+std::optional<std::vector<std::uint8_t>> ServerApi::fetch_checkpoint(const std::string& url) {
+  const HttpResponse response = client_.get(url);
+  if (response.status == 404) return std::nullopt;
+  if (response.status != 200) throw_unexpected("checkpoint download", response);
+  return std::vector<std::uint8_t>(response.body.begin(), response.body.end());
+}
+
+HttpResponse ServerApi::heartbeat(const std::string& job_id, std::uint64_t attempt,
+                                  std::uint64_t step, double time) {
+  const json body = {{"attempt", attempt}, {"step", step}, {"time", time}};
+  return client_.post_json(job_path(job_id, "heartbeat"), body.dump());
+}
+
+HttpResponse ServerApi::send(const std::string& method, const std::string& path,
+                             const std::string& body) {
+  if (method == "PUT") {
+    return client_.put_binary(
+        path, std::span(reinterpret_cast<const std::uint8_t*>(body.data()), body.size()));
+  }
+  return client_.post_json(path, body);
+}
+
+std::string job_path(const std::string& job_id, const std::string& action) {
+  return "/api/v1/jobs/" + job_id + "/" + action;
+}
+
+std::string samples_body(std::uint64_t attempt, const json& samples) {
+  return json{{"attempt", attempt}, {"samples", samples}}.dump();
+}
+
+std::string checkpoint_path(const std::string& job_id, std::uint64_t attempt) {
+  return job_path(job_id, "checkpoint") + "?attempt=" + std::to_string(attempt);
+}
+
+std::string attempt_body(std::uint64_t attempt) { return json{{"attempt", attempt}}.dump(); }
+
+std::string fail_body(std::uint64_t attempt, const std::string& reason) {
+  return json{{"attempt", attempt}, {"reason", reason}}.dump();
+}
+
+}  // namespace shearflow::worker
