@@ -1,0 +1,233 @@
+#include "analysis/ensemble.hpp"
+
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace shearflow::analysis {
+
+namespace {
+
+constexpr ProfileQuantity kProfiles[] = {ProfileQuantity::VelocityX, ProfileQuantity::VelocityY,
+                                         ProfileQuantity::VelocityFluctuation,
+                                         ProfileQuantity::PackingFraction};
+constexpr ScalarQuantity kScalars[] = {
+    ScalarQuantity::ShearStress,         ScalarQuantity::ShearStressKinetic,
+    ScalarQuantity::ShearStressConservative, ScalarQuantity::ShearStressDamping,
+    ScalarQuantity::WallStressTop,       ScalarQuantity::WallStressBottom,
+    ScalarQuantity::TopWallDisplacement, ScalarQuantity::Strain,
+    ScalarQuantity::KineticEnergy,       ScalarQuantity::PotentialEnergy,
+    ScalarQuantity::ContactNumber};
+
+ProfileEstimate& profile_slot(EnsembleSample& s, ProfileQuantity q) {
+  return const_cast<ProfileEstimate&>(static_cast<const EnsembleSample&>(s).profile(q));
+}
+Estimate& scalar_slot(EnsembleSample& s, ScalarQuantity q) {
+  return const_cast<Estimate&>(static_cast<const EnsembleSample&>(s).scalar(q));
+}
+
+// Per-bin running means of profiles that must all have the same bin count.
+struct ProfileAccumulator {
+  std::vector<RunningMean> bins;
+  void add(const std::vector<double>& profile, const char* what, std::uint64_t index) {
+    if (bins.empty()) bins.resize(profile.size());
+    if (profile.size() != bins.size()) {
+      throw std::invalid_argument(std::string("ensemble: ") + what + " at sample " +
+                                  std::to_string(index) + " has " +
+                                  std::to_string(profile.size()) + " bins, expected " +
+                                  std::to_string(bins.size()));
+    }
+    for (std::size_t b = 0; b < profile.size(); ++b) bins[b].add(profile[b]);
+  }
+  ProfileEstimate estimate() const {
+    ProfileEstimate e;
+    e.mean.reserve(bins.size());
+    e.standard_error.reserve(bins.size());
+    for (const auto& bin : bins) {
+      e.mean.push_back(bin.mean());
+      e.standard_error.push_back(bin.standard_error());
+      e.count = bin.count();
+    }
+    return e;
+  }
+};
+
+const char* profile_name(ProfileQuantity q) {
+  switch (q) {
+    case ProfileQuantity::VelocityX: return "v_x";
+    case ProfileQuantity::VelocityY: return "v_y";
+    case ProfileQuantity::VelocityFluctuation: return "dvy2";
+    case ProfileQuantity::PackingFraction: return "phi";
+  }
+  return "profile";
+}
+
+}  // namespace
+
+const std::vector<double>& profile_of(const Sample& sample, ProfileQuantity quantity) {
+  switch (quantity) {
+    case ProfileQuantity::VelocityX: return sample.v_x;
+    case ProfileQuantity::VelocityY: return sample.v_y;
+    case ProfileQuantity::VelocityFluctuation: return sample.dvy2;
+    case ProfileQuantity::PackingFraction: return sample.phi;
+  }
+  throw std::invalid_argument("profile_of: unknown quantity");
+}
+
+double scalar_of(const Sample& sample, ScalarQuantity quantity) {
+  switch (quantity) {
+    case ScalarQuantity::ShearStress: return sample.shear_stress;
+    case ScalarQuantity::ShearStressKinetic: return sample.shear_stress_kinetic;
+    case ScalarQuantity::ShearStressConservative: return sample.shear_stress_conservative;
+    case ScalarQuantity::ShearStressDamping: return sample.shear_stress_damping;
+    case ScalarQuantity::WallStressTop: return sample.wall_stress_top;
+    case ScalarQuantity::WallStressBottom: return sample.wall_stress_bottom;
+    case ScalarQuantity::TopWallDisplacement: return sample.top_wall_displacement;
+    case ScalarQuantity::Strain: return sample.strain;
+    case ScalarQuantity::KineticEnergy: return sample.kinetic_energy;
+    case ScalarQuantity::PotentialEnergy: return sample.potential_energy;
+    case ScalarQuantity::ContactNumber: return sample.contact_number;
+  }
+  throw std::invalid_argument("scalar_of: unknown quantity");
+}
+
+const ProfileEstimate& EnsembleSample::profile(ProfileQuantity quantity) const {
+  switch (quantity) {
+    case ProfileQuantity::VelocityX: return v_x;
+    case ProfileQuantity::VelocityY: return v_y;
+    case ProfileQuantity::VelocityFluctuation: return dvy2;
+    case ProfileQuantity::PackingFraction: return phi;
+  }
+  throw std::invalid_argument("EnsembleSample::profile: unknown quantity");
+}
+
+const Estimate& EnsembleSample::scalar(ScalarQuantity quantity) const {
+  switch (quantity) {
+    case ScalarQuantity::ShearStress: return shear_stress;
+    case ScalarQuantity::ShearStressKinetic: return shear_stress_kinetic;
+    case ScalarQuantity::ShearStressConservative: return shear_stress_conservative;
+    case ScalarQuantity::ShearStressDamping: return shear_stress_damping;
+    case ScalarQuantity::WallStressTop: return wall_stress_top;
+    case ScalarQuantity::WallStressBottom: return wall_stress_bottom;
+    case ScalarQuantity::TopWallDisplacement: return top_wall_displacement;
+    case ScalarQuantity::Strain: return strain;
+    case ScalarQuantity::KineticEnergy: return kinetic_energy;
+    case ScalarQuantity::PotentialEnergy: return potential_energy;
+    case ScalarQuantity::ContactNumber: return contact_number;
+  }
+  throw std::invalid_argument("EnsembleSample::scalar: unknown quantity");
+}
+
+std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sample>>& seeds) {
+  struct Accumulator {
+    double time = 0.0;
+    std::size_t seeds = 0;
+    ProfileAccumulator profiles[4];
+    RunningMean scalars[std::size(kScalars)];
+  };
+  std::map<std::uint64_t, Accumulator> by_index;
+  for (const auto& seed : seeds) {
+    std::set<std::uint64_t> seen;
+    for (const Sample& sample : seed) {
+      if (!seen.insert(sample.index).second) continue;
+      Accumulator& acc = by_index[sample.index];
+      if (acc.seeds == 0) acc.time = sample.time;
+      ++acc.seeds;
+      for (std::size_t p = 0; p < std::size(kProfiles); ++p) {
+        acc.profiles[p].add(profile_of(sample, kProfiles[p]), profile_name(kProfiles[p]),
+                            sample.index);
+      }
+      for (std::size_t s = 0; s < std::size(kScalars); ++s) {
+        acc.scalars[s].add(scalar_of(sample, kScalars[s]));
+      }
+    }
+  }
+  std::vector<EnsembleSample> result;
+  result.reserve(by_index.size());
+  for (const auto& [index, acc] : by_index) {
+    EnsembleSample e;
+    e.index = index;
+    e.time = acc.time;
+    e.seeds = acc.seeds;
+    for (std::size_t p = 0; p < std::size(kProfiles); ++p) {
+      ProfileEstimate& slot = profile_slot(e, kProfiles[p]);
+      slot = acc.profiles[p].estimate();
+      slot.count = acc.seeds;
+    }
+    for (std::size_t s = 0; s < std::size(kScalars); ++s) {
+      scalar_slot(e, kScalars[s]) = acc.scalars[s].estimate();
+    }
+    result.push_back(std::move(e));
+  }
+  return result;
+}
+
+std::vector<double> times_of(const std::vector<EnsembleSample>& ensemble) {
+  std::vector<double> times;
+  times.reserve(ensemble.size());
+  for (const auto& e : ensemble) times.push_back(e.time);
+  return times;
+}
+
+ProfileEstimate time_average_profile(const std::vector<EnsembleSample>& ensemble,
+                                     ProfileQuantity quantity, const TimeWindow& window) {
+  ProfileAccumulator acc;
+  for (const auto& e : ensemble) {
+    if (window.contains(e.time)) acc.add(e.profile(quantity).mean, profile_name(quantity), e.index);
+  }
+  if (acc.bins.empty() || acc.bins[0].count() == 0) {
+    throw std::invalid_argument("time_average_profile: no sample in the window [" +
+                                std::to_string(window.t_start) + ", " +
+                                std::to_string(window.t_end) + "]");
+  }
+  return acc.estimate();
+}
+
+ProfileEstimate time_average_profile(const std::vector<std::vector<Sample>>& seeds,
+                                     ProfileQuantity quantity, const TimeWindow& window) {
+  ProfileAccumulator over_seeds;
+  std::size_t seed_count = 0;
+  for (const auto& seed : seeds) {
+    ProfileAccumulator over_time;
+    for (const Sample& sample : seed) {
+      if (window.contains(sample.time)) {
+        over_time.add(profile_of(sample, quantity), profile_name(quantity), sample.index);
+      }
+    }
+    if (over_time.bins.empty() || over_time.bins[0].count() == 0) continue;
+    over_seeds.add(over_time.estimate().mean, profile_name(quantity), 0);
+    ++seed_count;
+  }
+  if (seed_count == 0) {
+    throw std::invalid_argument("time_average_profile: no seed has a sample in the window [" +
+                                std::to_string(window.t_start) + ", " +
+                                std::to_string(window.t_end) + "]");
+  }
+  ProfileEstimate result = over_seeds.estimate();
+  result.count = seed_count;
+  return result;
+}
+
+Estimate time_average_scalar(const std::vector<std::vector<Sample>>& seeds,
+                             ScalarQuantity quantity, const TimeWindow& window) {
+  RunningMean over_seeds;
+  for (const auto& seed : seeds) {
+    RunningMean over_time;
+    for (const Sample& sample : seed) {
+      if (window.contains(sample.time)) over_time.add(scalar_of(sample, quantity));
+    }
+    if (over_time.count() > 0) over_seeds.add(over_time.mean());
+  }
+  Estimate result = over_seeds.estimate();
+  if (result.count == 0) {
+    result.mean = std::numeric_limits<double>::quiet_NaN();
+    result.standard_error = std::numeric_limits<double>::quiet_NaN();
+  }
+  return result;
+}
+
+}  // namespace shearflow::analysis

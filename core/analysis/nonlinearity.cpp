@@ -1,0 +1,119 @@
+#include "analysis/nonlinearity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace shearflow::analysis {
+
+namespace {
+
+// Central bins [first, last) that are averaged, given the bin count.
+void central_bins(std::size_t bins, std::size_t excluded, std::size_t& first, std::size_t& last) {
+  if (bins <= 2 * excluded) {
+    throw std::invalid_argument("degree of nonlinearity: excluding " + std::to_string(excluded) +
+                                " bins at each wall leaves none of " + std::to_string(bins));
+  }
+  first = excluded;
+  last = bins - excluded;
+}
+
+}  // namespace
+
+double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<double>& reference,
+                         std::size_t excluded_bins) {
+  if (v_x.size() != reference.size()) {
+    throw std::invalid_argument("mean_nonlinearity: profile has " + std::to_string(v_x.size()) +
+                                " bins, reference " + std::to_string(reference.size()));
+  }
+  std::size_t first = 0, last = 0;
+  central_bins(v_x.size(), excluded_bins, first, last);
+  double largest = 0.0;
+  for (std::size_t b = first; b < last; ++b) largest = std::max(largest, std::abs(reference[b]));
+  const double smallest_usable = 1e-12 * largest;
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (std::size_t b = first; b < last; ++b) {
+    if (!(std::abs(reference[b]) > smallest_usable)) continue;
+    sum += std::abs(1.0 - v_x[b] / reference[b]);
+    ++used;
+  }
+  if (used == 0) throw std::invalid_argument("mean_nonlinearity: reference profile is zero");
+  return sum / static_cast<double>(used);
+}
+
+NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
+                                         const std::vector<std::vector<double>>& mean_v_x,
+                                         const NonlinearityOptions& options) {
+  if (time.empty()) throw std::invalid_argument("degree_of_nonlinearity: no samples");
+  if (time.size() != mean_v_x.size()) {
+    throw std::invalid_argument("degree_of_nonlinearity: " + std::to_string(time.size()) +
+                                " times but " + std::to_string(mean_v_x.size()) + " profiles");
+  }
+  const std::size_t bins = mean_v_x.front().size();
+  for (std::size_t i = 0; i < mean_v_x.size(); ++i) {
+    if (mean_v_x[i].size() != bins) {
+      throw std::invalid_argument("degree_of_nonlinearity: profile " + std::to_string(i) +
+                                  " has " + std::to_string(mean_v_x[i].size()) +
+                                  " bins, expected " + std::to_string(bins));
+    }
+  }
+  NonlinearityCurve curve;
+  curve.reference_window = options.reference_window.value_or(
+      late_window(time, options.reference_fraction));
+  central_bins(bins, options.excluded_bins, curve.first_bin, curve.last_bin);
+
+  curve.reference_v_x.assign(bins, 0.0);
+  std::size_t in_window = 0;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if (!curve.reference_window.contains(time[i])) continue;
+    for (std::size_t b = 0; b < bins; ++b) curve.reference_v_x[b] += mean_v_x[i][b];
+    ++in_window;
+  }
+  if (in_window == 0) {
+    throw std::invalid_argument("degree_of_nonlinearity: no sample in the reference window [" +
+                                std::to_string(curve.reference_window.t_start) + ", " +
+                                std::to_string(curve.reference_window.t_end) + "]");
+  }
+  for (double& v : curve.reference_v_x) v /= static_cast<double>(in_window);
+
+  curve.time = time;
+  curve.delta.reserve(time.size());
+  for (const auto& profile : mean_v_x) {
+    curve.delta.push_back(mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
+  }
+  return curve;
+}
+
+NonlinearityCurve degree_of_nonlinearity(const std::vector<EnsembleSample>& ensemble,
+                                         const NonlinearityOptions& options) {
+  std::vector<std::vector<double>> profiles;
+  profiles.reserve(ensemble.size());
+  for (const auto& e : ensemble) profiles.push_back(e.v_x.mean);
+  NonlinearityCurve curve = degree_of_nonlinearity(times_of(ensemble), profiles, options);
+  for (const auto& e : ensemble) curve.seeds.push_back(e.seeds);
+  return curve;
+}
+
+std::optional<double> linearization_time(const std::vector<double>& time,
+                                         const std::vector<double>& delta, double threshold) {
+  if (time.size() != delta.size()) {
+    throw std::invalid_argument("linearization_time: " + std::to_string(time.size()) +
+                                " times but " + std::to_string(delta.size()) + " values");
+  }
+  if (time.empty() || !(delta.back() < threshold)) return std::nullopt;
+  std::size_t k = delta.size() - 1;  // first index of the final run below threshold
+  while (k > 0 && delta[k - 1] < threshold) --k;
+  if (k == 0) return time.front();
+  const double t0 = time[k - 1], t1 = time[k];
+  const double d0 = delta[k - 1], d1 = delta[k];
+  if (!(d0 > d1)) return t1;  // NaN or no decrease: take the first sample below
+  return t0 + (t1 - t0) * (d0 - threshold) / (d0 - d1);
+}
+
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold) {
+  return linearization_time(curve.time, curve.delta, threshold);
+}
+
+}  // namespace shearflow::analysis

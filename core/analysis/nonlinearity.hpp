@@ -1,0 +1,68 @@
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "analysis/ensemble.hpp"
+#include "analysis/statistics.hpp"
+
+// The paper's degree of nonlinearity of the velocity profile and the time t_l at which
+// the profile has become linear (Results, Figs. 3 and 7).
+namespace shearflow::analysis {
+
+// Choices for Delta(t):
+// - excluded_bins: bins left out next to EACH wall before averaging over y. Default 1:
+//   the paper excludes "layers immediately adjacent to the top and bottom walls"; with
+//   bins of about 2 large diameters one bin is that layer (it holds the particles that
+//   touch the rough wall, and its reference velocity next to the fixed wall is ~0, so
+//   the ratio there is noise).
+// - reference_window: the window [t_start, t_end] of the time and ensemble average
+//   <v_x(y)>_t, "after the evolution of the profile has ended". Default (unset): the last
+//   reference_fraction = 25% of the available sample times; the caller should set it
+//   when it knows the run is long compared with t_l (the paper's runs go to >= 10 t_l).
+// - Bins whose reference |<v_x(y)>_t| is below 1e-12 of the largest one are skipped
+//   (the ratio is undefined there).
+struct NonlinearityOptions {
+  std::size_t excluded_bins = 1;
+  std::optional<TimeWindow> reference_window;
+  double reference_fraction = 0.25;
+};
+
+// <Delta(t)>_y against t, with what it was measured against.
+struct NonlinearityCurve {
+  std::vector<double> time;
+  std::vector<double> delta;        // <Delta(t)>_y
+  std::vector<std::size_t> seeds;   // seeds behind <v_x(y,t)> at each time
+  TimeWindow reference_window;
+  std::vector<double> reference_v_x;  // <v_x(y)>_t per bin
+  std::size_t first_bin = 0;          // central bins averaged: [first_bin, last_bin)
+  std::size_t last_bin = 0;
+};
+
+// <Delta>_y = mean over the central bins of |1 - v_x(y) / reference(y)| for one profile.
+// Throws std::invalid_argument when the lengths differ or no central bin is left.
+double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<double>& reference,
+                         std::size_t excluded_bins);
+
+// <Delta(t)>_y from ensemble-mean v_x profiles at ascending times (one per time).
+// Throws std::invalid_argument on empty or inconsistent input or an empty window.
+NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
+                                         const std::vector<std::vector<double>>& mean_v_x,
+                                         const NonlinearityOptions& options = {});
+
+// The same from an ensemble series (ensemble_average).
+NonlinearityCurve degree_of_nonlinearity(const std::vector<EnsembleSample>& ensemble,
+                                         const NonlinearityOptions& options = {});
+
+// t_l: the time after which <Delta(t)>_y stays below threshold up to the last sample.
+// The crossing is interpolated linearly between the last sample at or above threshold
+// and the next one; when every sample is below, t_l is the first sample time (an upper
+// bound); std::nullopt ("not reached") when the last sample is not below threshold.
+// "Stays below" can only be judged over the samples so far: a live run may still cross.
+std::optional<double> linearization_time(const std::vector<double>& time,
+                                         const std::vector<double>& delta,
+                                         double threshold = 0.05);
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05);
+
+}  // namespace shearflow::analysis
