@@ -5,6 +5,7 @@
 
 #include "checkpoint.hpp"
 #include "force_compute.hpp"
+#include "integrator.hpp"
 #include "neighbor_list.hpp"
 #include "observables.hpp"
 #include "packing.hpp"
@@ -65,6 +66,7 @@ struct Simulation::Impl {
   ForceCompute forces;
   WallDrive walls;
   SampleAccumulator accumulator;
+  VelocityVerlet integrator;
   std::uint64_t stride;
 
   explicit Impl(SimulationState initial)
@@ -72,29 +74,18 @@ struct Simulation::Impl {
         forces(state.spec.b_n),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
+        integrator(state.spec.dt),
         stride(observation_stride(state.spec)) {}
 
-  // One velocity-Verlet step; the damping force sees the half-step velocities (as in
-  // LAMMPS' Verlet), the walls their prescribed velocities at the new time.
+  // One step: the integrator's kick and drift, the walls' motion, the forces at the
+  // new positions (damping sees half-step bulk velocities), the final kick, and the
+  // observables.
   void step(const SampleSink& sink) {
     ParticleSystem& s = state.system;
-    const double dt = state.spec.dt;
-    const double half_dt = 0.5 * dt;
     const std::size_t bulk = walls.bulk_count();
-    double* __restrict x = s.x.data();
-    double* __restrict y = s.y.data();
-    double* __restrict vx = s.vx.data();
-    double* __restrict vy = s.vy.data();
-    const double* __restrict fx = s.fx.data();
-    const double* __restrict fy = s.fy.data();
-    for (std::size_t i = 0; i < bulk; ++i) {
-      vx[i] += half_dt * fx[i];
-      vy[i] += half_dt * fy[i];
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-    }
+    integrator.first_half(s, bulk);
     const std::uint64_t next = state.step + 1;
-    const double t_new = static_cast<double>(next) * dt;
+    const double t_new = static_cast<double>(next) * state.spec.dt;
     walls.move(s, state.walls, t_new);
     list.update(s);
     const bool observe = next % stride == 0;
@@ -104,10 +95,7 @@ struct Simulation::Impl {
     } else {
       forces.compute(s, list);
     }
-    for (std::size_t i = 0; i < bulk; ++i) {
-      vx[i] += half_dt * fx[i];
-      vy[i] += half_dt * fy[i];
-    }
+    integrator.second_half(s, bulk);
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {

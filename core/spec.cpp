@@ -1,17 +1,17 @@
 #include "spec.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <charconv>
 #include <stdexcept>
 
 namespace shearflow {
 namespace {
 
+// Shortest text that reads back as the same double (0.9 prints as 0.9).
 std::string format_value(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
+  return std::string(buffer, end);
 }
 
 [[noreturn]] void reject(const std::string& key, double value, const std::string& rule) {

@@ -118,7 +118,8 @@ json spec_to_json(const ExperimentSpec& spec) {
 
 std::string canonical_spec(const ExperimentSpec& spec) {
   json canonical = json::object();
-  for (const auto& item : spec_to_json(spec).items()) {
+  const json fields = spec_to_json(spec);
+  for (const auto& item : fields.items()) {
     canonical[item.key()] =
         item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
   }

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <cstddef>
+
+#include "particle_system.hpp"
+
+namespace shearflow {
+
+// Velocity Verlet for the bulk particles (indices [0, bulk)), unit mass. A step is
+// first_half (kick and drift), then the caller moves the walls and computes forces,
+// then second_half (kick). The damping force therefore sees the half-step velocities,
+// as in LAMMPS' Verlet integrator.
+class VelocityVerlet {
+ public:
+  explicit VelocityVerlet(double dt) : dt_(dt) {}
+
+  void first_half(ParticleSystem& system, std::size_t bulk) const {
+    const double half_dt = 0.5 * dt_;
+    double* __restrict x = system.x.data();
+    double* __restrict y = system.y.data();
+    double* __restrict vx = system.vx.data();
+    double* __restrict vy = system.vy.data();
+    const double* __restrict fx = system.fx.data();
+    const double* __restrict fy = system.fy.data();
+    for (std::size_t i = 0; i < bulk; ++i) {
+      vx[i] += half_dt * fx[i];
+      vy[i] += half_dt * fy[i];
+      x[i] += dt_ * vx[i];
+      y[i] += dt_ * vy[i];
+    }
+  }
+
+  void second_half(ParticleSystem& system, std::size_t bulk) const {
+    const double half_dt = 0.5 * dt_;
+    double* __restrict vx = system.vx.data();
+    double* __restrict vy = system.vy.data();
+    const double* __restrict fx = system.fx.data();
+    const double* __restrict fy = system.fy.data();
+    for (std::size_t i = 0; i < bulk; ++i) {
+      vx[i] += half_dt * fx[i];
+      vy[i] += half_dt * fy[i];
+    }
+  }
+
+  double dt() const { return dt_; }
+
+ private:
+  double dt_;
+};
+
+}  // namespace shearflow
