@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <chrono>
@@ -35,12 +36,13 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: shearflow bench [--json] [--steps N] [--warmup N] [--seed S]\n"
+    "usage: shearflow bench [--json] [--steps N] [--warmup N] [--repeats R] [--seed S]\n"
     "                       [--lammps BINARY] [--workdir DIR] [--check] [--check-steps N]\n"
     "  times N steps (default 20000, after a warm-up of 2000) of the paper's standard\n"
     "  system (phi 0.90, u 0.364, b_n 0.0375, L_y 72.7, L_x/L_y 0.25, default dt) in\n"
     "  this engine and in LAMMPS (pair_style granular, one thread) on the same prepared\n"
-    "  configuration. Figures are particle-steps per second, where particles counts\n"
+    "  configuration, R times each (default 3), alternating the engines, and reports the\n"
+    "  fastest of each. Figures are particle-steps per second, where particles counts\n"
     "  every particle in the system: bulk plus both walls, the same for both engines.\n"
     "  --lammps BINARY  LAMMPS executable (default: lmp on the PATH)\n"
     "  --workdir DIR    keep the LAMMPS data, input and log files in DIR\n"
@@ -52,6 +54,7 @@ struct BenchOptions {
   std::uint64_t steps = 20000;
   std::uint64_t warmup = 2000;
   std::uint64_t seed = 1;
+  std::uint64_t repeats = 3;
   std::string lammps_binary;  // empty: look for lmp on the PATH
   std::string workdir;        // empty: a temporary directory, removed afterwards
   bool check = false;
@@ -87,6 +90,8 @@ BenchOptions parse_options(int argc, char** argv) {
       options.steps = parse_count(flag, value(), false);
     } else if (flag == "--warmup") {
       options.warmup = parse_count(flag, value(), true);
+    } else if (flag == "--repeats") {
+      options.repeats = parse_count(flag, value(), false);
     } else if (flag == "--seed") {
       options.seed = parse_count(flag, value(), true);
     } else if (flag == "--lammps") {
@@ -115,7 +120,8 @@ ExperimentSpec standard_spec(const BenchOptions& options) {
   spec.seed = options.seed;
   // Samples as in a real run: the default interval (10 time units, 1000 steps at
   // the default dt), so the per-step accumulation and sample output are timed too.
-  const std::uint64_t all_steps = options.check_steps * options.check + options.warmup + options.steps;
+  const std::uint64_t all_steps =
+      options.check_steps * options.check + options.warmup + options.repeats * options.steps;
   spec.t_end = static_cast<double>(all_steps + 1) * spec.dt;
   spec.validate();
   return spec;
@@ -397,11 +403,11 @@ CheckRow compare(const ParticleSystem& system, const Frame& frame) {
 struct BenchResult {
   std::size_t particles = 0, bulk = 0, bottom_wall = 0, top_wall = 0;
   double prepare_seconds = 0.0;
-  double seconds = 0.0;
+  std::vector<double> seconds;         // one per repeat
   std::uint64_t samples = 0;
   std::optional<std::string> lammps_binary;
   std::string lammps_version;
-  double lammps_seconds = 0.0;
+  std::vector<double> lammps_seconds;  // LAMMPS' loop time, one per repeat
   std::vector<CheckRow> check;
 };
 
@@ -470,19 +476,24 @@ int bench_command(int argc, char** argv) {
     }
   }
 
-  // Our engine: warm-up, then the timed steps.
+  // The engines alternate, so that a load spike on a shared machine hits both alike;
+  // each repeat of ours continues the trajectory, each of LAMMPS starts afresh from
+  // the prepared configuration with its own warm-up.
   simulation.advance(options.warmup, count_samples);
   result.samples = 0;
-  const auto start = std::chrono::steady_clock::now();
-  const std::uint64_t taken = simulation.advance(options.steps, count_samples);
-  result.seconds = seconds_since(start);
-  if (taken != options.steps) throw std::logic_error("bench: the engine stopped before the steps");
-
-  if (result.lammps_binary) {
-    if (!options.json) std::fprintf(stderr, "running LAMMPS (%s) ...\n", result.lammps_binary->c_str());
-    lammps_run.runs = {options.warmup, options.steps};
-    if (options.warmup == 0) lammps_run.runs = {options.steps};
-    write_text(workdir.path() / "in.bench", lammps_input(lammps_run));
+  lammps_run.runs = {options.warmup, options.steps};
+  if (options.warmup == 0) lammps_run.runs = {options.steps};
+  if (result.lammps_binary) write_text(workdir.path() / "in.bench", lammps_input(lammps_run));
+  for (std::uint64_t repeat = 0; repeat < options.repeats; ++repeat) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::uint64_t taken = simulation.advance(options.steps, count_samples);
+    result.seconds.push_back(seconds_since(start));
+    if (taken != options.steps) throw std::logic_error("bench: the engine stopped early");
+    if (!result.lammps_binary) continue;
+    if (!options.json) {
+      std::fprintf(stderr, "running LAMMPS (%s), repeat %llu ...\n",
+                   result.lammps_binary->c_str(), static_cast<unsigned long long>(repeat + 1));
+    }
     run_lammps(*result.lammps_binary, workdir.path(), "in.bench");
     const std::string log = read_text(workdir.path() / "log.lammps");
     const std::vector<LoopTime> loops = parse_loop_times(log);
@@ -491,14 +502,19 @@ int bench_command(int argc, char** argv) {
       throw std::runtime_error("LAMMPS log: no loop time for " + std::to_string(options.steps) +
                                " steps with " + std::to_string(result.particles) + " atoms");
     }
-    result.lammps_seconds = loops.back().seconds;
+    result.lammps_seconds.push_back(loops.back().seconds);
     result.lammps_version = parse_lammps_version(log);
   }
+  result.samples /= options.repeats;
 
-  const double ours = particle_steps_per_second(result.particles, options.steps, result.seconds);
+  const double best_seconds = *std::min_element(result.seconds.begin(), result.seconds.end());
+  const double ours = particle_steps_per_second(result.particles, options.steps, best_seconds);
   std::optional<double> theirs, ratio;
+  double best_lammps_seconds = 0.0;
   if (result.lammps_binary) {
-    theirs = particle_steps_per_second(result.particles, options.steps, result.lammps_seconds);
+    best_lammps_seconds =
+        *std::min_element(result.lammps_seconds.begin(), result.lammps_seconds.end());
+    theirs = particle_steps_per_second(result.particles, options.steps, best_lammps_seconds);
     ratio = ours / *theirs;
   }
 
@@ -520,11 +536,14 @@ int bench_command(int argc, char** argv) {
         {"dt", spec.dt},
         {"neighbor_skin", NeighborList::kDefaultSkin},
         {"sample_interval", spec.sample_interval},
-        {"samples_in_timed_steps", result.samples},
+        {"samples_per_timed_run", result.samples},
         {"seed", spec.seed},
         {"prepare_seconds", result.prepare_seconds},
-        {"seconds", result.seconds},
-        {"lammps_seconds", result.lammps_binary ? nlohmann::json(result.lammps_seconds) : nullptr},
+        {"repeats", options.repeats},
+        {"seconds", best_seconds},
+        {"lammps_seconds", result.lammps_binary ? nlohmann::json(best_lammps_seconds) : nullptr},
+        {"seconds_each", result.seconds},
+        {"lammps_seconds_each", result.lammps_seconds},
         {"lammps_version",
          result.lammps_binary ? nlohmann::json(result.lammps_version) : nlohmann::json(nullptr)},
     };
@@ -547,14 +566,15 @@ int bench_command(int argc, char** argv) {
               "dt %g, skin %g, sample interval %g\n",
               result.particles, result.bulk, result.bottom_wall, result.top_wall, spec.dt,
               NeighborList::kDefaultSkin, spec.sample_interval);
-  std::printf("prepared in %.2f s; timed %llu steps after %llu warm-up steps\n",
+  std::printf("prepared in %.2f s; timed %llu steps after %llu warm-up steps, fastest of %llu\n",
               result.prepare_seconds, static_cast<unsigned long long>(options.steps),
-              static_cast<unsigned long long>(options.warmup));
+              static_cast<unsigned long long>(options.warmup),
+              static_cast<unsigned long long>(options.repeats));
   std::printf("particle-steps/s counts all particles (bulk + walls) in both engines\n");
-  std::printf("shearflow: %10.4g particle-steps/s (%.3f s)\n", ours, result.seconds);
+  std::printf("shearflow: %10.4g particle-steps/s (%.3f s)\n", ours, best_seconds);
   if (result.lammps_binary) {
     std::printf("LAMMPS:    %10.4g particle-steps/s (%.3f s loop time, LAMMPS %s, 1 thread)\n",
-                *theirs, result.lammps_seconds, result.lammps_version.c_str());
+                *theirs, best_lammps_seconds, result.lammps_version.c_str());
     std::printf("ratio:     %.2f\n", *ratio);
   } else {
     std::printf("LAMMPS:    missing (no lmp on the PATH; install the Debian package lammps)\n");
