@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "json/spec_json.hpp"
+#include "particle_system.hpp"
 #include "simulation.hpp"
 #include "spec_file.hpp"
 
