@@ -1,0 +1,30 @@
+# The job server: event store and projections over SQLite, HTTP API over cpp-httplib.
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian's cpp-httplib is a compiled library; its .pc file carries the defines
+# (OpenSSL, zlib, brotli support) that its ABI was built with.
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(shearflow_server STATIC
+  api_json.cpp
+  http_api.cpp
+  job_records.cpp
+  lease_sweeper.cpp
+  progress_meter.cpp
+  projector.cpp
+  schema_migrator.cpp
+  sha256.cpp
+  sqlite_db.cpp
+  status_report.cpp
+  store.cpp
+  sweep_expansion.cpp
+  token_auth.cpp
+)
+target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shearflow_server
+  PUBLIC shearflow_core shearflow_core_json shearflow_schema nlohmann_json::nlohmann_json
+         Threads::Threads
+  PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB)
+
+add_executable(shearflow-server main.cpp)
+target_link_libraries(shearflow-server PRIVATE shearflow_server)

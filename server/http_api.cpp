@@ -1,0 +1,390 @@
+#include "http_api.hpp"
+
+#include <httplib.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "api_json.hpp"
+#include "progress_meter.hpp"
+#include "status_report.hpp"
+#include "store.hpp"
+#include "store_errors.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kJson = "application/json";
+constexpr const char* kIdPattern = "([A-Za-z0-9_-]{1,64})";
+
+// An error that already knows its HTTP status (authentication).
+struct HttpError : std::runtime_error {
+  HttpError(int status_code, std::string error_code, const std::string& message)
+      : std::runtime_error(message), status(status_code), code(std::move(error_code)) {}
+  int status;
+  std::string code;
+};
+
+void send_json(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(), kJson);
+}
+
+void send_error(httplib::Response& res, int status, const std::string& code,
+                const std::string& message) {
+  send_json(res, status, json{{"error", {{"code", code}, {"message", message}}}});
+}
+
+json parse_body(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  json body = json::parse(req.body, nullptr, false);
+  if (body.is_discarded()) {
+    throw std::invalid_argument("body: not valid JSON: " + req.body.substr(0, 100));
+  }
+  if (!body.is_object()) {
+    throw std::invalid_argument("body: must be a JSON object, got " + body.dump().substr(0, 100));
+  }
+  return body;
+}
+
+std::int64_t read_attempt_value(const json& value) {
+  if (!value.is_number_integer() || value.get<std::int64_t>() < 1) {
+    throw std::invalid_argument("'attempt' = " + value.dump().substr(0, 60) +
+                                " must be a positive integer");
+  }
+  return value.get<std::int64_t>();
+}
+
+std::int64_t require_attempt(const json& body) {
+  if (!body.contains("attempt")) throw std::invalid_argument("'attempt' is required");
+  return read_attempt_value(body.at("attempt"));
+}
+
+std::uint64_t require_count(const json& body, const std::string& key) {
+  if (!body.contains(key)) throw std::invalid_argument("'" + key + "' is required");
+  const json& value = body.at(key);
+  if (value.is_number_unsigned()) return value.get<std::uint64_t>();
+  if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
+    return static_cast<std::uint64_t>(value.get<std::int64_t>());
+  }
+  throw std::invalid_argument("'" + key + "' = " + value.dump().substr(0, 60) +
+                              " must be a non-negative integer");
+}
+
+double require_number(const json& body, const std::string& key) {
+  if (!body.contains(key)) throw std::invalid_argument("'" + key + "' is required");
+  const json& value = body.at(key);
+  if (!value.is_number() || !std::isfinite(value.get<double>())) {
+    throw std::invalid_argument("'" + key + "' = " + value.dump().substr(0, 60) +
+                                " must be a finite number");
+  }
+  return value.get<double>();
+}
+
+std::string require_string(const json& body, const std::string& key) {
+  if (!body.contains(key)) throw std::invalid_argument("'" + key + "' is required");
+  const json& value = body.at(key);
+  if (!value.is_string()) {
+    throw std::invalid_argument("'" + key + "' = " + value.dump().substr(0, 60) +
+                                " must be a string");
+  }
+  return value.get<std::string>();
+}
+
+std::string optional_string(const json& body, const std::string& key) {
+  return body.contains(key) ? require_string(body, key) : std::string();
+}
+
+// A non-negative integer from the query string, or `fallback` when absent.
+std::int64_t query_int(const httplib::Request& req, const std::string& key, std::int64_t fallback) {
+  if (!req.has_param(key.c_str())) return fallback;
+  const std::string text = req.get_param_value(key.c_str());
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || value < 0) {
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
+                                "\" must be a non-negative integer");
+  }
+  return value;
+}
+
+}  // namespace
+
+struct HttpApi::Impl {
+  Impl(Store& store_in, ProgressMeter& meter_in, TokenAuth auth_in, HttpApiOptions options_in)
+      : store(store_in), meter(meter_in), auth(std::move(auth_in)), options(std::move(options_in)) {}
+
+  Store& store;
+  ProgressMeter& meter;
+  TokenAuth auth;
+  HttpApiOptions options;
+  httplib::Server server;
+  std::mutex responses_mutex;
+  std::map<int, std::int64_t> responses;  // by status code, for /metrics
+
+  using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
+
+  // The one wrapper every route goes through: exceptions become the error shape.
+  httplib::Server::Handler wrap(Handler handler) {
+    return [handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
+      try {
+        handler(req, res);
+      } catch (const HttpError& error) {
+        send_error(res, error.status, error.code, error.what());
+      } catch (const NotFoundError& error) {
+        send_error(res, 404, "not_found", error.what());
+      } catch (const ConflictError& error) {
+        send_error(res, 409, error.code(), error.what());
+      } catch (const UnprocessableError& error) {
+        send_error(res, 422, error.code(), error.what());
+      } catch (const std::invalid_argument& error) {
+        send_error(res, 400, "bad_request", error.what());
+      } catch (const std::exception& error) {
+        std::fprintf(stderr, "shearflow-server: %s %s failed: %s\n", req.method.c_str(),
+                     req.path.c_str(), error.what());
+        send_error(res, 500, "internal", error.what());
+      } catch (...) {
+        send_error(res, 500, "internal", "unknown error");
+      }
+    };
+  }
+
+  void require(const httplib::Request& req, TokenScope scope) const {
+    std::optional<std::string_view> header;
+    std::string value;
+    if (req.has_header("Authorization")) {
+      value = req.get_header_value("Authorization");
+      header = value;
+    }
+    switch (auth.check(header, scope)) {
+      case AuthOutcome::Allowed: return;
+      case AuthOutcome::Missing:
+        throw HttpError(401, "unauthorized", "missing 'Authorization: Bearer TOKEN' header");
+      case AuthOutcome::Invalid: throw HttpError(401, "unauthorized", "invalid token");
+      case AuthOutcome::WrongScope:
+        throw HttpError(403, "forbidden",
+                        std::string("this route needs the ") +
+                            (scope == TokenScope::Admin ? "admin" : "worker") + " token");
+    }
+  }
+
+  void routes() {
+    const std::string id = kIdPattern;
+    const std::string jobs = "/api/v1/jobs/" + id;
+    const std::string sweeps = "/api/v1/sweeps/" + id;
+
+    server.Get("/healthz", wrap([this](const auto&, auto& res) {
+      send_json(res, 200, json{{"status", "ok"}, {"schema_version", store.schema_version()}});
+    }));
+    server.Get("/metrics", wrap([this](const auto&, auto& res) {
+      std::map<int, std::int64_t> counts;
+      {
+        std::lock_guard lock(responses_mutex);
+        counts = responses;
+      }
+      res.set_content(prometheus_metrics(store, meter, counts), "text/plain; version=0.0.4");
+    }));
+    server.Get("/api/v1/status", wrap([this](const auto&, auto& res) {
+      send_json(res, 200, status_report(store, meter));
+    }));
+
+    server.Post("/api/v1/sweeps", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Admin);
+      const SubmitResult result = store.submit_sweep(parse_body(req));
+      send_json(res, result.created > 0 || result.sweep_created ? 201 : 200,
+                json{{"sweep_id", result.sweep_id},
+                     {"sweep_created", result.sweep_created},
+                     {"created", result.created},
+                     {"existing", result.existing},
+                     {"jobs", result.job_ids.size()},
+                     {"job_ids", result.job_ids}});
+    }));
+    server.Get("/api/v1/sweeps", wrap([this](const auto&, auto& res) {
+      json list = json::array();
+      for (const SweepRecord& sweep : store.sweeps()) list.push_back(sweep_json(sweep, std::nullopt));
+      send_json(res, 200, json{{"sweeps", list}});
+    }));
+    server.Get(sweeps, wrap([this](const auto& req, auto& res) {
+      const SweepRecord sweep = store.sweep(req.matches[1]);
+      const auto per_job = meter.per_job(store.now());
+      double rate = 0.0;
+      if (!per_job.empty()) {
+        JobFilter filter;
+        filter.sweep_id = sweep.id;
+        filter.limit = 100000;
+        for (const JobRecord& job : store.jobs(filter)) {
+          auto found = per_job.find(job.id);
+          if (found != per_job.end()) rate += found->second;
+        }
+      }
+      send_json(res, 200, sweep_json(sweep, rate));
+    }));
+    server.Post(sweeps + "/cancel", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Admin);
+      const json body = parse_body(req);
+      const std::int64_t cancelled = store.cancel_sweep(req.matches[1], optional_string(body, "reason"));
+      send_json(res, 200, json{{"sweep_id", std::string(req.matches[1])}, {"cancelled", cancelled}});
+    }));
+
+    server.Get("/api/v1/jobs", wrap([this](const auto& req, auto& res) {
+      JobFilter filter;
+      if (req.has_param("sweep")) filter.sweep_id = req.get_param_value("sweep");
+      if (req.has_param("state")) filter.state = parse_job_state(req.get_param_value("state"));
+      filter.limit = query_int(req, "limit", 1000);
+      filter.offset = query_int(req, "offset", 0);
+      json list = json::array();
+      for (const JobRecord& job : store.jobs(filter)) list.push_back(job_summary_json(job));
+      send_json(res, 200, json{{"jobs", list}});
+    }));
+    server.Get(jobs, wrap([this](const auto& req, auto& res) {
+      send_json(res, 200, job_json(store.job(req.matches[1])));
+    }));
+    server.Get(jobs + "/events", wrap([this](const auto& req, auto& res) {
+      json list = json::array();
+      for (const Event& event : store.job_events(req.matches[1])) list.push_back(event_json(event));
+      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"events", list}});
+    }));
+    server.Get(jobs + "/samples", wrap([this](const auto& req, auto& res) {
+      const auto from = static_cast<std::uint64_t>(query_int(req, "from", 0));
+      const auto to = static_cast<std::uint64_t>(query_int(req, "to", INT64_MAX));
+      const auto samples = store.job_samples(req.matches[1], from, to);
+      std::string body = "{\"job_id\":" + json(std::string(req.matches[1])).dump() +
+                         ",\"count\":" + std::to_string(samples.size()) + ",\"samples\":[";
+      for (std::size_t i = 0; i < samples.size(); ++i) body += (i ? "," : "") + samples[i];
+      body += "]}";
+      res.set_content(body, kJson);
+    }));
+    server.Get(jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
+      const auto bytes = store.latest_checkpoint(req.matches[1]);
+      if (!bytes) throw NotFoundError("job '" + std::string(req.matches[1]) + "' has no checkpoint");
+      res.set_content(std::string(bytes->begin(), bytes->end()), "application/octet-stream");
+    }));
+    server.Post(jobs + "/cancel", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Admin);
+      const json body = parse_body(req);
+      store.cancel_job(req.matches[1], optional_string(body, "reason"));
+      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "cancelled"}});
+    }));
+
+    server.Post("/api/v1/leases", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      const json body = parse_body(req);
+      const auto lease = store.lease(require_string(body, "worker"));
+      if (!lease) {
+        res.status = 204;
+        return;
+      }
+      meter.record(lease->job_id, lease->attempt,
+                   lease->checkpoint ? lease->checkpoint->step : 0,
+                   lease->checkpoint ? lease->checkpoint->time : 0.0, store.now());
+      send_json(res, 200, lease_json(*lease));
+    }));
+    server.Post(jobs + "/heartbeat", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      const json body = parse_body(req);
+      const std::int64_t attempt = require_attempt(body);
+      const std::uint64_t step = require_count(body, "step");
+      const double time = require_number(body, "time");
+      const double expires = store.heartbeat(req.matches[1], attempt, step, time);
+      meter.record(req.matches[1], attempt, step, time, store.now());
+      send_json(res, 200, json{{"lease_expires_at", expires}});
+    }));
+    server.Post(jobs + "/samples", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      const json body = parse_body(req);
+      const std::int64_t attempt = require_attempt(body);
+      if (!body.contains("samples")) throw std::invalid_argument("'samples' is required");
+      const SampleUploadResult result = store.store_samples(req.matches[1], attempt, body.at("samples"));
+      const json& samples = body.at("samples");
+      if (!samples.empty() && samples.back().contains("step") && samples.back().contains("time")) {
+        meter.record(req.matches[1], attempt, samples.back().at("step").get<std::uint64_t>(),
+                     samples.back().at("time").get<double>(), store.now());
+      }
+      send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+    }));
+    server.Put(jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      if (!req.has_param("attempt")) throw std::invalid_argument("query 'attempt' is required");
+      const std::int64_t attempt = query_int(req, "attempt", 0);
+      if (attempt < 1) throw std::invalid_argument("query 'attempt' = 0 must be a positive integer");
+      const auto* data = reinterpret_cast<const std::uint8_t*>(req.body.data());
+      const CheckpointUploadResult result = store.store_checkpoint(
+          req.matches[1], attempt, std::span<const std::uint8_t>(data, req.body.size()));
+      send_json(res, 200, json{{"stored", result.stored}, {"step", result.step}});
+    }));
+    server.Post(jobs + "/complete", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      store.complete(req.matches[1], require_attempt(parse_body(req)));
+      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "completed"}});
+    }));
+    server.Post(jobs + "/fail", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      const json body = parse_body(req);
+      const std::int64_t attempt = require_attempt(body);
+      store.fail(req.matches[1], attempt, require_string(body, "reason"));
+      send_json(res, 200, json{{"job_id", std::string(req.matches[1])},
+                               {"state", to_string(store.job(req.matches[1]).state)}});
+    }));
+    server.Post(jobs + "/release", wrap([this](const auto& req, auto& res) {
+      require(req, TokenScope::Worker);
+      store.release(req.matches[1], require_attempt(parse_body(req)));
+      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
+    }));
+
+    if (options.web_root) {
+      if (!std::filesystem::is_directory(*options.web_root) ||
+          !server.set_mount_point("/", *options.web_root)) {
+        throw std::runtime_error("web root '" + *options.web_root + "' is not a directory");
+      }
+    }
+    // Unknown routes and httplib's own refusals get the same error shape.
+    server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;
+      const std::string code = res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
+      send_error(res, res.status, code, "no route " + req.method + " " + req.path);
+    });
+    server.set_logger([this](const httplib::Request&, const httplib::Response& res) {
+      std::lock_guard lock(responses_mutex);
+      ++responses[res.status];
+    });
+    server.set_payload_max_length(options.max_body_bytes);
+  }
+};
+
+HttpApi::HttpApi(Store& store, ProgressMeter& meter, TokenAuth auth, HttpApiOptions options)
+    : impl_(std::make_unique<Impl>(store, meter, std::move(auth), std::move(options))) {
+  impl_->routes();
+}
+
+HttpApi::~HttpApi() { stop(); }
+
+int HttpApi::bind(const std::string& host, int port) {
+  if (port < 0 || port > 65535) {
+    throw std::invalid_argument("listen: port " + std::to_string(port) + " must lie in [0, 65535]");
+  }
+  if (port == 0) {
+    const int bound = impl_->server.bind_to_any_port(host);
+    if (bound <= 0) throw std::runtime_error("cannot bind " + host + " to a free port");
+    return bound;
+  }
+  if (!impl_->server.bind_to_port(host, port)) {
+    throw std::runtime_error("cannot bind " + host + ":" + std::to_string(port) +
+                             " (in use, or not an address of this machine)");
+  }
+  return port;
+}
+
+void HttpApi::serve() { impl_->server.listen_after_bind(); }
+
+void HttpApi::stop() {
+  if (impl_) impl_->server.stop();
+}
+
+}  // namespace shearflow

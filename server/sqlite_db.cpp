@@ -1,0 +1,197 @@
+#include "sqlite_db.hpp"
+
+#include <sqlite3.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace shearflow {
+
+SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
+  const int code = sqlite3_open_v2(path.c_str(), &db_,
+                                   SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                                   nullptr);
+  if (code != SQLITE_OK) {
+    const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(code);
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw std::runtime_error("sqlite: cannot open database '" + path + "': " + message);
+  }
+  sqlite3_extended_result_codes(db_, 1);
+  if (sqlite3_busy_timeout(db_, 5000) != SQLITE_OK) {
+    throw std::runtime_error("sqlite: cannot set busy timeout on '" + path + "'");
+  }
+  auto mode = prepare("PRAGMA journal_mode=WAL");
+  if (!mode.step() || mode.column_text(0) != "wal") {
+    throw std::runtime_error("sqlite: cannot switch '" + path + "' to WAL journal mode");
+  }
+  exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+}
+
+SqliteDatabase::~SqliteDatabase() { sqlite3_close_v2(db_); }
+
+void SqliteDatabase::exec(std::string_view sql) {
+  char* error = nullptr;
+  const std::string text(sql);
+  const int code = sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &error);
+  if (code != SQLITE_OK) {
+    const std::string message = error ? error : sqlite3_errstr(code);
+    sqlite3_free(error);
+    throw std::runtime_error("sqlite: " + message + " (in: " + text.substr(0, 120) + ")");
+  }
+}
+
+std::int64_t SqliteDatabase::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+
+int SqliteDatabase::changes() const { return sqlite3_changes(db_); }
+
+std::int64_t SqliteDatabase::query_int(std::string_view sql) {
+  auto statement = prepare(sql);
+  return statement.step() ? statement.column_int(0) : 0;
+}
+
+SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db), sql_(sql) {
+  check(sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_,
+                           nullptr),
+        "prepare");
+}
+
+SqliteStatement::~SqliteStatement() { sqlite3_finalize(statement_); }
+
+void SqliteStatement::check(int code, const char* what) const {
+  if (code == SQLITE_OK || code == SQLITE_ROW || code == SQLITE_DONE) return;
+  throw std::runtime_error(std::string("sqlite: ") + what + " failed: " +
+                           sqlite3_errmsg(db_.db_) + " (in: " + sql_.substr(0, 120) + ")");
+}
+
+SqliteStatement& SqliteStatement::bind(int index, std::int64_t value) {
+  check(sqlite3_bind_int64(statement_, index, value), "bind");
+  return *this;
+}
+
+SqliteStatement& SqliteStatement::bind(int index, std::uint64_t value) {
+  if (value > static_cast<std::uint64_t>(INT64_MAX)) {
+    throw std::invalid_argument("value " + std::to_string(value) + " exceeds the 64-bit signed range");
+  }
+  return bind(index, static_cast<std::int64_t>(value));
+}
+
+SqliteStatement& SqliteStatement::bind(int index, double value) {
+  check(sqlite3_bind_double(statement_, index, value), "bind");
+  return *this;
+}
+
+SqliteStatement& SqliteStatement::bind(int index, std::string_view value) {
+  check(sqlite3_bind_text64(statement_, index, value.data(), value.size(), SQLITE_TRANSIENT,
+                            SQLITE_UTF8),
+        "bind");
+  return *this;
+}
+
+SqliteStatement& SqliteStatement::bind(int index, std::nullopt_t) {
+  check(sqlite3_bind_null(statement_, index), "bind");
+  return *this;
+}
+
+SqliteStatement& SqliteStatement::bind_blob(int index, std::span<const std::uint8_t> bytes) {
+  static const std::uint8_t empty = 0;
+  check(sqlite3_bind_blob64(statement_, index, bytes.empty() ? &empty : bytes.data(),
+                            bytes.size(), SQLITE_TRANSIENT),
+        "bind");
+  return *this;
+}
+
+bool SqliteStatement::step() {
+  const int code = sqlite3_step(statement_);
+  check(code, "step");
+  return code == SQLITE_ROW;
+}
+
+void SqliteStatement::run() {
+  while (step()) {
+  }
+}
+
+void SqliteStatement::reset() {
+  check(sqlite3_reset(statement_), "reset");
+  check(sqlite3_clear_bindings(statement_), "clear bindings");
+}
+
+int SqliteStatement::column_count() const { return sqlite3_column_count(statement_); }
+
+bool SqliteStatement::is_null(int column) const {
+  return sqlite3_column_type(statement_, column) == SQLITE_NULL;
+}
+
+std::int64_t SqliteStatement::column_int(int column) const {
+  return sqlite3_column_int64(statement_, column);
+}
+
+double SqliteStatement::column_double(int column) const {
+  return sqlite3_column_double(statement_, column);
+}
+
+std::string SqliteStatement::column_text(int column) const {
+  const auto* text = sqlite3_column_text(statement_, column);
+  const int size = sqlite3_column_bytes(statement_, column);
+  return text ? std::string(reinterpret_cast<const char*>(text), static_cast<std::size_t>(size))
+              : std::string();
+}
+
+std::vector<std::uint8_t> SqliteStatement::column_blob(int column) const {
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(statement_, column));
+  const int size = sqlite3_column_bytes(statement_, column);
+  return data ? std::vector<std::uint8_t>(data, data + size) : std::vector<std::uint8_t>();
+}
+
+std::optional<std::string> SqliteStatement::column_optional_text(int column) const {
+  if (is_null(column)) return std::nullopt;
+  return column_text(column);
+}
+
+std::optional<double> SqliteStatement::column_optional_double(int column) const {
+  if (is_null(column)) return std::nullopt;
+  return column_double(column);
+}
+
+std::string SqliteStatement::column_dump(int column) const {
+  switch (sqlite3_column_type(statement_, column)) {
+    case SQLITE_NULL: return "NULL";
+    case SQLITE_INTEGER: return "i:" + std::to_string(column_int(column));
+    case SQLITE_FLOAT: {
+      char buffer[40];
+      std::snprintf(buffer, sizeof buffer, "r:%.17g", column_double(column));
+      return buffer;
+    }
+    case SQLITE_BLOB: {
+      const auto bytes = column_blob(column);
+      std::string hex = "b:";
+      static const char* digits = "0123456789abcdef";
+      for (auto byte : bytes) {
+        hex += digits[byte >> 4];
+        hex += digits[byte & 15];
+      }
+      return hex;
+    }
+    default: return "t:" + column_text(column);
+  }
+}
+
+SqliteTransaction::SqliteTransaction(SqliteDatabase& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+
+SqliteTransaction::~SqliteTransaction() {
+  if (!done_) {
+    try {
+      db_.exec("ROLLBACK");
+    } catch (...) {
+      // The connection already rolled back (e.g. after SQLITE_FULL); nothing to undo.
+    }
+  }
+}
+
+void SqliteTransaction::commit() {
+  db_.exec("COMMIT");
+  done_ = true;
+}
+
+}  // namespace shearflow

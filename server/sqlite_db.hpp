@@ -1,0 +1,110 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace shearflow {
+
+class SqliteDatabase;
+
+// A prepared statement; every sqlite3 return code is checked and a failure throws
+// std::runtime_error naming the SQL and SQLite's message.
+class SqliteStatement {
+ public:
+  SqliteStatement(SqliteDatabase& db, std::string_view sql);
+  ~SqliteStatement();
+  SqliteStatement(const SqliteStatement&) = delete;
+  SqliteStatement& operator=(const SqliteStatement&) = delete;
+
+  // Binds 1-based parameter `index`.
+  SqliteStatement& bind(int index, std::int64_t value);
+  SqliteStatement& bind(int index, int value) { return bind(index, std::int64_t{value}); }
+  SqliteStatement& bind(int index, std::uint64_t value);
+  SqliteStatement& bind(int index, double value);
+  SqliteStatement& bind(int index, std::string_view value);
+  SqliteStatement& bind(int index, const char* value) { return bind(index, std::string_view(value)); }
+  SqliteStatement& bind(int index, const std::string& value) { return bind(index, std::string_view(value)); }
+  SqliteStatement& bind(int index, std::nullopt_t);
+  SqliteStatement& bind_blob(int index, std::span<const std::uint8_t> bytes);
+  template <typename T>
+  SqliteStatement& bind(int index, const std::optional<T>& value) {
+    return value ? bind(index, *value) : bind(index, std::nullopt);
+  }
+  // Binds every argument in order, starting at parameter 1.
+  template <typename... Args>
+  SqliteStatement& bind_all(const Args&... args) {
+    int index = 0;
+    (bind(++index, args), ...);
+    return *this;
+  }
+
+  // Advances; true while a row is available.
+  bool step();
+  // Runs a statement that returns no rows.
+  void run();
+  void reset();
+
+  int column_count() const;
+  bool is_null(int column) const;
+  std::int64_t column_int(int column) const;
+  double column_double(int column) const;
+  std::string column_text(int column) const;
+  std::vector<std::uint8_t> column_blob(int column) const;
+  std::optional<std::string> column_optional_text(int column) const;
+  std::optional<double> column_optional_double(int column) const;
+  // The column's value as an unambiguous text ("NULL", "i:42", "r:0.5", "t:...").
+  std::string column_dump(int column) const;
+
+ private:
+  void check(int code, const char* what) const;
+  SqliteDatabase& db_;
+  sqlite3_stmt* statement_ = nullptr;
+  std::string sql_;
+};
+
+// One SQLite connection (the server's single writer): WAL journal, foreign keys on.
+class SqliteDatabase {
+ public:
+  explicit SqliteDatabase(const std::string& path);
+  ~SqliteDatabase();
+  SqliteDatabase(const SqliteDatabase&) = delete;
+  SqliteDatabase& operator=(const SqliteDatabase&) = delete;
+
+  // Runs one or more statements that return no rows.
+  void exec(std::string_view sql);
+  SqliteStatement prepare(std::string_view sql) { return SqliteStatement(*this, sql); }
+  std::int64_t last_insert_rowid() const;
+  int changes() const;
+  // The first column of the first row of `sql`, as an integer (0 when no row).
+  std::int64_t query_int(std::string_view sql);
+  const std::string& path() const { return path_; }
+
+ private:
+  friend class SqliteStatement;
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+// BEGIN IMMEDIATE on construction; rolls back on destruction unless committed, so a
+// failure anywhere leaves nothing half-written.
+class SqliteTransaction {
+ public:
+  explicit SqliteTransaction(SqliteDatabase& db);
+  ~SqliteTransaction();
+  SqliteTransaction(const SqliteTransaction&) = delete;
+  SqliteTransaction& operator=(const SqliteTransaction&) = delete;
+  void commit();
+
+ private:
+  SqliteDatabase& db_;
+  bool done_ = false;
+};
+
+}  // namespace shearflow

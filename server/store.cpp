@@ -1,0 +1,669 @@
+#include "store.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "json/spec_json.hpp"
+#include "migrations.hpp"
+#include "projector.hpp"
+#include "schema_migrator.hpp"
+#include "sha256.hpp"
+#include "simulation.hpp"
+#include "store_errors.hpp"
+#include "sweep_expansion.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kMaxReasonLength = 2000;
+constexpr std::size_t kMaxWorkerLength = 200;
+
+const char* kJobColumns =
+    "j.job_id, j.state, j.attempt, j.failed_attempts, j.worker, j.lease_expires_at, j.spec, "
+    "j.seed, j.t_end, j.total_steps, j.samples_expected, j.samples_stored, j.progress_step, "
+    "j.progress_time, j.last_error, j.created_at, j.updated_at, j.finished_at, "
+    "c.step, c.time, c.samples_done, c.bytes, c.sha256, c.attempt, c.stored_at "
+    "FROM jobs j LEFT JOIN latest_checkpoints c ON c.job_id = j.job_id ";
+
+JobRecord read_job_row(const SqliteStatement& row) {
+  JobRecord job;
+  job.id = row.column_text(0);
+  job.state = parse_job_state(row.column_text(1));
+  job.attempt = row.column_int(2);
+  job.failed_attempts = row.column_int(3);
+  job.worker = row.column_optional_text(4);
+  job.lease_expires_at = row.column_optional_double(5);
+  job.spec = json::parse(row.column_text(6));
+  job.seed = static_cast<std::uint64_t>(row.column_int(7));
+  job.t_end = row.column_double(8);
+  job.total_steps = static_cast<std::uint64_t>(row.column_int(9));
+  job.samples_expected = static_cast<std::uint64_t>(row.column_int(10));
+  job.samples_stored = static_cast<std::uint64_t>(row.column_int(11));
+  job.progress_step = static_cast<std::uint64_t>(row.column_int(12));
+  job.progress_time = row.column_double(13);
+  job.last_error = row.column_optional_text(14);
+  job.created_at = row.column_double(15);
+  job.updated_at = row.column_double(16);
+  job.finished_at = row.column_optional_double(17);
+  if (!row.is_null(18)) {
+    CheckpointRecord checkpoint;
+    checkpoint.step = static_cast<std::uint64_t>(row.column_int(18));
+    checkpoint.time = row.column_double(19);
+    checkpoint.samples_done = static_cast<std::uint64_t>(row.column_int(20));
+    checkpoint.bytes = static_cast<std::uint64_t>(row.column_int(21));
+    checkpoint.sha256 = row.column_text(22);
+    checkpoint.attempt = row.column_int(23);
+    checkpoint.stored_at = row.column_double(24);
+    job.checkpoint = checkpoint;
+  }
+  return job;
+}
+
+std::string format_time(double seconds) {
+  std::ostringstream out;
+  out.precision(15);
+  out << seconds;
+  return out.str();
+}
+
+std::string clipped(const std::string& text, std::size_t limit) {
+  return text.size() <= limit ? text : text.substr(0, limit) + "...";
+}
+
+}  // namespace
+
+double Store::wall_clock() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+Store::Store(const std::string& path, StoreOptions options, Clock clock)
+    : options_(options), clock_(std::move(clock)), db_(path) {
+  if (!(options_.lease_seconds > 0.0) || !std::isfinite(options_.lease_seconds)) {
+    throw std::invalid_argument("lease seconds = " + format_time(options_.lease_seconds) +
+                                " must be positive");
+  }
+  if (options_.max_attempts < 1) {
+    throw std::invalid_argument("max attempts = " + std::to_string(options_.max_attempts) +
+                                " must be at least 1");
+  }
+  migrate_schema(db_, embedded_migrations());
+}
+
+int Store::schema_version() {
+  std::lock_guard lock(mutex_);
+  return shearflow::schema_version(db_);
+}
+
+// ---------------------------------------------------------------------------------
+// Event log
+
+std::int64_t Store::append(const EventDraft& draft, double time) {
+  db_.prepare("INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
+              "VALUES (?, ?, ?, ?, ?, ?)")
+      .bind_all(time, draft.type, draft.sweep_id, draft.job_id, draft.attempt,
+                draft.payload.dump())
+      .run();
+  const std::int64_t seq = db_.last_insert_rowid();
+  // Apply the event as stored, exactly as a replay will.
+  Projector::apply(db_, read_event(seq));
+  return seq;
+}
+
+Event Store::read_event(std::int64_t seq) {
+  auto row = db_.prepare(
+      "SELECT seq, time, type, sweep_id, job_id, attempt, payload FROM events WHERE seq = ?");
+  row.bind_all(seq);
+  if (!row.step()) throw std::runtime_error("event " + std::to_string(seq) + " vanished");
+  Event event;
+  event.seq = row.column_int(0);
+  event.time = row.column_double(1);
+  event.type = row.column_text(2);
+  event.sweep_id = row.column_optional_text(3);
+  event.job_id = row.column_optional_text(4);
+  if (!row.is_null(5)) event.attempt = row.column_int(5);
+  event.payload = json::parse(row.column_text(6));
+  return event;
+}
+
+std::int64_t Store::rebuild_projections() {
+  std::lock_guard lock(mutex_);
+  SqliteTransaction transaction(db_);
+  Projector::clear(db_);
+  auto rows = db_.prepare("SELECT seq FROM events ORDER BY seq");
+  std::vector<std::int64_t> seqs;
+  while (rows.step()) seqs.push_back(rows.column_int(0));
+  for (std::int64_t seq : seqs) Projector::apply(db_, read_event(seq));
+  transaction.commit();
+  return static_cast<std::int64_t>(seqs.size());
+}
+
+std::string Store::projection_dump() {
+  std::lock_guard lock(mutex_);
+  static const std::vector<std::pair<std::string, std::string>> order = {
+      {"sweeps", "sweep_id"},
+      {"sweep_jobs", "sweep_id, job_id"},
+      {"jobs", "job_id"},
+      {"samples", "job_id, sample_index"},
+      {"latest_checkpoints", "job_id"}};
+  std::string dump;
+  for (const auto& [table, key] : order) {
+    dump += "[" + table + "]\n";
+    auto rows = db_.prepare("SELECT * FROM " + table + " ORDER BY " + key);
+    while (rows.step()) {
+      for (int column = 0; column < rows.column_count(); ++column) {
+        dump += (column ? "|" : "") + rows.column_dump(column);
+      }
+      dump += "\n";
+    }
+  }
+  return dump;
+}
+
+// ---------------------------------------------------------------------------------
+// Lookups used by commands (caller holds the mutex)
+
+std::optional<JobRecord> Store::find_job(const std::string& job_id) {
+  auto row = db_.prepare(std::string("SELECT ") + kJobColumns + "WHERE j.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) return std::nullopt;
+  return read_job_row(row);
+}
+
+JobRecord Store::require_job(const std::string& job_id) {
+  auto job = find_job(job_id);
+  if (!job) throw NotFoundError("job '" + job_id + "' does not exist");
+  return *job;
+}
+
+JobRecord Store::require_current_lease(const std::string& job_id, std::int64_t attempt,
+                                       double now) {
+  JobRecord job = require_job(job_id);
+  if (attempt != job.attempt) {
+    throw ConflictError("stale_attempt", "job " + job_id + ": attempt " + std::to_string(attempt) +
+                                             " is stale; the current attempt is " +
+                                             std::to_string(job.attempt));
+  }
+  if (job.state != JobState::Running) {
+    throw ConflictError("not_running", "job " + job_id + " is " + to_string(job.state) +
+                                           ", not running under attempt " +
+                                           std::to_string(attempt));
+  }
+  if (job.lease_expires_at && *job.lease_expires_at <= now) {
+    throw ConflictError("lease_expired", "job " + job_id + ": the lease of attempt " +
+                                             std::to_string(attempt) + " expired at " +
+                                             format_time(*job.lease_expires_at));
+  }
+  return job;
+}
+
+void Store::give_up_if_exhausted(const JobRecord& job, const std::string& last_reason,
+                                 double now) {
+  if (job.failed_attempts + 1 < options_.max_attempts) return;
+  append({"job_failed", std::nullopt, job.id, job.attempt,
+          json{{"reason", "gave up after " + std::to_string(job.failed_attempts + 1) +
+                              " failed attempts (max attempts " +
+                              std::to_string(options_.max_attempts) + "); last: " + last_reason}}},
+         now);
+}
+
+void Store::drop_unreferenced_blobs() {
+  db_.exec("DELETE FROM checkpoint_blobs WHERE sha256 NOT IN "
+           "(SELECT sha256 FROM latest_checkpoints)");
+}
+
+// ---------------------------------------------------------------------------------
+// Commands
+
+SubmitResult Store::submit_sweep(const json& request) {
+  const ExpandedSweep sweep = expand_sweep(request);  // validation before any write
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  SubmitResult result;
+  result.sweep_id = sweep.id;
+  auto existing = db_.prepare("SELECT canonical FROM jobs WHERE job_id = ?");
+  std::vector<const SweepJob*> new_jobs;
+  for (const SweepJob& job : sweep.jobs) {
+    result.job_ids.push_back(job.id);
+    existing.bind_all(job.id);
+    if (existing.step()) {
+      if (existing.column_text(0) != job.canonical) {
+        throw std::runtime_error("job id collision: " + job.id + " names two different specs");
+      }
+      ++result.existing;
+    } else {
+      new_jobs.push_back(&job);
+    }
+    existing.reset();
+  }
+  result.created = static_cast<std::int64_t>(new_jobs.size());
+
+  auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+  known.bind_all(sweep.id);
+  if (!known.step()) {
+    result.sweep_created = true;
+    append({"sweep_submitted", sweep.id, std::nullopt, std::nullopt,
+            json{{"name", sweep.name}, {"request", sweep.request}, {"job_ids", result.job_ids}}},
+           now);
+  }
+  for (const SweepJob* job : new_jobs) {
+    append({"job_created", sweep.id, job->id, std::nullopt,
+            json{{"spec", spec_to_json(job->spec)},
+                 {"canonical", job->canonical},
+                 {"seed", job->spec.seed},
+                 {"t_end", job->spec.t_end},
+                 {"total_steps", job->spec.total_steps()},
+                 {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+           now);
+  }
+  transaction.commit();
+  return result;
+}
+
+std::int64_t Store::expire_leases() {
+  std::lock_guard lock(mutex_);
+  SqliteTransaction transaction(db_);
+  const std::int64_t expired = expire_leases_locked(clock_());
+  transaction.commit();
+  return expired;
+}
+
+std::int64_t Store::expire_leases_locked(double now) {
+  auto rows = db_.prepare(std::string("SELECT ") + kJobColumns +
+                          "WHERE j.state = 'running' AND j.lease_expires_at <= ? "
+                          "ORDER BY j.created_seq");
+  rows.bind_all(now);
+  std::vector<JobRecord> expired;
+  while (rows.step()) expired.push_back(read_job_row(rows));
+  for (const JobRecord& job : expired) {
+    const std::string reason = "lease of attempt " + std::to_string(job.attempt) + " (worker " +
+                               job.worker.value_or("?") + ") expired at " +
+                               format_time(job.lease_expires_at.value_or(0.0));
+    append({"lease_expired", std::nullopt, job.id, job.attempt, json{{"reason", reason}}}, now);
+    give_up_if_exhausted(job, reason, now);
+  }
+  return static_cast<std::int64_t>(expired.size());
+}
+
+std::optional<LeaseGrant> Store::lease(const std::string& worker) {
+  if (worker.empty() || worker.size() > kMaxWorkerLength) {
+    throw std::invalid_argument("lease: 'worker' = \"" + clipped(worker, 60) +
+                                "\" must be a non-empty string of at most 200 characters");
+  }
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  expire_leases_locked(now);
+  auto next = db_.prepare(
+      "SELECT job_id FROM jobs WHERE state = 'queued' ORDER BY created_seq LIMIT 1");
+  if (!next.step()) {
+    transaction.commit();
+    return std::nullopt;
+  }
+  const std::string job_id = next.column_text(0);
+  JobRecord job = require_job(job_id);
+  LeaseGrant grant;
+  grant.job_id = job_id;
+  grant.attempt = job.attempt + 1;
+  grant.lease_seconds = options_.lease_seconds;
+  grant.lease_expires_at = now + options_.lease_seconds;
+  append({"job_leased", std::nullopt, job_id, grant.attempt,
+          json{{"worker", worker}, {"lease_expires_at", grant.lease_expires_at}}},
+         now);
+  grant.spec = job.spec;
+  grant.samples_stored = job.samples_stored;
+  grant.checkpoint = job.checkpoint;
+  transaction.commit();
+  return grant;
+}
+
+double Store::heartbeat(const std::string& job_id, std::int64_t attempt, std::uint64_t step,
+                        double time) {
+  if (!std::isfinite(time) || time < 0.0) {
+    throw std::invalid_argument("heartbeat: 'time' = " + format_time(time) +
+                                " must be a finite non-negative number");
+  }
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_current_lease(job_id, attempt, now);
+  if (step > job.total_steps) {
+    throw std::invalid_argument("heartbeat: 'step' = " + std::to_string(step) +
+                                " exceeds the job's " + std::to_string(job.total_steps) + " steps");
+  }
+  const double expires = now + options_.lease_seconds;
+  append({"heartbeat", std::nullopt, job_id, attempt,
+          json{{"step", step}, {"time", time}, {"lease_expires_at", expires}}},
+         now);
+  transaction.commit();
+  return expires;
+}
+
+SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t attempt,
+                                        const json& samples) {
+  if (!samples.is_array()) {
+    throw std::invalid_argument("samples: 'samples' = " + clipped(samples.dump(), 100) +
+                                " must be a list of samples");
+  }
+  std::vector<Sample> parsed;
+  parsed.reserve(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    try {
+      parsed.push_back(sample_from_json(samples[i]));
+    } catch (const std::exception& error) {
+      throw std::invalid_argument("samples[" + std::to_string(i) + "]: " + error.what());
+    }
+  }
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_current_lease(job_id, attempt, now);
+  SampleUploadResult result;
+  std::uint64_t next = job.samples_stored;
+  json fresh = json::array();
+  for (std::size_t i = 0; i < parsed.size(); ++i) {
+    const std::uint64_t index = parsed[i].index;
+    if (index < next) {
+      ++result.duplicates;
+      continue;
+    }
+    if (index >= job.samples_expected) {
+      throw UnprocessableError("sample_out_of_range",
+                               "samples[" + std::to_string(i) + "].index = " +
+                                   std::to_string(index) + " is beyond the job's " +
+                                   std::to_string(job.samples_expected) + " samples");
+    }
+    if (index != next) {
+      throw UnprocessableError("sample_gap", "samples[" + std::to_string(i) + "].index = " +
+                                                 std::to_string(index) +
+                                                 " leaves a gap: the next index expected is " +
+                                                 std::to_string(next));
+    }
+    fresh.push_back(sample_to_json(parsed[i]));
+    ++next;
+  }
+  result.stored = static_cast<std::int64_t>(fresh.size());
+  if (!fresh.empty()) {
+    append({"samples_stored", std::nullopt, job_id, attempt,
+            json{{"first_index", job.samples_stored}, {"samples", fresh}}},
+           now);
+  }
+  transaction.commit();
+  return result;
+}
+
+CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::int64_t attempt,
+                                               std::span<const std::uint8_t> bytes) {
+  CheckpointInfo info;
+  try {
+    info = inspect_checkpoint(bytes);
+  } catch (const std::exception& error) {
+    throw UnprocessableError("bad_checkpoint", std::string("checkpoint: ") + error.what());
+  }
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_current_lease(job_id, attempt, now);
+  const ExperimentSpec job_spec = spec_from_json(job.spec);
+  if (!same_trajectory(info.spec, job_spec)) {
+    throw UnprocessableError("checkpoint_mismatch",
+                             "checkpoint: its spec " + canonical_spec(info.spec) +
+                                 " is not job " + job_id + "'s trajectory");
+  }
+  if (info.step > job.total_steps) {
+    throw UnprocessableError("checkpoint_mismatch",
+                             "checkpoint: step " + std::to_string(info.step) +
+                                 " is beyond the job's " + std::to_string(job.total_steps) +
+                                 " steps");
+  }
+  if (info.samples_done > job.samples_stored) {
+    throw ConflictError("samples_missing",
+                        "checkpoint: it follows " + std::to_string(info.samples_done) +
+                            " samples but only " + std::to_string(job.samples_stored) +
+                            " are stored; upload the samples first");
+  }
+  if (job.checkpoint && info.step <= job.checkpoint->step) {
+    transaction.commit();
+    return {false, job.checkpoint->step};
+  }
+  const std::string digest = sha256_hex(bytes);
+  db_.prepare("INSERT OR IGNORE INTO checkpoint_blobs (sha256, data) VALUES (?, ?)")
+      .bind(1, digest)
+      .bind_blob(2, bytes)
+      .run();
+  append({"checkpoint_stored", std::nullopt, job_id, attempt,
+          json{{"step", info.step},
+               {"time", info.time},
+               {"samples_done", info.samples_done},
+               {"bytes", bytes.size()},
+               {"sha256", digest}}},
+         now);
+  drop_unreferenced_blobs();
+  transaction.commit();
+  return {true, info.step};
+}
+
+void Store::complete(const std::string& job_id, std::int64_t attempt) {
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_current_lease(job_id, attempt, now);
+  if (job.samples_stored != job.samples_expected) {
+    throw ConflictError("samples_missing",
+                        "job " + job_id + " has " + std::to_string(job.samples_stored) + " of " +
+                            std::to_string(job.samples_expected) +
+                            " samples; upload the rest before completing");
+  }
+  append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
+  transaction.commit();
+}
+
+void Store::fail(const std::string& job_id, std::int64_t attempt, const std::string& reason) {
+  if (reason.empty()) throw std::invalid_argument("fail: 'reason' must be a non-empty string");
+  const std::string stated = clipped(reason, kMaxReasonLength);
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_current_lease(job_id, attempt, now);
+  append({"attempt_failed", std::nullopt, job_id, attempt, json{{"reason", stated}}}, now);
+  give_up_if_exhausted(job, stated, now);
+  transaction.commit();
+}
+
+void Store::release(const std::string& job_id, std::int64_t attempt) {
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  require_current_lease(job_id, attempt, now);
+  append({"lease_released", std::nullopt, job_id, attempt, json::object()}, now);
+  transaction.commit();
+}
+
+void Store::cancel_job(const std::string& job_id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  const JobRecord job = require_job(job_id);
+  if (is_terminal(job.state)) {
+    throw ConflictError("finished", "job " + job_id + " is already " + to_string(job.state));
+  }
+  append({"job_cancelled", std::nullopt, job_id, job.attempt,
+          json{{"reason", clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}}},
+         now);
+  transaction.commit();
+}
+
+std::int64_t Store::cancel_sweep(const std::string& sweep_id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+  known.bind_all(sweep_id);
+  if (!known.step()) throw NotFoundError("sweep '" + sweep_id + "' does not exist");
+  auto rows = db_.prepare(
+      "SELECT j.job_id, j.attempt FROM sweep_jobs s JOIN jobs j ON j.job_id = s.job_id "
+      "WHERE s.sweep_id = ? AND j.state IN ('queued', 'running') ORDER BY s.position");
+  rows.bind_all(sweep_id);
+  std::vector<std::pair<std::string, std::int64_t>> open;
+  while (rows.step()) open.emplace_back(rows.column_text(0), rows.column_int(1));
+  const std::string stated =
+      clipped(reason.empty() ? "sweep " + sweep_id + " cancelled" : reason, kMaxReasonLength);
+  for (const auto& [job_id, attempt] : open) {
+    append({"job_cancelled", sweep_id, job_id, attempt, json{{"reason", stated}}}, now);
+  }
+  transaction.commit();
+  return static_cast<std::int64_t>(open.size());
+}
+
+// ---------------------------------------------------------------------------------
+// Reads
+
+namespace {
+
+const char* kSweepStats =
+    "SELECT j.state, COUNT(*), SUM(j.total_steps), "
+    "SUM(CASE WHEN j.state IN ('queued', 'running') "
+    "    THEN j.total_steps - MIN(j.progress_step, j.total_steps) ELSE 0 END), "
+    "SUM(CASE WHEN j.state = 'completed' THEN j.total_steps "
+    "    ELSE MIN(j.progress_step, j.total_steps) END) "
+    "FROM sweep_jobs s JOIN jobs j ON j.job_id = s.job_id WHERE s.sweep_id = ? GROUP BY j.state";
+
+}  // namespace
+
+std::vector<SweepRecord> Store::sweeps() {
+  std::lock_guard lock(mutex_);
+  std::vector<SweepRecord> result;
+  auto rows = db_.prepare(
+      "SELECT sweep_id, name, request, created_at FROM sweeps ORDER BY created_seq");
+  while (rows.step()) {
+    SweepRecord sweep;
+    sweep.id = rows.column_text(0);
+    sweep.name = rows.column_text(1);
+    sweep.request = json::parse(rows.column_text(2));
+    sweep.created_at = rows.column_double(3);
+    result.push_back(std::move(sweep));
+  }
+  auto stats = db_.prepare(kSweepStats);
+  for (SweepRecord& sweep : result) {
+    for (JobState state : all_job_states()) sweep.jobs_by_state[to_string(state)] = 0;
+    stats.bind_all(sweep.id);
+    while (stats.step()) {
+      sweep.jobs_by_state[stats.column_text(0)] = stats.column_int(1);
+      sweep.jobs_total += stats.column_int(1);
+      sweep.total_steps += static_cast<std::uint64_t>(stats.column_int(2));
+      sweep.remaining_steps += static_cast<std::uint64_t>(stats.column_int(3));
+      sweep.done_steps += static_cast<std::uint64_t>(stats.column_int(4));
+    }
+    stats.reset();
+  }
+  return result;
+}
+
+SweepRecord Store::sweep(const std::string& sweep_id) {
+  for (SweepRecord& sweep : sweeps()) {
+    if (sweep.id == sweep_id) return sweep;
+  }
+  throw NotFoundError("sweep '" + sweep_id + "' does not exist");
+}
+
+std::vector<JobRecord> Store::jobs(const JobFilter& filter) {
+  if (filter.limit < 1 || filter.limit > 100000) {
+    throw std::invalid_argument("limit = " + std::to_string(filter.limit) +
+                                " must lie in [1, 100000]");
+  }
+  if (filter.offset < 0) {
+    throw std::invalid_argument("offset = " + std::to_string(filter.offset) +
+                                " must be non-negative");
+  }
+  std::lock_guard lock(mutex_);
+  std::string sql = std::string("SELECT ") + kJobColumns;
+  if (filter.sweep_id) sql += "JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = ?1 ";
+  sql += "WHERE (?2 IS NULL OR j.state = ?2) ";
+  sql += filter.sweep_id ? "ORDER BY s.position " : "ORDER BY j.created_seq ";
+  sql += "LIMIT ?3 OFFSET ?4";
+  auto rows = db_.prepare(sql);
+  if (filter.sweep_id) rows.bind(1, *filter.sweep_id);
+  rows.bind(2, filter.state ? std::optional(to_string(*filter.state)) : std::nullopt);
+  rows.bind(3, filter.limit);
+  rows.bind(4, filter.offset);
+  std::vector<JobRecord> result;
+  while (rows.step()) result.push_back(read_job_row(rows));
+  return result;
+}
+
+JobRecord Store::job(const std::string& job_id) {
+  std::lock_guard lock(mutex_);
+  JobRecord job = require_job(job_id);
+  auto rows = db_.prepare(
+      "SELECT s.sweep_id FROM sweep_jobs s JOIN sweeps w ON w.sweep_id = s.sweep_id "
+      "WHERE s.job_id = ? ORDER BY w.created_seq");
+  rows.bind_all(job_id);
+  while (rows.step()) job.sweep_ids.push_back(rows.column_text(0));
+  return job;
+}
+
+std::vector<Event> Store::job_events(const std::string& job_id) {
+  std::lock_guard lock(mutex_);
+  require_job(job_id);
+  auto rows = db_.prepare("SELECT seq FROM events WHERE job_id = ? ORDER BY seq");
+  rows.bind_all(job_id);
+  std::vector<std::int64_t> seqs;
+  while (rows.step()) seqs.push_back(rows.column_int(0));
+  std::vector<Event> events;
+  for (std::int64_t seq : seqs) events.push_back(read_event(seq));
+  return events;
+}
+
+std::vector<std::string> Store::job_samples(const std::string& job_id, std::uint64_t from,
+                                            std::uint64_t to) {
+  std::lock_guard lock(mutex_);
+  require_job(job_id);
+  auto rows = db_.prepare(
+      "SELECT data FROM samples WHERE job_id = ? AND sample_index >= ? AND sample_index < ? "
+      "ORDER BY sample_index");
+  rows.bind_all(job_id, static_cast<std::int64_t>(std::min<std::uint64_t>(from, INT64_MAX)),
+                static_cast<std::int64_t>(std::min<std::uint64_t>(to, INT64_MAX)));
+  std::vector<std::string> samples;
+  while (rows.step()) samples.push_back(rows.column_text(0));
+  return samples;
+}
+
+std::optional<std::vector<std::uint8_t>> Store::latest_checkpoint(const std::string& job_id) {
+  std::lock_guard lock(mutex_);
+  require_job(job_id);
+  auto row = db_.prepare(
+      "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
+      "WHERE c.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) return std::nullopt;
+  return row.column_blob(0);
+}
+
+std::map<std::string, std::int64_t> Store::jobs_by_state() {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, std::int64_t> counts;
+  for (JobState state : all_job_states()) counts[to_string(state)] = 0;
+  auto rows = db_.prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  while (rows.step()) counts[rows.column_text(0)] = rows.column_int(1);
+  return counts;
+}
+
+StoreCounters Store::counters() {
+  std::lock_guard lock(mutex_);
+  StoreCounters counters;
+  counters.events = db_.query_int("SELECT COALESCE(MAX(seq), 0) FROM events");
+  counters.sweeps = db_.query_int("SELECT COUNT(*) FROM sweeps");
+  counters.samples = db_.query_int("SELECT COUNT(*) FROM samples");
+  counters.leases_granted = db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'job_leased'");
+  counters.leases_expired =
+      db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'lease_expired'");
+  counters.checkpoint_bytes = db_.query_int("SELECT COALESCE(SUM(bytes), 0) FROM latest_checkpoints");
+  return counters;
+}
+
+}  // namespace shearflow

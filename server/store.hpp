@@ -1,0 +1,107 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "job_records.hpp"
+#include "sqlite_db.hpp"
+
+namespace shearflow {
+
+struct StoreOptions {
+  double lease_seconds = 60.0;  // a lease lasts this long past the last lease/heartbeat
+  int max_attempts = 5;         // expired or failed attempts before a job is failed
+};
+
+// Totals for /metrics.
+struct StoreCounters {
+  std::int64_t events = 0;
+  std::int64_t sweeps = 0;
+  std::int64_t samples = 0;
+  std::int64_t leases_granted = 0;
+  std::int64_t leases_expired = 0;
+  std::int64_t checkpoint_bytes = 0;
+};
+
+// The event store: every command validates against the projections, appends its
+// events and applies them to the projections in one transaction, through the single
+// writer connection. Thread-safe (one mutex). Domain refusals throw NotFoundError,
+// ConflictError or UnprocessableError; malformed input throws std::invalid_argument.
+class Store {
+ public:
+  using Clock = std::function<double()>;  // Unix seconds
+  static double wall_clock();
+
+  // Opens (creating if missing) and migrates the database at `path`.
+  Store(const std::string& path, StoreOptions options = {}, Clock clock = wall_clock);
+
+  // Commands.
+  SubmitResult submit_sweep(const nlohmann::json& request);
+  std::optional<LeaseGrant> lease(const std::string& worker);
+  double heartbeat(const std::string& job_id, std::int64_t attempt, std::uint64_t step,
+                   double time);  // returns the new lease expiry
+  SampleUploadResult store_samples(const std::string& job_id, std::int64_t attempt,
+                                   const nlohmann::json& samples);
+  CheckpointUploadResult store_checkpoint(const std::string& job_id, std::int64_t attempt,
+                                          std::span<const std::uint8_t> bytes);
+  void complete(const std::string& job_id, std::int64_t attempt);
+  void fail(const std::string& job_id, std::int64_t attempt, const std::string& reason);
+  void release(const std::string& job_id, std::int64_t attempt);
+  void cancel_job(const std::string& job_id, const std::string& reason);
+  std::int64_t cancel_sweep(const std::string& sweep_id, const std::string& reason);
+  // Puts every job whose lease has expired back in the queue (or fails it after
+  // max_attempts); returns how many leases expired.
+  std::int64_t expire_leases();
+  // Clears every projection and replays all events into it; returns the event count.
+  std::int64_t rebuild_projections();
+
+  // Reads.
+  std::vector<SweepRecord> sweeps();
+  SweepRecord sweep(const std::string& sweep_id);
+  std::vector<JobRecord> jobs(const JobFilter& filter);
+  JobRecord job(const std::string& job_id);
+  std::vector<Event> job_events(const std::string& job_id);
+  // Stored samples with from <= index < to, each as its JSON text.
+  std::vector<std::string> job_samples(const std::string& job_id, std::uint64_t from,
+                                       std::uint64_t to);
+  std::optional<std::vector<std::uint8_t>> latest_checkpoint(const std::string& job_id);
+  std::map<std::string, std::int64_t> jobs_by_state();
+  StoreCounters counters();
+  // Every projection row as text, in key order: equal dumps mean equal projections.
+  std::string projection_dump();
+  int schema_version();
+
+  const StoreOptions& options() const { return options_; }
+  double now() const { return clock_(); }
+
+ private:
+  struct EventDraft {
+    std::string type;
+    std::optional<std::string> sweep_id;
+    std::optional<std::string> job_id;
+    std::optional<std::int64_t> attempt;
+    nlohmann::json payload = nlohmann::json::object();
+  };
+  std::int64_t append(const EventDraft& draft, double time);
+  Event read_event(std::int64_t seq);
+  std::optional<JobRecord> find_job(const std::string& job_id);
+  JobRecord require_job(const std::string& job_id);
+  JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
+  std::int64_t expire_leases_locked(double now);
+  void give_up_if_exhausted(const JobRecord& job, const std::string& last_reason, double now);
+  void drop_unreferenced_blobs();
+
+  StoreOptions options_;
+  Clock clock_;
+  std::mutex mutex_;
+  SqliteDatabase db_;
+};
+
+}  // namespace shearflow

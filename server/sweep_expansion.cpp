@@ -1,0 +1,189 @@
+#include "sweep_expansion.hpp"
+
+#include <set>
+#include <stdexcept>
+
+#include "json/spec_json.hpp"
+#include "sha256.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kMaxSeeds = 100000;
+constexpr std::size_t kMaxNameLength = 200;
+
+// The spec keys a grid may vary: every key of the spec except the seed.
+const std::set<std::string>& grid_keys() {
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> names;
+    for (const auto& item : spec_to_json(ExperimentSpec{}).items()) names.insert(item.key());
+    names.erase("seed");
+    return names;
+  }();
+  return keys;
+}
+
+std::string read_name(const json& request) {
+  if (!request.contains("name")) throw std::invalid_argument("sweep: 'name' is required");
+  const json& name = request.at("name");
+  if (!name.is_string() || name.get<std::string>().empty() ||
+      name.get<std::string>().size() > kMaxNameLength) {
+    throw std::invalid_argument("sweep: 'name' = " + name.dump() +
+                                " must be a non-empty string of at most 200 characters");
+  }
+  return name.get<std::string>();
+}
+
+std::uint64_t read_seed_value(const json& value, const std::string& field) {
+  if (value.is_number_unsigned()) return value.get<std::uint64_t>();
+  if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
+    return static_cast<std::uint64_t>(value.get<std::int64_t>());
+  }
+  throw std::invalid_argument("sweep: '" + field + "' = " + value.dump() +
+                              " must be a non-negative integer");
+}
+
+std::vector<std::uint64_t> read_seeds(const json& request, const json& base) {
+  if (!request.contains("seeds")) {
+    if (!base.contains("seed")) {
+      throw std::invalid_argument("sweep: 'seeds' is required (an integer N for seeds 1..N, or "
+                                  "a list), unless 'base' has a 'seed'");
+    }
+    return {read_seed_value(base.at("seed"), "base.seed")};
+  }
+  if (base.contains("seed")) {
+    throw std::invalid_argument("sweep: give either 'seeds' or 'base.seed', not both (base.seed = " +
+                                base.at("seed").dump() + ")");
+  }
+  const json& seeds = request.at("seeds");
+  std::vector<std::uint64_t> list;
+  if (seeds.is_number()) {
+    if (!seeds.is_number_integer() || seeds.get<std::int64_t>() < 1 ||
+        seeds.get<std::int64_t>() > static_cast<std::int64_t>(kMaxSeeds)) {
+      throw std::invalid_argument("sweep: 'seeds' = " + seeds.dump() +
+                                  " must be an integer in [1, 100000] or a list of seeds");
+    }
+    for (std::int64_t seed = 1; seed <= seeds.get<std::int64_t>(); ++seed) {
+      list.push_back(static_cast<std::uint64_t>(seed));
+    }
+    return list;
+  }
+  if (!seeds.is_array() || seeds.empty() || seeds.size() > kMaxSeeds) {
+    throw std::invalid_argument("sweep: 'seeds' = " + seeds.dump().substr(0, 200) +
+                                " must be an integer N >= 1 or a non-empty list of seeds");
+  }
+  std::set<std::uint64_t> seen;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    const std::uint64_t seed = read_seed_value(seeds[i], "seeds[" + std::to_string(i) + "]");
+    if (!seen.insert(seed).second) {
+      throw std::invalid_argument("sweep: 'seeds[" + std::to_string(i) + "]' = " +
+                                  std::to_string(seed) + " appears twice");
+    }
+    list.push_back(seed);
+  }
+  return list;
+}
+
+json read_grid(const json& request) {
+  if (!request.contains("grid")) return json::object();
+  const json& grid = request.at("grid");
+  if (!grid.is_object()) {
+    throw std::invalid_argument("sweep: 'grid' = " + grid.dump().substr(0, 200) +
+                                " must be an object of spec key -> list of values");
+  }
+  for (const auto& item : grid.items()) {
+    if (item.key() == "seed") {
+      throw std::invalid_argument("sweep: 'grid.seed' is not allowed; use 'seeds'");
+    }
+    if (!grid_keys().count(item.key())) {
+      throw std::invalid_argument("sweep: 'grid." + item.key() + "' is not a spec key (value " +
+                                  item.value().dump().substr(0, 200) + ")");
+    }
+    if (!item.value().is_array() || item.value().empty()) {
+      throw std::invalid_argument("sweep: 'grid." + item.key() + "' = " +
+                                  item.value().dump().substr(0, 200) +
+                                  " must be a non-empty list of values");
+    }
+  }
+  return grid;
+}
+
+}  // namespace
+
+std::string job_id_for(const std::string& canonical) { return sha256_hex(canonical).substr(0, 16); }
+
+ExpandedSweep expand_sweep(const json& request) {
+  if (!request.is_object()) {
+    throw std::invalid_argument("sweep: body must be a JSON object, got " +
+                                request.dump().substr(0, 200));
+  }
+  for (const auto& item : request.items()) {
+    static const std::set<std::string> allowed = {"name", "base", "grid", "seeds"};
+    if (!allowed.count(item.key())) {
+      throw std::invalid_argument("sweep: unknown key '" + item.key() + "' (value " +
+                                  item.value().dump().substr(0, 200) + ")");
+    }
+  }
+  ExpandedSweep sweep;
+  sweep.name = read_name(request);
+  if (!request.contains("base")) throw std::invalid_argument("sweep: 'base' (a spec) is required");
+  const json& base = request.at("base");
+  if (!base.is_object()) {
+    throw std::invalid_argument("sweep: 'base' = " + base.dump().substr(0, 200) +
+                                " must be a spec object");
+  }
+  const json grid = read_grid(request);
+  const std::vector<std::uint64_t> seeds = read_seeds(request, base);
+
+  std::size_t points = 1;
+  for (const auto& item : grid.items()) {
+    points *= item.value().size();
+    if (points * seeds.size() > kMaxJobsPerSweep) {
+      throw std::invalid_argument("sweep: grid times seeds exceeds " +
+                                  std::to_string(kMaxJobsPerSweep) + " jobs");
+    }
+  }
+
+  json base_without_seed = base;
+  base_without_seed.erase("seed");
+  sweep.request = json{{"base", base_without_seed}, {"grid", grid}, {"seeds", seeds}};
+  sweep.id = sha256_hex(json{{"name", sweep.name}, {"request", sweep.request}}.dump()).substr(0, 16);
+
+  std::vector<std::string> keys;
+  for (const auto& item : grid.items()) keys.push_back(item.key());
+  std::set<std::string> seen_ids;
+  for (std::uint64_t seed : seeds) {
+    for (std::size_t point = 0; point < points; ++point) {
+      json spec_json = base_without_seed;
+      json point_values = json::object();
+      std::size_t rest = point;
+      // The last grid key varies fastest.
+      for (std::size_t k = keys.size(); k-- > 0;) {
+        const json& values = grid.at(keys[k]);
+        const json& value = values[rest % values.size()];
+        rest /= values.size();
+        spec_json[keys[k]] = value;
+        point_values[keys[k]] = value;
+      }
+      spec_json["seed"] = seed;
+      SweepJob job;
+      try {
+        job.spec = spec_from_json(spec_json);
+      } catch (const std::invalid_argument& error) {
+        throw std::invalid_argument("sweep: grid point " + point_values.dump() + " seed " +
+                                    std::to_string(seed) + ": " + error.what());
+      } catch (const nlohmann::json::exception& error) {
+        throw std::invalid_argument("sweep: grid point " + point_values.dump() + " seed " +
+                                    std::to_string(seed) + ": " + error.what());
+      }
+      job.canonical = canonical_spec(job.spec);
+      job.id = job_id_for(job.canonical);
+      if (seen_ids.insert(job.id).second) sweep.jobs.push_back(std::move(job));
+    }
+  }
+  return sweep;
+}
+
+}  // namespace shearflow

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "spec.hpp"
+
+namespace shearflow {
+
+// One job of a sweep: its validated spec, canonical form and content-hash id.
+struct SweepJob {
+  ExperimentSpec spec;
+  std::string canonical;  // canonical_spec(spec)
+  std::string id;         // job_id_for(canonical)
+};
+
+// A submitted sweep, validated and expanded into its jobs (duplicates removed).
+struct ExpandedSweep {
+  std::string name;
+  nlohmann::json request;  // normalised {"base", "grid", "seeds": [...]}
+  std::string id;          // hash of name and request
+  std::vector<SweepJob> jobs;
+};
+
+// Largest number of jobs one sweep may expand into.
+inline constexpr std::size_t kMaxJobsPerSweep = 100000;
+
+// Parses {"name", "base": {spec}, "grid": {"key": [values]}, "seeds": N | [seeds]}:
+// one job per grid point and seed (an empty grid is the base point alone; seeds N
+// means 1..N). Seeds vary slowest, so every point gets its first seed early. Grid
+// keys must be spec keys other than seed. Throws std::invalid_argument naming the
+// field and the value.
+ExpandedSweep expand_sweep(const nlohmann::json& request);
+
+// A job's id: the first 16 hex digits (64 bits) of SHA-256 of its canonical spec.
+std::string job_id_for(const std::string& canonical);
+
+}  // namespace shearflow
