@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -78,6 +79,25 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
   }
   for (double& v : curve.reference_v_x) v /= static_cast<double>(in_window);
 
+  curve.reference_drift = std::numeric_limits<double>::quiet_NaN();
+  if (in_window >= 2) {
+    std::vector<double> first_half(bins, 0.0), second_half(bins, 0.0);
+    std::size_t seen = 0, n_first = 0, n_second = 0;
+    for (std::size_t i = 0; i < time.size(); ++i) {
+      if (!curve.reference_window.contains(time[i])) continue;
+      const bool first = 2 * seen < in_window;
+      auto& half = first ? first_half : second_half;
+      for (std::size_t b = 0; b < bins; ++b) half[b] += mean_v_x[i][b];
+      ++(first ? n_first : n_second);
+      ++seen;
+    }
+    for (std::size_t b = 0; b < bins; ++b) {
+      first_half[b] /= static_cast<double>(n_first);
+      second_half[b] /= static_cast<double>(n_second);
+    }
+    curve.reference_drift = mean_nonlinearity(second_half, first_half, options.excluded_bins);
+  }
+
   curve.time = time;
   curve.delta.reserve(time.size());
   for (const auto& profile : mean_v_x) {
@@ -113,7 +133,9 @@ std::optional<double> linearization_time(const std::vector<double>& time,
 }
 
 std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold) {
-  return linearization_time(curve.time, curve.delta, threshold);
+  const auto t_l = linearization_time(curve.time, curve.delta, threshold);
+  if (t_l && *t_l >= curve.reference_window.t_start) return std::nullopt;
+  return t_l;
 }
 
 }  // namespace shearflow::analysis

@@ -38,6 +38,10 @@ struct NonlinearityCurve {
   std::vector<double> reference_v_x;  // <v_x(y)>_t per bin
   std::size_t first_bin = 0;          // central bins averaged: [first_bin, last_bin)
   std::size_t last_bin = 0;
+  // <Delta>_y of the reference window's second half against its first half: a check that
+  // the window is steady. Comparable to the threshold means the profile still evolves
+  // inside the window and t_l will come out too early. NaN with fewer than 2 samples.
+  double reference_drift = 0.0;
 };
 
 // <Delta>_y = mean over the central bins of |1 - v_x(y) / reference(y)| for one profile.
@@ -63,6 +67,9 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<EnsembleSample>& ense
 std::optional<double> linearization_time(const std::vector<double>& time,
                                          const std::vector<double>& delta,
                                          double threshold = 0.05);
+// From a curve: also "not reached" when t_l falls inside the reference window, since the
+// reference must lie after the evolution has ended (a run too short for its window,
+// where Delta is small only because the profile is compared with itself).
 std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05);
 
 }  // namespace shearflow::analysis

@@ -84,12 +84,16 @@ std::vector<TransverseCurrentMode> transverse_current_spectra(
     mode.spectrum.resize(grid);
     for (std::size_t j = 0; j < grid; ++j) {
       const double nu = nyquist * static_cast<double>(j) / static_cast<double>(grid - 1);
-      double sum = tapered[0];
-      for (std::size_t m = 1; m <= max_lag; ++m) {
-        sum += 2.0 * tapered[m] * std::cos(nu * frame_interval * static_cast<double>(m));
+      // Clenshaw's recurrence for sum_m a_m cos(m theta), a_0 = C(0), a_m = 2 w_m C(m).
+      const double cos_theta = std::cos(nu * frame_interval);
+      double b1 = 0.0, b2 = 0.0;
+      for (std::size_t m = max_lag; m >= 1; --m) {
+        const double b0 = 2.0 * tapered[m] + 2.0 * cos_theta * b1 - b2;
+        b2 = b1;
+        b1 = b0;
       }
       mode.frequency[j] = nu;
-      mode.spectrum[j] = frame_interval * sum;
+      mode.spectrum[j] = frame_interval * (tapered[0] + b1 * cos_theta - b2);
     }
 
     std::size_t best = 0;
