@@ -16,6 +16,7 @@ function(shearflow_test_folder folder)
 endfunction()
 
 shearflow_test_folder(core shearflow_core shearflow_core_json)
+shearflow_test_folder(analysis shearflow_analysis)
 if(TARGET shearflow_server)
   shearflow_test_folder(server shearflow_server)
 endif()
