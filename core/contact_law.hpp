@@ -11,8 +11,11 @@ namespace shearflow {
 struct HarmonicDampedContact {
   double b_n = 0.0;
 
-  // Spring force magnitude along n (repulsive positive) at separation r < s.
-  static double spring_force(double r, double s) { return (1.0 - r / s) / s; }
+  // Stiffness of the pair: eps / s^2.
+  static double stiffness(double s) { return 1.0 / (s * s); }
+  // Spring force magnitude along n (repulsive positive) at separation r < s:
+  // (1 - r/s)/s = (s - r) * stiffness.
+  static double spring_force(double r, double s, double stiffness) { return (s - r) * stiffness; }
   static double energy(double r, double s) {
     const double overlap = 1.0 - r / s;
     return 0.5 * overlap * overlap;

@@ -1,5 +1,7 @@
 #include "neighbor_list.hpp"
 
+#include "contact_law.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -66,6 +68,10 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   second.clear();
   shift_x.clear();
   shift_y.clear();
+  sigma.clear();
+  stiffness.clear();
+  wrapped_.clear();
+  wrapped_begin = 0;
   if (n == 0) return;
 
   const double max_diameter = *std::max_element(system.diameter.begin(), system.diameter.end());
@@ -117,12 +123,16 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     }
     dx += sx;
     dy += sy;
-    const double cutoff = 0.5 * (system.diameter[i] + system.diameter[j]) + skin_;
+    const double s = 0.5 * (system.diameter[i] + system.diameter[j]);
+    const double cutoff = s + skin_;
     if (dx * dx + dy * dy < cutoff * cutoff) {
+      if (sx != 0.0 || sy != 0.0) {
+        wrapped_.push_back({i, j, sx, sy, s});
+        return;
+      }
       first.push_back(i);
       second.push_back(j);
-      shift_x.push_back(sx);
-      shift_y.push_back(sy);
+      sigma.push_back(s);
     }
   };
 
@@ -132,6 +142,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) try_pair(static_cast<int>(i), static_cast<int>(j));
     }
+    finish_list();
     return;
   }
 
@@ -158,6 +169,24 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
       }
     }
   }
+  finish_list();
+}
+
+// Appends the pairs that cross a periodic edge after the others, and fills the shift
+// and stiffness arrays.
+void NeighborList::finish_list() {
+  wrapped_begin = first.size();
+  shift_x.assign(wrapped_begin, 0.0);
+  shift_y.assign(wrapped_begin, 0.0);
+  for (const WrappedPair& pair : wrapped_) {
+    first.push_back(pair.i);
+    second.push_back(pair.j);
+    shift_x.push_back(pair.shift_x);
+    shift_y.push_back(pair.shift_y);
+    sigma.push_back(pair.sigma);
+  }
+  stiffness.resize(sigma.size());
+  for (std::size_t p = 0; p < sigma.size(); ++p) stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
 }
 
 }  // namespace shearflow

@@ -34,12 +34,23 @@ class NeighborList {
   const std::vector<double>& x_reference() const { return x_ref_; }
   const std::vector<double>& y_reference() const { return y_ref_; }
 
-  // The pairs, as parallel arrays (read by the force loop).
+  // The pairs, as parallel arrays (read by the force loop): pairs [0, wrapped_begin)
+  // lie inside the box (zero shift), pairs [wrapped_begin, pair_count()) cross a
+  // periodic edge. sigma is s_ij and stiffness 1/s_ij^2, looked up once per build.
   std::vector<std::int32_t> first, second;
   std::vector<double> shift_x, shift_y;
+  std::vector<double> sigma, stiffness;
+  std::size_t wrapped_begin = 0;
 
  private:
   void list_pairs(const ParticleSystem& system);
+  void finish_list();
+
+  struct WrappedPair {
+    std::int32_t i, j;
+    double shift_x, shift_y, sigma;
+  };
+  std::vector<WrappedPair> wrapped_;
 
   double skin_;
   std::uint64_t builds_ = 0;

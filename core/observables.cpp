@@ -45,10 +45,14 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
   // Packing fraction: the area of every disk (walls included) inside each bin.
   for (std::size_t i = 0; i < system.size(); ++i) {
     const double radius = 0.5 * system.diameter[i];
-    const int low = std::max(0, static_cast<int>(std::floor((system.y[i] - radius) / bin_height_)));
-    const int high =
-        std::min(bins_ - 1, static_cast<int>(std::floor((system.y[i] + radius) / bin_height_)));
-    for (int bin = low; bin <= high; ++bin) {
+    const int low = static_cast<int>(std::floor((system.y[i] - radius) / bin_height_));
+    const int high = static_cast<int>(std::floor((system.y[i] + radius) / bin_height_));
+    if (high < 0 || low >= bins_) continue;  // wholly outside the cell
+    if (low == high) {                       // wholly inside one bin
+      sums.area[low] += M_PI * radius * radius;
+      continue;
+    }
+    for (int bin = std::max(low, 0); bin <= std::min(high, bins_ - 1); ++bin) {
       sums.area[bin] += disk_area_below(system.y[i], radius, (bin + 1) * bin_height_) -
                         disk_area_below(system.y[i], radius, bin * bin_height_);
     }

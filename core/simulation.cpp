@@ -15,11 +15,11 @@
 namespace shearflow {
 namespace {
 
-// Observables are accumulated every ~0.1 time units (a divisor of the sample
-// interval), which resolves the fastest motion (collision time ~2) many times over.
+// Observables are accumulated every ~0.2 time units (a divisor of the sample
+// interval), ten times per collision time (~2.2 for small-small pairs).
 std::uint64_t observation_stride(const ExperimentSpec& spec) {
   const std::uint64_t per_sample = spec.steps_per_sample();
-  std::uint64_t stride = std::max<std::uint64_t>(1, std::llround(0.1 / spec.dt));
+  std::uint64_t stride = std::max<std::uint64_t>(1, std::llround(0.2 / spec.dt));
   while (per_sample % stride != 0) --stride;
   return stride;
 }

@@ -15,19 +15,60 @@ namespace {
 constexpr ProfileQuantity kProfiles[] = {ProfileQuantity::VelocityX, ProfileQuantity::VelocityY,
                                          ProfileQuantity::VelocityFluctuation,
                                          ProfileQuantity::PackingFraction};
-constexpr ScalarQuantity kScalars[] = {
-    ScalarQuantity::ShearStress,         ScalarQuantity::ShearStressKinetic,
-    ScalarQuantity::ShearStressConservative, ScalarQuantity::ShearStressDamping,
-    ScalarQuantity::WallStressTop,       ScalarQuantity::WallStressBottom,
-    ScalarQuantity::TopWallDisplacement, ScalarQuantity::Strain,
-    ScalarQuantity::KineticEnergy,       ScalarQuantity::PotentialEnergy,
-    ScalarQuantity::ContactNumber};
+constexpr ScalarQuantity kScalars[] = {ScalarQuantity::ShearStress,
+                                       ScalarQuantity::ShearStressKinetic,
+                                       ScalarQuantity::ShearStressConservative,
+                                       ScalarQuantity::ShearStressDamping,
+                                       ScalarQuantity::WallStressTop,
+                                       ScalarQuantity::WallStressBottom,
+                                       ScalarQuantity::TopWallDisplacement,
+                                       ScalarQuantity::Strain,
+                                       ScalarQuantity::KineticEnergy,
+                                       ScalarQuantity::PotentialEnergy,
+                                       ScalarQuantity::ContactNumber};
 
-ProfileEstimate& profile_slot(EnsembleSample& s, ProfileQuantity q) {
-  return const_cast<ProfileEstimate&>(static_cast<const EnsembleSample&>(s).profile(q));
+// The field of an EnsembleSample (const or not) that holds a quantity.
+template <class E>
+auto& profile_field(E& e, ProfileQuantity quantity) {
+  switch (quantity) {
+    case ProfileQuantity::VelocityX:
+      return e.v_x;
+    case ProfileQuantity::VelocityY:
+      return e.v_y;
+    case ProfileQuantity::VelocityFluctuation:
+      return e.dvy2;
+    case ProfileQuantity::PackingFraction:
+      return e.phi;
+  }
+  throw std::invalid_argument("EnsembleSample: unknown profile quantity");
 }
-Estimate& scalar_slot(EnsembleSample& s, ScalarQuantity q) {
-  return const_cast<Estimate&>(static_cast<const EnsembleSample&>(s).scalar(q));
+template <class E>
+auto& scalar_field(E& e, ScalarQuantity quantity) {
+  switch (quantity) {
+    case ScalarQuantity::ShearStress:
+      return e.shear_stress;
+    case ScalarQuantity::ShearStressKinetic:
+      return e.shear_stress_kinetic;
+    case ScalarQuantity::ShearStressConservative:
+      return e.shear_stress_conservative;
+    case ScalarQuantity::ShearStressDamping:
+      return e.shear_stress_damping;
+    case ScalarQuantity::WallStressTop:
+      return e.wall_stress_top;
+    case ScalarQuantity::WallStressBottom:
+      return e.wall_stress_bottom;
+    case ScalarQuantity::TopWallDisplacement:
+      return e.top_wall_displacement;
+    case ScalarQuantity::Strain:
+      return e.strain;
+    case ScalarQuantity::KineticEnergy:
+      return e.kinetic_energy;
+    case ScalarQuantity::PotentialEnergy:
+      return e.potential_energy;
+    case ScalarQuantity::ContactNumber:
+      return e.contact_number;
+  }
+  throw std::invalid_argument("EnsembleSample: unknown scalar quantity");
 }
 
 // Per-bin running means of profiles that must all have the same bin count.
@@ -37,9 +78,8 @@ struct ProfileAccumulator {
     if (bins.empty()) bins.resize(profile.size());
     if (profile.size() != bins.size()) {
       throw std::invalid_argument(std::string("ensemble: ") + what + " at sample " +
-                                  std::to_string(index) + " has " +
-                                  std::to_string(profile.size()) + " bins, expected " +
-                                  std::to_string(bins.size()));
+                                  std::to_string(index) + " has " + std::to_string(profile.size()) +
+                                  " bins, expected " + std::to_string(bins.size()));
     }
     for (std::size_t b = 0; b < profile.size(); ++b) bins[b].add(profile[b]);
   }
@@ -58,10 +98,14 @@ struct ProfileAccumulator {
 
 const char* profile_name(ProfileQuantity q) {
   switch (q) {
-    case ProfileQuantity::VelocityX: return "v_x";
-    case ProfileQuantity::VelocityY: return "v_y";
-    case ProfileQuantity::VelocityFluctuation: return "dvy2";
-    case ProfileQuantity::PackingFraction: return "phi";
+    case ProfileQuantity::VelocityX:
+      return "v_x";
+    case ProfileQuantity::VelocityY:
+      return "v_y";
+    case ProfileQuantity::VelocityFluctuation:
+      return "dvy2";
+    case ProfileQuantity::PackingFraction:
+      return "phi";
   }
   return "profile";
 }
@@ -70,56 +114,52 @@ const char* profile_name(ProfileQuantity q) {
 
 const std::vector<double>& profile_of(const Sample& sample, ProfileQuantity quantity) {
   switch (quantity) {
-    case ProfileQuantity::VelocityX: return sample.v_x;
-    case ProfileQuantity::VelocityY: return sample.v_y;
-    case ProfileQuantity::VelocityFluctuation: return sample.dvy2;
-    case ProfileQuantity::PackingFraction: return sample.phi;
+    case ProfileQuantity::VelocityX:
+      return sample.v_x;
+    case ProfileQuantity::VelocityY:
+      return sample.v_y;
+    case ProfileQuantity::VelocityFluctuation:
+      return sample.dvy2;
+    case ProfileQuantity::PackingFraction:
+      return sample.phi;
   }
   throw std::invalid_argument("profile_of: unknown quantity");
 }
 
 double scalar_of(const Sample& sample, ScalarQuantity quantity) {
   switch (quantity) {
-    case ScalarQuantity::ShearStress: return sample.shear_stress;
-    case ScalarQuantity::ShearStressKinetic: return sample.shear_stress_kinetic;
-    case ScalarQuantity::ShearStressConservative: return sample.shear_stress_conservative;
-    case ScalarQuantity::ShearStressDamping: return sample.shear_stress_damping;
-    case ScalarQuantity::WallStressTop: return sample.wall_stress_top;
-    case ScalarQuantity::WallStressBottom: return sample.wall_stress_bottom;
-    case ScalarQuantity::TopWallDisplacement: return sample.top_wall_displacement;
-    case ScalarQuantity::Strain: return sample.strain;
-    case ScalarQuantity::KineticEnergy: return sample.kinetic_energy;
-    case ScalarQuantity::PotentialEnergy: return sample.potential_energy;
-    case ScalarQuantity::ContactNumber: return sample.contact_number;
+    case ScalarQuantity::ShearStress:
+      return sample.shear_stress;
+    case ScalarQuantity::ShearStressKinetic:
+      return sample.shear_stress_kinetic;
+    case ScalarQuantity::ShearStressConservative:
+      return sample.shear_stress_conservative;
+    case ScalarQuantity::ShearStressDamping:
+      return sample.shear_stress_damping;
+    case ScalarQuantity::WallStressTop:
+      return sample.wall_stress_top;
+    case ScalarQuantity::WallStressBottom:
+      return sample.wall_stress_bottom;
+    case ScalarQuantity::TopWallDisplacement:
+      return sample.top_wall_displacement;
+    case ScalarQuantity::Strain:
+      return sample.strain;
+    case ScalarQuantity::KineticEnergy:
+      return sample.kinetic_energy;
+    case ScalarQuantity::PotentialEnergy:
+      return sample.potential_energy;
+    case ScalarQuantity::ContactNumber:
+      return sample.contact_number;
   }
   throw std::invalid_argument("scalar_of: unknown quantity");
 }
 
 const ProfileEstimate& EnsembleSample::profile(ProfileQuantity quantity) const {
-  switch (quantity) {
-    case ProfileQuantity::VelocityX: return v_x;
-    case ProfileQuantity::VelocityY: return v_y;
-    case ProfileQuantity::VelocityFluctuation: return dvy2;
-    case ProfileQuantity::PackingFraction: return phi;
-  }
-  throw std::invalid_argument("EnsembleSample::profile: unknown quantity");
+  return profile_field(*this, quantity);
 }
 
 const Estimate& EnsembleSample::scalar(ScalarQuantity quantity) const {
-  switch (quantity) {
-    case ScalarQuantity::ShearStress: return shear_stress;
-    case ScalarQuantity::ShearStressKinetic: return shear_stress_kinetic;
-    case ScalarQuantity::ShearStressConservative: return shear_stress_conservative;
-    case ScalarQuantity::ShearStressDamping: return shear_stress_damping;
-    case ScalarQuantity::WallStressTop: return wall_stress_top;
-    case ScalarQuantity::WallStressBottom: return wall_stress_bottom;
-    case ScalarQuantity::TopWallDisplacement: return top_wall_displacement;
-    case ScalarQuantity::Strain: return strain;
-    case ScalarQuantity::KineticEnergy: return kinetic_energy;
-    case ScalarQuantity::PotentialEnergy: return potential_energy;
-    case ScalarQuantity::ContactNumber: return contact_number;
-  }
-  throw std::invalid_argument("EnsembleSample::scalar: unknown quantity");
+  return scalar_field(*this, quantity);
 }
 
 std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sample>>& seeds) {
@@ -154,12 +194,12 @@ std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sampl
     e.time = acc.time;
     e.seeds = acc.seeds;
     for (std::size_t p = 0; p < std::size(kProfiles); ++p) {
-      ProfileEstimate& slot = profile_slot(e, kProfiles[p]);
+      ProfileEstimate& slot = profile_field(e, kProfiles[p]);
       slot = acc.profiles[p].estimate();
       slot.count = acc.seeds;
     }
     for (std::size_t s = 0; s < std::size(kScalars); ++s) {
-      scalar_slot(e, kScalars[s]) = acc.scalars[s].estimate();
+      scalar_field(e, kScalars[s]) = acc.scalars[s].estimate();
     }
     result.push_back(std::move(e));
   }
@@ -171,6 +211,28 @@ std::vector<double> times_of(const std::vector<EnsembleSample>& ensemble) {
   times.reserve(ensemble.size());
   for (const auto& e : ensemble) times.push_back(e.time);
   return times;
+}
+
+std::vector<double> times_of(const std::vector<Sample>& samples) {
+  std::vector<double> times;
+  times.reserve(samples.size());
+  for (const auto& s : samples) times.push_back(s.time);
+  return times;
+}
+
+std::vector<double> scalar_series(const std::vector<EnsembleSample>& ensemble,
+                                  ScalarQuantity quantity) {
+  std::vector<double> values;
+  values.reserve(ensemble.size());
+  for (const auto& e : ensemble) values.push_back(e.scalar(quantity).mean);
+  return values;
+}
+
+std::vector<double> scalar_series(const std::vector<Sample>& samples, ScalarQuantity quantity) {
+  std::vector<double> values;
+  values.reserve(samples.size());
+  for (const auto& s : samples) values.push_back(scalar_of(s, quantity));
+  return values;
 }
 
 ProfileEstimate time_average_profile(const std::vector<EnsembleSample>& ensemble,
@@ -212,8 +274,8 @@ ProfileEstimate time_average_profile(const std::vector<std::vector<Sample>>& see
   return result;
 }
 
-Estimate time_average_scalar(const std::vector<std::vector<Sample>>& seeds,
-                             ScalarQuantity quantity, const TimeWindow& window) {
+Estimate time_average_scalar(const std::vector<std::vector<Sample>>& seeds, ScalarQuantity quantity,
+                             const TimeWindow& window) {
   RunningMean over_seeds;
   for (const auto& seed : seeds) {
     RunningMean over_time;

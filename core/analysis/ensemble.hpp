@@ -54,8 +54,13 @@ struct EnsembleSample {
 // bin count.
 std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sample>>& seeds);
 
-// Sample times of an ensemble series.
+// Sample times and one scalar of a series (ensemble means, or one seed's samples), e.g.
+// to feed time_average (batch means) with <sigma_xy>(t).
 std::vector<double> times_of(const std::vector<EnsembleSample>& ensemble);
+std::vector<double> times_of(const std::vector<Sample>& samples);
+std::vector<double> scalar_series(const std::vector<EnsembleSample>& ensemble,
+                                  ScalarQuantity quantity);
+std::vector<double> scalar_series(const std::vector<Sample>& samples, ScalarQuantity quantity);
 
 // Time average over a window of the ensemble-mean profile: the plain mean over the
 // ensemble samples inside the window. standard_error is the scatter of those means
@@ -74,7 +79,7 @@ ProfileEstimate time_average_profile(const std::vector<std::vector<Sample>>& see
 
 // The same for a scalar, e.g. <sigma_xy>_t over seeds (Figs. 10, 11). With no sample in
 // the window: count 0 and NaN mean. For a single long run use time_average (batch means).
-Estimate time_average_scalar(const std::vector<std::vector<Sample>>& seeds,
-                             ScalarQuantity quantity, const TimeWindow& window);
+Estimate time_average_scalar(const std::vector<std::vector<Sample>>& seeds, ScalarQuantity quantity,
+                             const TimeWindow& window);
 
 }  // namespace shearflow::analysis

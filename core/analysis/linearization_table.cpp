@@ -147,9 +147,9 @@ LinearizationTable linearization_table(const std::vector<LinearizationRun>& runs
   for (std::size_t i = 0; i < runs.size(); ++i) {
     table.rows[i].t_l_error = spread(t_l_draws[i]);
     table.rows[i].reached_fraction =
-        options.resamples == 0 ? 0.0
-                               : static_cast<double>(t_l_draws[i].size()) /
-                                     static_cast<double>(options.resamples);
+        options.resamples == 0
+            ? 0.0
+            : static_cast<double>(t_l_draws[i].size()) / static_cast<double>(options.resamples);
   }
   if (table.fit) {
     table.fit->resamples = beta.size();

@@ -33,8 +33,8 @@ struct LinearizationTableOptions {
 struct LinearizationRow {
   double u = 0.0;
   std::size_t seeds = 0;
-  std::optional<double> t_l;   // from the ensemble of all seeds; nullopt: not reached
-  double t_l_error = 0.0;      // bootstrap standard deviation (NaN if < 2 resamples reached)
+  std::optional<double> t_l;      // from the ensemble of all seeds; nullopt: not reached
+  double t_l_error = 0.0;         // bootstrap standard deviation (NaN if < 2 resamples reached)
   double reached_fraction = 0.0;  // share of resamples in which t_l was reached
 };
 

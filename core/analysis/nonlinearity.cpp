@@ -55,14 +55,14 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
   const std::size_t bins = mean_v_x.front().size();
   for (std::size_t i = 0; i < mean_v_x.size(); ++i) {
     if (mean_v_x[i].size() != bins) {
-      throw std::invalid_argument("degree_of_nonlinearity: profile " + std::to_string(i) +
-                                  " has " + std::to_string(mean_v_x[i].size()) +
-                                  " bins, expected " + std::to_string(bins));
+      throw std::invalid_argument("degree_of_nonlinearity: profile " + std::to_string(i) + " has " +
+                                  std::to_string(mean_v_x[i].size()) + " bins, expected " +
+                                  std::to_string(bins));
     }
   }
   NonlinearityCurve curve;
-  curve.reference_window = options.reference_window.value_or(
-      late_window(time, options.reference_fraction));
+  curve.reference_window =
+      options.reference_window.value_or(late_window(time, options.reference_fraction));
   central_bins(bins, options.excluded_bins, curve.first_bin, curve.last_bin);
 
   curve.reference_v_x.assign(bins, 0.0);

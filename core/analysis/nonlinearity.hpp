@@ -32,8 +32,8 @@ struct NonlinearityOptions {
 // <Delta(t)>_y against t, with what it was measured against.
 struct NonlinearityCurve {
   std::vector<double> time;
-  std::vector<double> delta;        // <Delta(t)>_y
-  std::vector<std::size_t> seeds;   // seeds behind <v_x(y,t)> at each time
+  std::vector<double> delta;       // <Delta(t)>_y
+  std::vector<std::size_t> seeds;  // seeds behind <v_x(y,t)> at each time
   TimeWindow reference_window;
   std::vector<double> reference_v_x;  // <v_x(y)>_t per bin
   std::size_t first_bin = 0;          // central bins averaged: [first_bin, last_bin)
@@ -65,8 +65,7 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<EnsembleSample>& ense
 // bound); std::nullopt ("not reached") when the last sample is not below threshold.
 // "Stays below" can only be judged over the samples so far: a live run may still cross.
 std::optional<double> linearization_time(const std::vector<double>& time,
-                                         const std::vector<double>& delta,
-                                         double threshold = 0.05);
+                                         const std::vector<double>& delta, double threshold = 0.05);
 // From a curve: also "not reached" when t_l falls inside the reference window, since the
 // reference must lie after the evolution has ended (a run too short for its window,
 // where Delta is small only because the profile is compared with itself).

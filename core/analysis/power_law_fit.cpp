@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -42,7 +43,7 @@ double normal(std::mt19937_64& rng) {
   constexpr double kScale = 0x1.0p-53;
   const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * kScale;
   const double u2 = static_cast<double>(rng() >> 11) * kScale;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 }  // namespace

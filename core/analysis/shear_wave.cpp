@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -42,11 +43,12 @@ std::vector<TransverseCurrentMode> transverse_current_spectra(
 
   std::vector<TransverseCurrentMode> result;
   for (int n : options.modes) {
-    if (n < 1) throw std::invalid_argument("transverse current: mode n = " + std::to_string(n) +
-                                           " is not a positive integer");
+    if (n < 1)
+      throw std::invalid_argument("transverse current: mode n = " + std::to_string(n) +
+                                  " is not a positive integer");
     TransverseCurrentMode mode;
     mode.n = n;
-    mode.k = 2.0 * M_PI * n / L_x;
+    mode.k = 2.0 * std::numbers::pi * n / L_x;
 
     // j_perp(k, t) = sum_l v_{l,y} exp(-i k x_l) per frame.
     std::vector<std::complex<double>> current(frames);
@@ -73,13 +75,13 @@ std::vector<TransverseCurrentMode> transverse_current_spectra(
     std::vector<double> tapered(max_lag + 1);
     for (std::size_t m = 0; m <= max_lag; ++m) {
       const double w = options.hann_window
-                           ? 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(m) /
+                           ? 0.5 * (1.0 + std::cos(std::numbers::pi * static_cast<double>(m) /
                                                    static_cast<double>(max_lag + 1)))
                            : 1.0;
       tapered[m] = w * mode.correlation[m];
     }
     const std::size_t grid = oversampling * max_lag + 1;
-    const double nyquist = M_PI / frame_interval;
+    const double nyquist = std::numbers::pi / frame_interval;
     mode.frequency.resize(grid);
     mode.spectrum.resize(grid);
     for (std::size_t j = 0; j < grid; ++j) {
@@ -98,8 +100,8 @@ std::vector<TransverseCurrentMode> transverse_current_spectra(
 
     std::size_t best = 0;
     for (std::size_t j = 1; j + 1 < grid; ++j) {
-      const bool local_max = mode.spectrum[j] > mode.spectrum[j - 1] &&
-                             mode.spectrum[j] >= mode.spectrum[j + 1];
+      const bool local_max =
+          mode.spectrum[j] > mode.spectrum[j - 1] && mode.spectrum[j] >= mode.spectrum[j + 1];
       if (local_max && (best == 0 || mode.spectrum[j] > mode.spectrum[best])) best = j;
     }
     if (best != 0) {
@@ -148,20 +150,20 @@ double areal_mass_density(double total_mass, double area) {
 
 double shear_wave_speed_from_modulus(double shear_modulus, double density) {
   if (!(shear_modulus >= 0.0)) {
-    throw std::invalid_argument("shear_wave_speed_from_modulus: G = " +
-                                std::to_string(shear_modulus) + " is negative");
+    throw std::invalid_argument(
+        "shear_wave_speed_from_modulus: G = " + std::to_string(shear_modulus) + " is negative");
   }
   if (!(density > 0.0)) {
-    throw std::invalid_argument("shear_wave_speed_from_modulus: rho = " +
-                                std::to_string(density) + " is not positive");
+    throw std::invalid_argument("shear_wave_speed_from_modulus: rho = " + std::to_string(density) +
+                                " is not positive");
   }
   return std::sqrt(shear_modulus / density);
 }
 
 double shear_wave_transit_time(double L_y, double shear_wave_speed) {
   if (!(shear_wave_speed > 0.0)) {
-    throw std::invalid_argument("shear_wave_transit_time: u_s = " +
-                                std::to_string(shear_wave_speed) + " is not positive");
+    throw std::invalid_argument(
+        "shear_wave_transit_time: u_s = " + std::to_string(shear_wave_speed) + " is not positive");
   }
   return 2.0 * L_y / shear_wave_speed;
 }

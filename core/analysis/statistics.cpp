@@ -92,8 +92,8 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
   if (y.size() != n || (!weights.empty() && weights.size() != n)) {
     throw std::invalid_argument("fit_line: x, y and weights differ in length");
   }
-  if (n < 2) throw std::invalid_argument("fit_line: needs at least 2 points, got " +
-                                         std::to_string(n));
+  if (n < 2)
+    throw std::invalid_argument("fit_line: needs at least 2 points, got " + std::to_string(n));
   double sw = 0.0, sx = 0.0, sy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
@@ -135,7 +135,8 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
 
 LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y) {
   const std::size_t n = x.size();
-  if (y.size() != n) throw std::invalid_argument("fit_line_through_origin: x and y differ in length");
+  if (y.size() != n)
+    throw std::invalid_argument("fit_line_through_origin: x and y differ in length");
   if (n == 0) throw std::invalid_argument("fit_line_through_origin: no points");
   double sxx = 0.0, sxy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {

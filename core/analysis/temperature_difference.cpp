@@ -16,9 +16,8 @@ Estimate temperature_difference(const ProfileEstimate& dvy2, Wall hot,
   const std::size_t bins = dvy2.mean.size();
   const bool with_errors = !dvy2.standard_error.empty();
   if (with_errors && dvy2.standard_error.size() != bins) {
-    throw std::invalid_argument("temperature_difference: " + std::to_string(bins) +
-                                " bins but " + std::to_string(dvy2.standard_error.size()) +
-                                " standard errors");
+    throw std::invalid_argument("temperature_difference: " + std::to_string(bins) + " bins but " +
+                                std::to_string(dvy2.standard_error.size()) + " standard errors");
   }
   const std::size_t per_side = options.bins_per_side;
   if (per_side == 0) throw std::invalid_argument("temperature_difference: bins_per_side is 0");

@@ -31,7 +31,7 @@ struct TemperatureDifferenceOptions {
 // the profile's count. Throws std::invalid_argument when the two groups would overlap or
 // the lengths differ.
 Estimate temperature_difference(const ProfileEstimate& dvy2, Wall hot,
-                                 const TemperatureDifferenceOptions& options = {});
+                                const TemperatureDifferenceOptions& options = {});
 double temperature_difference(const std::vector<double>& dvy2, Wall hot,
                               const TemperatureDifferenceOptions& options = {});
 

@@ -45,8 +45,8 @@ YieldTrial next_yield_trial(const std::vector<YieldRun>& runs, const YieldSearch
                                 std::to_string(options.initial_stress) + " is not positive");
   }
   if (!(options.expansion > 1.0)) {
-    throw std::invalid_argument("next_yield_trial: expansion = " +
-                                std::to_string(options.expansion) + " is not above 1");
+    throw std::invalid_argument(
+        "next_yield_trial: expansion = " + std::to_string(options.expansion) + " is not above 1");
   }
   const YieldStressEstimate estimate = yield_stress(runs, options.strain_threshold);
   std::vector<double> undecided;

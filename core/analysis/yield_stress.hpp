@@ -32,8 +32,7 @@ struct YieldStressEstimate {
   bool consistent = true;
 };
 
-YieldStressEstimate yield_stress(const std::vector<YieldRun>& runs,
-                                 double strain_threshold = 10.0);
+YieldStressEstimate yield_stress(const std::vector<YieldRun>& runs, double strain_threshold = 10.0);
 
 // What the bisection proposes next.
 enum class YieldSearchState {
