@@ -1,0 +1,168 @@
+#include <gtest/gtest.h>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "json/spec_json.hpp"
+#include "server_test_support.hpp"
+#include "sha256.hpp"
+#include "sweep_expansion.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+// The message of the std::invalid_argument that `request` raises, or "" if none.
+std::string rejection(const json& request) {
+  try {
+    expand_sweep(request);
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(Sha256, MatchesTheFipsTestVectors) {
+  EXPECT_EQ(sha256_hex(std::string_view("")),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex(std::string_view("abc")),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex(std::string_view(
+                "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq")),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(sha256_hex(std::string(1000000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(SweepExpansion, MakesOneJobPerGridPointAndSeed) {
+  json request = testing::small_sweep();
+  request["grid"]["phi"] = {0.8, 0.85, 0.9};
+  const ExpandedSweep sweep = expand_sweep(request);
+  EXPECT_EQ(sweep.jobs.size(), 2u * 3u * 2u);
+  std::set<std::string> points;
+  for (const SweepJob& job : sweep.jobs) {
+    points.insert(std::to_string(job.spec.u) + "/" + std::to_string(job.spec.phi) + "/" +
+                  std::to_string(job.spec.seed));
+  }
+  EXPECT_EQ(points.size(), sweep.jobs.size());
+}
+
+TEST(SweepExpansion, VariesSeedsSlowestSoEveryPointGetsAFirstSeedEarly) {
+  const ExpandedSweep sweep = expand_sweep(testing::small_sweep());
+  ASSERT_EQ(sweep.jobs.size(), 4u);
+  EXPECT_EQ(sweep.jobs[0].spec.seed, 1u);
+  EXPECT_EQ(sweep.jobs[1].spec.seed, 1u);
+  EXPECT_EQ(sweep.jobs[2].spec.seed, 2u);
+  EXPECT_DOUBLE_EQ(sweep.jobs[0].spec.u, 0.1);
+  EXPECT_DOUBLE_EQ(sweep.jobs[1].spec.u, 0.2);
+}
+
+TEST(SweepExpansion, AnEmptyGridIsTheBasePointAlone) {
+  json request = testing::small_sweep();
+  request.erase("grid");
+  request["seeds"] = json::array({7});
+  const ExpandedSweep sweep = expand_sweep(request);
+  ASSERT_EQ(sweep.jobs.size(), 1u);
+  EXPECT_EQ(sweep.jobs[0].spec.seed, 7u);
+  EXPECT_DOUBLE_EQ(sweep.jobs[0].spec.phi, 0.85);
+}
+
+TEST(SweepExpansion, SeedsNMeansOneToN) {
+  json request = testing::small_sweep();
+  request["seeds"] = 3;
+  request.erase("grid");
+  const ExpandedSweep sweep = expand_sweep(request);
+  ASSERT_EQ(sweep.jobs.size(), 3u);
+  EXPECT_EQ(sweep.jobs[0].spec.seed, 1u);
+  EXPECT_EQ(sweep.jobs[2].spec.seed, 3u);
+}
+
+TEST(SweepExpansion, JobIdIsTheHashOfTheCanonicalSpec) {
+  const ExpandedSweep sweep = expand_sweep(testing::small_sweep());
+  for (const SweepJob& job : sweep.jobs) {
+    EXPECT_EQ(job.canonical, canonical_spec(job.spec));
+    EXPECT_EQ(job.id, sha256_hex(job.canonical).substr(0, 16));
+  }
+}
+
+TEST(SweepExpansion, TheSameSweepGivesTheSameIds) {
+  const ExpandedSweep first = expand_sweep(testing::small_sweep());
+  json reordered = testing::small_sweep();
+  reordered["base"]["u"] = 0.0;  // overridden by the grid
+  reordered["base"]["b_n"] = 0.0375;  // the default, spelled out
+  const ExpandedSweep second = expand_sweep(reordered);
+  ASSERT_EQ(first.jobs.size(), second.jobs.size());
+  for (std::size_t i = 0; i < first.jobs.size(); ++i) EXPECT_EQ(first.jobs[i].id, second.jobs[i].id);
+}
+
+TEST(SweepExpansion, FloatsThatPrintAlikeNameOneJob) {
+  json a = testing::small_sweep();
+  a["grid"]["u"] = {0.3};
+  json b = testing::small_sweep();
+  b["grid"]["u"] = {0.1 + 0.2};
+  EXPECT_EQ(expand_sweep(a).jobs[0].id, expand_sweep(b).jobs[0].id);
+}
+
+TEST(SweepExpansion, DuplicatePointsBecomeOneJob) {
+  json request = testing::small_sweep();
+  request["grid"]["u"] = {0.1, 0.1};
+  EXPECT_EQ(expand_sweep(request).jobs.size(), 2u);  // one point, two seeds
+}
+
+TEST(SweepExpansion, RefusesGridKeysThatAreNotSpecKeys) {
+  json request = testing::small_sweep();
+  request["grid"]["velocity"] = {1.0};
+  const std::string message = rejection(request);
+  EXPECT_NE(message.find("grid.velocity"), std::string::npos) << message;
+}
+
+TEST(SweepExpansion, RefusesSeedInTheGrid) {
+  json request = testing::small_sweep();
+  request["grid"]["seed"] = {1, 2};
+  EXPECT_NE(rejection(request).find("seeds"), std::string::npos);
+}
+
+TEST(SweepExpansion, NamesTheGridPointOfAnInvalidSpec) {
+  json request = testing::small_sweep();
+  request["grid"]["u"] = {0.1, 42.0};
+  const std::string message = rejection(request);
+  EXPECT_NE(message.find("\"u\":42"), std::string::npos) << message;
+  EXPECT_NE(message.find("'u'"), std::string::npos) << message;
+}
+
+TEST(SweepExpansion, RefusesMalformedRequests) {
+  json no_name = testing::small_sweep();
+  no_name.erase("name");
+  EXPECT_NE(rejection(no_name).find("'name'"), std::string::npos);
+
+  json bad_seeds = testing::small_sweep();
+  bad_seeds["seeds"] = 0;
+  EXPECT_NE(rejection(bad_seeds).find("'seeds'"), std::string::npos);
+
+  json negative_seed = testing::small_sweep();
+  negative_seed["seeds"] = {1, -2};
+  EXPECT_NE(rejection(negative_seed).find("seeds[1]"), std::string::npos);
+
+  json both = testing::small_sweep();
+  both["base"]["seed"] = 3;
+  EXPECT_NE(rejection(both).find("base.seed"), std::string::npos);
+
+  json empty_values = testing::small_sweep();
+  empty_values["grid"]["u"] = json::array();
+  EXPECT_NE(rejection(empty_values).find("grid.u"), std::string::npos);
+
+  json unknown = testing::small_sweep();
+  unknown["priority"] = 1;
+  EXPECT_NE(rejection(unknown).find("priority"), std::string::npos);
+
+  json too_many = testing::small_sweep();
+  too_many["seeds"] = 100000;
+  EXPECT_NE(rejection(too_many).find("exceeds"), std::string::npos);
+
+  EXPECT_FALSE(rejection(json::array()).empty());
+}
+
+}  // namespace
+}  // namespace shearflow
