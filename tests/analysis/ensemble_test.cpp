@@ -59,6 +59,18 @@ TEST_F(EnsembleAverage, AveragesEachIndexOverTheSeedsThatHaveIt) {
   EXPECT_NEAR(ensemble[1].profile(ProfileQuantity::PackingFraction).mean[1], 0.8, 1e-14);
 }
 
+TEST_F(EnsembleAverage, ScalarSeriesFeedsTheTimeAverage) {
+  const auto ensemble = ensemble_average(seeds);
+  const auto stress = scalar_series(ensemble, ScalarQuantity::ShearStress);
+  ASSERT_EQ(stress.size(), 2u);
+  EXPECT_NEAR(stress[1], 4.0, 1e-14);
+  const Estimate mean = time_average(times_of(ensemble), stress, {0.0, 20.0});
+  EXPECT_NEAR(mean.mean, 3.0, 1e-14);  // (2 + 4) / 2
+  EXPECT_EQ(mean.count, 2u);
+  EXPECT_EQ(scalar_series(seeds[0], ScalarQuantity::ShearStress), (std::vector<double>{1.0, 3.0}));
+  EXPECT_EQ(times_of(seeds[0]), (std::vector<double>{10.0, 20.0}));
+}
+
 TEST_F(EnsembleAverage, SingleSeedHasNaNStandardError) {
   const auto ensemble = ensemble_average({seeds[2]});
   ASSERT_EQ(ensemble.size(), 1u);
@@ -90,7 +102,8 @@ TEST_F(EnsembleAverage, TimeAveragesOverAWindow) {
       time_average_profile(seeds, ProfileQuantity::VelocityX, {0.0, 20.0});
   EXPECT_NEAR(over_seeds.mean[1], 14.0 / 3.0, 1e-14);
   const double sd = std::sqrt(((3 - 14.0 / 3) * (3 - 14.0 / 3) + (5 - 14.0 / 3) * (5 - 14.0 / 3) +
-                               (6 - 14.0 / 3) * (6 - 14.0 / 3)) / 2.0);
+                               (6 - 14.0 / 3) * (6 - 14.0 / 3)) /
+                              2.0);
   EXPECT_NEAR(over_seeds.standard_error[1], sd / std::sqrt(3.0), 1e-14);
   EXPECT_EQ(over_seeds.count, 3u);
 

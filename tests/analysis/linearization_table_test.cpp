@@ -32,7 +32,8 @@ class LinearizationTableTest : public ::testing::Test {
       run.u = u;
       for (int s = 0; s < 16; ++s) {
         const double seed_tau = tau * (1.0 + 0.05 * gauss(rng));
-        run.seeds.push_back(relaxing_seed(u, seed_tau, kD0, kBins, tau / 25.0, 12.0 * tau, 0.01, rng));
+        run.seeds.push_back(
+            relaxing_seed(u, seed_tau, kD0, kBins, tau / 25.0, 12.0 * tau, 0.01, rng));
       }
       runs.push_back(std::move(run));
       expected_t_l.push_back(t_l);

@@ -12,7 +12,9 @@ namespace {
 const std::vector<double> kU = {0.00727, 0.0145, 0.0364, 0.0727, 0.145, 0.364, 0.727};
 constexpr double kTs = 470.0, kA = 4000.0, kUl = 0.004, kBeta = 0.48;
 
-double eq6(double u) { return kTs + kA * std::pow(u - kUl, kBeta); }
+double eq6(double u) {
+  return kTs + kA * std::pow(u - kUl, kBeta);
+}
 
 TEST(PowerLawFit, RecoversExactEquation6) {
   std::vector<double> t_l;
@@ -44,8 +46,7 @@ TEST(PowerLawFit, LeavesOutPointsAtOrBelowTs) {
 }
 
 TEST(PowerLawFit, RejectsTooFewPointsAndABadBound) {
-  EXPECT_THROW(fit_linearization_power_law({0.1, 0.2}, {600.0, 700.0}, kTs),
-               std::invalid_argument);
+  EXPECT_THROW(fit_linearization_power_law({0.1, 0.2}, {600.0, 700.0}, kTs), std::invalid_argument);
   PowerLawFitOptions options;
   options.u_l_min = 0.01;
   std::vector<double> t_l;

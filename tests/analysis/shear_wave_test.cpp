@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 namespace shearflow::analysis {
@@ -22,7 +23,7 @@ TEST(ShearWaveSpeed, TransverseWaveOnAChainGivesItsSpeed) {
       const double xl = L_x * static_cast<double>(l) / static_cast<double>(particles);
       double v = 0.0;
       for (int n = 1; n <= 3; ++n) {
-        const double k = 2.0 * M_PI * n / L_x;
+        const double k = 2.0 * std::numbers::pi * n / L_x;
         v += amplitude[n - 1] * std::sin(k * xl - c * k * t + phase[n - 1]);
       }
       x[f].push_back(xl);
@@ -103,8 +104,7 @@ TEST_F(TriangularLattice, AffineShearEnergyGivesTheAnalyticModulus) {
 
   const double rho = areal_mass_density(kM * x.size(), L_x * L_y);
   EXPECT_NEAR(rho, 2.0 * kM / (std::sqrt(3.0) * kA * kA), 1e-12);
-  EXPECT_NEAR(shear_wave_speed_from_modulus(G, rho), kA * std::sqrt(3.0 * kK / (8.0 * kM)),
-              1e-3);
+  EXPECT_NEAR(shear_wave_speed_from_modulus(G, rho), kA * std::sqrt(3.0 * kK / (8.0 * kM)), 1e-3);
 }
 
 TEST_F(TriangularLattice, TransverseCurrentDispersionMatchesSqrtGOverRho) {
