@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Unit tests mirror the folders: tests/core, tests/server, tests/worker; each
-# folder's *_test.cpp files become one executable.
+# folder's *_test.cpp files become one executable. Test suites named Slow* carry the
+# ctest label "slow" instead of the folder label (ctest -LE slow skips them).
 function(shearflow_test_folder folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(sources)
@@ -11,7 +12,10 @@ function(shearflow_test_folder folder)
     target_compile_definitions(${folder}_tests PRIVATE
       SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
       SHEARFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+    gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Slow*"
+      PROPERTIES LABELS ${folder})
+    gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "Slow*"
+      PROPERTIES LABELS slow)
   endif()
 endfunction()
 
