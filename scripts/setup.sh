@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages shearflow needs (only those missing) and builds it.
+# Usage: scripts/setup.sh [BUILD_DIR]   (default: build; run as root or with sudo)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR=${1:-${BUILD_DIR:-build}}
+
+# Why each package is here: see README.md, "Dependencies".
+PACKAGES=(
+  cmake g++ make pkg-config      # the build
+  libeigen3-dev                  # core: small fixed-size vector algebra in the analysis fits
+  libsqlite3-dev sqlite3         # server: the embedded event store (sqlite3 CLI for tests)
+  nlohmann-json3-dev             # JSON at the edges (specs, samples, HTTP bodies)
+  libcpp-httplib-dev             # HTTP server and client (server, worker, CLI)
+  libgtest-dev libgmock-dev      # unit and integration tests
+  libbenchmark-dev               # micro-benchmarks
+  lammps                         # the peer that `shearflow bench` runs against
+)
+
+missing=()
+for package in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+fi
+
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD_DIR" -j"$(nproc)"
+echo "setup: built into $BUILD_DIR/bin"
