@@ -2,7 +2,10 @@
 
 #include <httplib.h>
 
+#include <atomic>
 #include <charconv>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -126,6 +129,9 @@ struct HttpApi::Impl {
   TokenAuth auth;
   HttpApiOptions options;
   httplib::Server server;
+  std::atomic<bool> serving{false};
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> serve_returned{false};
   std::mutex responses_mutex;
   std::map<int, std::int64_t> responses;  // by status code, for /metrics
 
@@ -381,10 +387,21 @@ int HttpApi::bind(const std::string& host, int port) {
   return port;
 }
 
-void HttpApi::serve() { impl_->server.listen_after_bind(); }
+void HttpApi::serve() {
+  impl_->serving = true;
+  if (!impl_->stop_requested) impl_->server.listen_after_bind();
+  impl_->serve_returned = true;
+}
 
 void HttpApi::stop() {
-  if (impl_) impl_->server.stop();
+  if (!impl_) return;
+  impl_->stop_requested = true;
+  if (!impl_->serving) return;  // serve() will see stop_requested and return at once
+  // httplib's stop() does nothing before its accept loop runs: repeat until serve() ends.
+  while (!impl_->serve_returned) {
+    impl_->server.stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 }  // namespace shearflow

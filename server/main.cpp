@@ -1,4 +1,5 @@
 // shearflow-server: parses flags and wires the store, the lease sweeper and the HTTP API.
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -6,6 +7,7 @@
 #include <iostream>
 #include <optional>
 #include <pthread.h>
+#include <unistd.h>
 #include <string>
 #include <thread>
 
@@ -137,16 +139,18 @@ int main(int argc, char** argv) {
     shearflow::HttpApi api(store, meter, std::move(auth), {flags.web_root});
     const int port = api.bind(flags.host, flags.port);
     shearflow::LeaseSweeper sweeper(store, std::min(1.0, flags.lease_seconds / 4.0));
+    std::atomic<bool> signalled{false};
     std::thread signal_waiter([&] {
       int received = 0;
       sigwait(&signals, &received);
+      if (signalled.exchange(true)) return;  // woken by main below
       std::cerr << "shearflow-server: signal " << received << ", stopping" << std::endl;
       api.stop();
     });
     std::cout << "listening on http://" << flags.host << ":" << port << std::endl;
     api.serve();
-    // serve() also returns if listening failed; wake the signal thread so it can end.
-    pthread_kill(signal_waiter.native_handle(), SIGTERM);
+    // serve() also returns if the accept loop failed; wake the signal thread so it ends.
+    if (!signalled.exchange(true)) kill(getpid(), SIGTERM);
     signal_waiter.join();
     return 0;
   } catch (const std::exception& error) {
