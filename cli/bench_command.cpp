@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <regex>
@@ -400,6 +401,62 @@ CheckRow compare(const ParticleSystem& system, const Frame& frame) {
   return row;
 }
 
+struct Restitution {
+  std::string pair;  // "small-small", "small-large", "large-large"
+  double lammps = 0.0;
+  double analytic = 0.0;
+};
+
+// Head-on binary collisions in LAMMPS with the bench's pair coefficients: three
+// far-apart pairs approaching at relative speed 1; e = separation speed afterwards.
+// The analytic value is that of the damped oscillator with m_eff = 1/2, k = 1/s^2:
+// e = exp(-gamma pi / omega), gamma = b_n / (2 m_eff), omega^2 = k / m_eff - gamma^2.
+std::vector<Restitution> lammps_restitution(const std::string& binary, const fs::path& directory,
+                                            const LammpsRunSpec& bench_run) {
+  const double diameters[3][2] = {{kSmallDiameter, kSmallDiameter},
+                                  {kSmallDiameter, kLargeDiameter},
+                                  {kLargeDiameter, kLargeDiameter}};
+  ParticleSystem pairs;
+  pairs.box_x = 40.0;
+  pairs.y_low = 0.0;
+  pairs.box_y = 60.0;
+  pairs.periodic_y = false;
+  pairs.resize(6);
+  for (int k = 0; k < 3; ++k) {
+    const double contact = 0.5 * (diameters[k][0] + diameters[k][1]);
+    for (int m = 0; m < 2; ++m) {
+      const int i = 2 * k + m;
+      pairs.x[i] = 10.0 + m * (contact + 0.055);  // contact begins mid-step
+      pairs.y[i] = 10.0 + 20.0 * k;
+      pairs.vx[i] = m == 0 ? 0.5 : -0.5;
+      pairs.diameter[i] = diameters[k][m];
+    }
+  }
+  {
+    std::ofstream out(directory / "collisions.data", std::ios::binary | std::ios::trunc);
+    write_lammps_data(out, pairs);
+  }
+  LammpsRunSpec run = bench_run;
+  run.data_file = "collisions.data";
+  run.runs = {1000};  // t = 10: several collision times (~2.2) after contact
+  run.dump_every = 1000;
+  write_text(directory / "in.collisions", lammps_input(run));
+  run_lammps(binary, directory, "in.collisions");
+  const std::vector<Frame> frames = read_dump(directory / "trajectory.dump", pairs.size());
+  if (frames.empty()) throw std::runtime_error("LAMMPS collisions: no dump frame");
+  const Frame& last = frames.back();
+  const char* names[3] = {"small-small", "small-large", "large-large"};
+  std::vector<Restitution> result;
+  for (int k = 0; k < 3; ++k) {
+    const double contact = 0.5 * (diameters[k][0] + diameters[k][1]);
+    const double gamma = bench_run.b_n;  // b_n / (2 m_eff), m_eff = 1/2
+    const double omega = std::sqrt(2.0 / (contact * contact) - gamma * gamma);
+    result.push_back({names[k], last.vx[2 * k + 1] - last.vx[2 * k],
+                      std::exp(-gamma * std::numbers::pi / omega)});
+  }
+  return result;
+}
+
 struct BenchResult {
   std::size_t particles = 0, bulk = 0, bottom_wall = 0, top_wall = 0;
   double prepare_seconds = 0.0;
@@ -409,6 +466,7 @@ struct BenchResult {
   std::string lammps_version;
   std::vector<double> lammps_seconds;  // LAMMPS' loop time, one per repeat
   std::vector<CheckRow> check;
+  std::vector<Restitution> restitution;
 };
 
 double particle_steps_per_second(std::size_t particles, std::uint64_t steps, double seconds) {
@@ -469,6 +527,7 @@ int bench_command(int argc, char** argv) {
     std::map<std::uint64_t, const Frame*> by_step;
     for (const Frame& frame : frames) by_step[frame.step] = &frame;
     if (by_step.count(0)) result.check.push_back(compare(system, *by_step[0]));
+    result.restitution = lammps_restitution(*result.lammps_binary, workdir.path(), lammps_run);
     for (std::uint64_t done = 0; done < options.check_steps;) {
       const std::uint64_t chunk = std::min(every, options.check_steps - done);
       done += simulation.advance(chunk, count_samples);
@@ -557,6 +616,11 @@ int bench_command(int argc, char** argv) {
                         {"max_velocity_difference", row.max_velocity_difference}});
       }
       report["check"] = rows;
+      nlohmann::json restitution = nlohmann::json::object();
+      for (const Restitution& row : result.restitution) {
+        restitution[row.pair] = {{"lammps", row.lammps}, {"analytic", row.analytic}};
+      }
+      report["lammps_restitution"] = restitution;
     }
     std::printf("%s\n", report.dump(2).c_str());
     return 0;
@@ -587,6 +651,11 @@ int bench_command(int argc, char** argv) {
       std::printf("%8llu %14.8g %14.8g %12.3g %12.3g\n", static_cast<unsigned long long>(row.step),
                   row.kinetic_energy_ours, row.kinetic_energy_lammps, row.max_position_difference,
                   row.max_velocity_difference);
+    }
+    std::printf("\nLAMMPS binary collisions (relative speed 1, b_n %g):\n", spec.b_n);
+    for (const Restitution& row : result.restitution) {
+      std::printf("  %-12s e = %.5f (damped oscillator %.5f)\n", row.pair.c_str(), row.lammps,
+                  row.analytic);
     }
   } else if (options.check) {
     std::printf("trajectory check skipped: LAMMPS is missing\n");
