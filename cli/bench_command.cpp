@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -271,21 +272,37 @@ void run_lammps(const std::string& binary, const fs::path& directory, const std:
 }
 
 struct LoopTime {
-  double seconds = 0.0;
+  double seconds = 0.0;      // wall-clock loop time
+  double cpu_seconds = 0.0;  // loop time times LAMMPS' "% CPU use"
   std::uint64_t steps = 0;
   std::uint64_t atoms = 0;
 };
 
-// Every "Loop time of T on P procs for N steps with M atoms" line of a LAMMPS log.
+// Every "Loop time of T on P procs for N steps with M atoms" of a LAMMPS log, with
+// the "C% CPU use" line that follows it (LAMMPS: CPU time of the loop / T).
 std::vector<LoopTime> parse_loop_times(const std::string& log) {
   static const std::regex pattern(
       R"(Loop time of ([0-9.eE+-]+) on ([0-9]+) procs for ([0-9]+) steps with ([0-9]+) atoms)");
+  static const std::regex cpu_use(R"(([0-9.]+)% CPU use)");
   std::vector<LoopTime> loops;
   for (auto it = std::sregex_iterator(log.begin(), log.end(), pattern); it != std::sregex_iterator();
        ++it) {
-    loops.push_back({std::stod((*it)[1]), std::stoull((*it)[3]), std::stoull((*it)[4])});
+    LoopTime loop{std::stod((*it)[1]), 0.0, std::stoull((*it)[3]), std::stoull((*it)[4])};
+    std::smatch use;
+    const auto after = log.begin() + (it->position() + it->length());
+    if (std::regex_search(after, log.end(), use, cpu_use)) {
+      loop.cpu_seconds = loop.seconds * std::stod(use[1]) / 100.0;
+    }
+    loops.push_back(loop);
   }
   return loops;
+}
+
+// CPU time of this process (the engine runs on this one thread).
+double process_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 // "29 Sep 2021 - Update 2" from the log's first line "LAMMPS (29 Sep 2021 - Update 2)".
@@ -461,10 +478,12 @@ struct BenchResult {
   std::size_t particles = 0, bulk = 0, bottom_wall = 0, top_wall = 0;
   double prepare_seconds = 0.0;
   std::vector<double> seconds;         // one per repeat
+  std::vector<double> cpu_seconds;
   std::uint64_t samples = 0;
   std::optional<std::string> lammps_binary;
   std::string lammps_version;
   std::vector<double> lammps_seconds;  // LAMMPS' loop time, one per repeat
+  std::vector<double> lammps_cpu_seconds;
   std::vector<CheckRow> check;
   std::vector<Restitution> restitution;
 };
@@ -544,9 +563,11 @@ int bench_command(int argc, char** argv) {
   if (options.warmup == 0) lammps_run.runs = {options.steps};
   if (result.lammps_binary) write_text(workdir.path() / "in.bench", lammps_input(lammps_run));
   for (std::uint64_t repeat = 0; repeat < options.repeats; ++repeat) {
+    const double cpu_start = process_cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     const std::uint64_t taken = simulation.advance(options.steps, count_samples);
     result.seconds.push_back(seconds_since(start));
+    result.cpu_seconds.push_back(process_cpu_seconds() - cpu_start);
     if (taken != options.steps) throw std::logic_error("bench: the engine stopped early");
     if (!result.lammps_binary) continue;
     if (!options.json) {
@@ -562,6 +583,7 @@ int bench_command(int argc, char** argv) {
                                " steps with " + std::to_string(result.particles) + " atoms");
     }
     result.lammps_seconds.push_back(loops.back().seconds);
+    result.lammps_cpu_seconds.push_back(loops.back().cpu_seconds);
     result.lammps_version = parse_lammps_version(log);
   }
   result.samples /= options.repeats;
@@ -575,6 +597,18 @@ int bench_command(int argc, char** argv) {
         *std::min_element(result.lammps_seconds.begin(), result.lammps_seconds.end());
     theirs = particle_steps_per_second(result.particles, options.steps, best_lammps_seconds);
     ratio = ours / *theirs;
+  }
+  // The same from CPU time, which a busy shared machine disturbs less than wall time.
+  auto fastest = [](const std::vector<double>& values) {
+    return *std::min_element(values.begin(), values.end());
+  };
+  const double ours_cpu =
+      particle_steps_per_second(result.particles, options.steps, fastest(result.cpu_seconds));
+  std::optional<double> theirs_cpu, ratio_cpu;
+  if (result.lammps_binary && fastest(result.lammps_cpu_seconds) > 0.0) {
+    theirs_cpu = particle_steps_per_second(result.particles, options.steps,
+                                           fastest(result.lammps_cpu_seconds));
+    ratio_cpu = ours_cpu / *theirs_cpu;
   }
 
   if (options.json) {
@@ -603,6 +637,11 @@ int bench_command(int argc, char** argv) {
         {"lammps_seconds", result.lammps_binary ? nlohmann::json(best_lammps_seconds) : nullptr},
         {"seconds_each", result.seconds},
         {"lammps_seconds_each", result.lammps_seconds},
+        {"cpu_particle_steps_per_second", ours_cpu},
+        {"lammps_cpu_particle_steps_per_second", nullable(theirs_cpu)},
+        {"cpu_ratio", nullable(ratio_cpu)},
+        {"cpu_seconds_each", result.cpu_seconds},
+        {"lammps_cpu_seconds_each", result.lammps_cpu_seconds},
         {"lammps_version",
          result.lammps_binary ? nlohmann::json(result.lammps_version) : nlohmann::json(nullptr)},
     };
@@ -640,6 +679,10 @@ int bench_command(int argc, char** argv) {
     std::printf("LAMMPS:    %10.4g particle-steps/s (%.3f s loop time, LAMMPS %s, 1 thread)\n",
                 *theirs, best_lammps_seconds, result.lammps_version.c_str());
     std::printf("ratio:     %.2f\n", *ratio);
+    if (ratio_cpu) {
+      std::printf("by CPU time: shearflow %.4g, LAMMPS %.4g particle-steps/s, ratio %.2f\n",
+                  ours_cpu, *theirs_cpu, *ratio_cpu);
+    }
   } else {
     std::printf("LAMMPS:    missing (no lmp on the PATH; install the Debian package lammps)\n");
   }
