@@ -130,10 +130,11 @@ std::string short_id(const std::string& id) { return id.substr(0, 12); }
 // "t / t_end" of a job, from the progress fields the server reports.
 std::string job_progress(const json& job) {
   const json spec = job.value("spec", json::object());
-  const double t_end = number_of(job, "t_end", number_of(spec, "t_end"));
-  double time = number_of(job, "progress_time");
+  double t_end = number_of(job, "t_end", number_of(spec, "t_end"));
+  double time = number_of(job, "time");
   if (job.contains("progress") && job["progress"].is_object()) {
     time = number_of(job["progress"], "time", time);
+    t_end = number_of(job["progress"], "t_end", t_end);
   }
   if (text_of(job, "state") == "completed") time = t_end;
   char buffer[64];
@@ -205,7 +206,7 @@ int status_command(int argc, char** argv) {
       const double done = number_of(sweep, "done_steps");
       const double all = number_of(sweep, "total_steps");
       const double eta = number_of(sweep, "eta_seconds", -1.0);
-      rows.push_back({short_id(text_of(sweep, "sweep_id", text_of(sweep, "id"))), text_of(sweep, "name"),
+      rows.push_back({short_id(text_of(sweep, "id", text_of(sweep, "sweep_id"))), text_of(sweep, "name"),
                       text_of(sweep, "jobs_total", "?"),
                       text_of(jobs, "completed", "0"), text_of(jobs, "running", "0"),
                       text_of(jobs, "queued", "0"), text_of(jobs, "failed", "0"),
@@ -216,16 +217,17 @@ int status_command(int argc, char** argv) {
                 rows);
   }
 
-  const json running = list_of(status, "running");
+  std::vector<std::vector<std::string>> running;
+  for (const json& job : list_of(status, "jobs")) {
+    if (text_of(job, "state") != "running") continue;
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.0f", number_of(job, "steps_per_second"));
+    running.push_back({short_id(text_of(job, "id", text_of(job, "job_id"))), text_of(job, "attempt"),
+                       text_of(job, "worker"), job_progress(job), rate});
+  }
   if (!running.empty()) {
     std::printf("\n");
-    std::vector<std::vector<std::string>> rows;
-    for (const json& job : running) {
-      rows.push_back({short_id(text_of(job, "job_id", text_of(job, "id"))),
-                      text_of(job, "attempt"), text_of(job, "worker"), job_progress(job),
-                      job_samples(job)});
-    }
-    print_table({"RUNNING JOB", "ATTEMPT", "WORKER", "T/T_END", "SAMPLES"}, rows);
+    print_table({"RUNNING JOB", "ATTEMPT", "WORKER", "T/T_END", "STEPS/S"}, running);
   }
   return 0;
 }
@@ -247,7 +249,7 @@ int jobs_command(int argc, char** argv) {
   std::vector<std::vector<std::string>> rows;
   for (const json& job : jobs) {
     const json spec = job.value("spec", json::object());
-    rows.push_back({short_id(text_of(job, "job_id", text_of(job, "id"))), text_of(job, "state"),
+    rows.push_back({short_id(text_of(job, "id", text_of(job, "job_id"))), text_of(job, "state"),
                     text_of(spec, "phi"), text_of(spec, "u"), text_of(spec, "seed"),
                     text_of(job, "attempt"), job_progress(job), job_samples(job),
                     text_of(job, "worker")});

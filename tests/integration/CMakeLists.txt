@@ -1,0 +1,28 @@
+# Integration tests with real processes: the server on a free loopback port, worker
+# processes, signals and kills, the database checked with the sqlite3 CLI.
+if(NOT TARGET shearflow_worker OR NOT TARGET shearflow-server)
+  return()
+endif()
+
+add_executable(integration_tests child_process.cpp cluster.cpp service_test.cpp)
+target_link_libraries(integration_tests PRIVATE shearflow_worker GTest::gtest GTest::gtest_main)
+target_compile_definitions(integration_tests PRIVATE
+  SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  SHEARFLOW_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+# The processes the tests start are built with them.
+add_dependencies(integration_tests shearflow shearflow-server shearflow-worker)
+
+# One ctest entry per test, so each carries its own labels and timeout; "slow" ones
+# take more than about 30 s on a loaded two-core machine.
+function(shearflow_integration_test name)
+  set(labels integration ${ARGN})
+  add_test(NAME integration.${name} COMMAND integration_tests --gtest_filter=Service.${name})
+  set_tests_properties(integration.${name} PROPERTIES LABELS "${labels}" TIMEOUT 300)
+endfunction()
+shearflow_integration_test(SweepCompletesWithTwoWorkersAndResubmittingCreatesNothing)
+shearflow_integration_test(KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly)
+shearflow_integration_test(SignalledWorkerCheckpointsReleasesAndTheJobFinishesBitExactly)
+shearflow_integration_test(KilledServerLosesNothingAcknowledgedAndWorkersCarryOn)
+shearflow_integration_test(StaleAttemptGets409AndMissingTokenGets401)
+shearflow_integration_test(FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob)
+shearflow_integration_test(ProjectionsRebuiltFromTheEventsEqualTheLiveOnes)
