@@ -99,12 +99,16 @@ int run_command(int argc, char** argv) {
 
   const auto run_started = Clock::now();
   auto last_checkpoint = run_started;
+  auto last_progress = run_started;
   const std::uint64_t first_step = simulation.step();
   while (!simulation.finished()) {
     simulation.advance(2000, sink);
     const auto now = Clock::now();
-    print_progress(simulation, std::chrono::duration<double>(now - run_started).count(),
-                   simulation.step() - first_step);
+    if (std::chrono::duration<double>(now - last_progress).count() > 1.0) {
+      print_progress(simulation, std::chrono::duration<double>(now - run_started).count(),
+                     simulation.step() - first_step);
+      last_progress = now;
+    }
     if (std::chrono::duration<double>(now - last_checkpoint).count() > options.checkpoint_interval) {
       samples.flush();
       write_checkpoint(out_dir, simulation);

@@ -79,6 +79,7 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
                        spec.sample_interval, spec.bin_height}) {
     out.put(value);
   }
+  out.put(static_cast<std::uint8_t>(spec.protocol));
 }
 
 ExperimentSpec get_spec(ByteReader& in) {
@@ -99,6 +100,9 @@ ExperimentSpec get_spec(ByteReader& in) {
                         &spec.sample_interval, &spec.bin_height}) {
     *field = in.get<double>();
   }
+  const auto protocol = in.get<std::uint8_t>();
+  if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
+  spec.protocol = static_cast<Protocol>(protocol);
   try {
     spec.validate();
   } catch (const std::invalid_argument& error) {
@@ -156,6 +160,7 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
   payload.put(state.step);
   payload.put(state.samples_done);
   payload.put(state.rng_state);
+  payload.put(state.shear_modulus);
   const ParticleSystem& s = state.system;
   payload.put(s.box_x);
   payload.put(s.box_y);
@@ -199,6 +204,7 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
   state.step = in.get<std::uint64_t>();
   state.samples_done = in.get<std::uint64_t>();
   state.rng_state = in.get<std::array<std::uint64_t, 4>>();
+  state.shear_modulus = in.get<double>();
   ParticleSystem& s = state.system;
   s.box_x = in.get<double>();
   s.box_y = in.get<double>();

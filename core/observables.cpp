@@ -18,6 +18,21 @@ double disk_area_below(double yc, double radius, double h) {
   return radius * radius * (std::asin(t) + t * std::sqrt(1.0 - t * t) + 0.5 * M_PI);
 }
 
+std::vector<double> transverse_current(const ParticleSystem& system, int modes) {
+  std::vector<double> current(2 * modes, 0.0);
+  for (int n = 1; n <= modes; ++n) {
+    const double k = 2.0 * M_PI * n / system.box_x;
+    double re = 0.0, im = 0.0;
+    for (std::size_t l = 0; l < system.size(); ++l) {
+      re += system.vy[l] * std::cos(k * system.x[l]);
+      im -= system.vy[l] * std::sin(k * system.x[l]);
+    }
+    current[2 * (n - 1)] = re;
+    current[2 * (n - 1) + 1] = im;
+  }
+  return current;
+}
+
 SampleAccumulator::SampleAccumulator(const ExperimentSpec& spec, std::size_t bulk_count)
     : spec_(spec),
       bulk_count_(bulk_count),

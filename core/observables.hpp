@@ -44,6 +44,10 @@ class SampleAccumulator {
   double bin_height_;
 };
 
+// j_perp(k_n) = sum_l v_l,y exp(-i k_n x_l) for k_n = 2 pi n / L_x, n = 1..modes, over
+// all particles, as (Re j_1, Im j_1, Re j_2, ...): the paper's transverse current.
+std::vector<double> transverse_current(const ParticleSystem& system, int modes);
+
 // Area of a disk of radius `radius` centred at height yc that lies below height h.
 double disk_area_below(double yc, double radius, double h);
 

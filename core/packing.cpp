@@ -11,9 +11,9 @@
 namespace shearflow {
 namespace {
 
-double max_force(const ParticleSystem& system) {
+double max_force(const ParticleSystem& system, std::size_t movable) {
   double largest = 0.0;
-  for (std::size_t i = 0; i < system.size(); ++i) {
+  for (std::size_t i = 0; i < movable; ++i) {
     largest = std::max(largest, system.fx[i] * system.fx[i] + system.fy[i] * system.fy[i]);
   }
   return std::sqrt(largest);
@@ -51,14 +51,14 @@ std::size_t particle_count(double phi, double box_x, double height) {
 }
 
 MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
-                                 int max_iterations) {
+                                 int max_iterations, std::size_t movable) {
   // FIRE parameters as recommended by Bitzek et al.
   constexpr double kDtStart = 0.05, kDtMax = 0.5, kIncrease = 1.1, kDecrease = 0.5;
   constexpr double kAlphaStart = 0.1, kAlphaShrink = 0.99;
   constexpr int kDelay = 5;
   const ForceCompute forces(0.0);
   NeighborList list;
-  const std::size_t n = system.size();
+  const std::size_t n = std::min(movable, system.size());
   std::fill(system.vx.begin(), system.vx.end(), 0.0);
   std::fill(system.vy.begin(), system.vy.end(), 0.0);
   list.build(system);
@@ -68,7 +68,7 @@ MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
   double dt = kDtStart, alpha = kAlphaStart;
   int since_negative = 0;
   for (result.iterations = 0; result.iterations < max_iterations; ++result.iterations) {
-    result.max_force = max_force(system);
+    result.max_force = max_force(system, n);
     if (result.max_force < force_tolerance) {
       result.converged = true;
       break;
@@ -112,7 +112,7 @@ MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
   return result;
 }
 
-PreparedPacking prepare_packing(const ExperimentSpec& spec, Rng& rng) {
+PreparedPacking quench_periodic_packing(const ExperimentSpec& spec, Rng& rng) {
   PreparedPacking packing;
   ParticleSystem& system = packing.system;
   const double height = spec.L_y + 2.0 * kWallThickness;
@@ -136,15 +136,46 @@ PreparedPacking prepare_packing(const ExperimentSpec& spec, Rng& rng) {
     throw std::runtime_error("preparation: FIRE did not reach max |F| < 1e-12 (reached " +
                              std::to_string(packing.quench.max_force) + ")");
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (system.y[i] < 0.0) system.role[i] = ParticleRole::BottomWall;
-    else if (system.y[i] > spec.L_y) system.role[i] = ParticleRole::TopWall;
-  }
-  system.periodic_y = false;
-  order_by_role(system);
   std::fill(system.fx.begin(), system.fx.end(), 0.0);
   std::fill(system.fy.begin(), system.fy.end(), 0.0);
   return packing;
+}
+
+void cut_walls(ParticleSystem& system, double L_y) {
+  for (std::size_t i = 0; i < system.size(); ++i) {
+    if (system.y[i] < 0.0) system.role[i] = ParticleRole::BottomWall;
+    else if (system.y[i] > L_y) system.role[i] = ParticleRole::TopWall;
+  }
+  system.periodic_y = false;
+  order_by_role(system);
+}
+
+PreparedPacking prepare_packing(const ExperimentSpec& spec, Rng& rng) {
+  PreparedPacking packing = quench_periodic_packing(spec, rng);
+  cut_walls(packing.system, spec.L_y);
+  return packing;
+}
+
+double static_shear_modulus(const ParticleSystem& walled, double L_y, double strain) {
+  const std::size_t bulk = walled.count(ParticleRole::Bulk);
+  const ForceCompute forces(0.0);
+  auto stress_at = [&](double applied) {
+    ParticleSystem system = walled;
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      if (system.role[i] == ParticleRole::TopWall) system.x[i] += applied * L_y;
+    }
+    const auto relaxed = minimize_fire(system, kPreparationForceTolerance, 2'000'000, bulk);
+    if (!relaxed.converged) {
+      throw std::runtime_error("shear modulus: FIRE did not converge (max |F| " +
+                               std::to_string(relaxed.max_force) + ")");
+    }
+    double top_force = 0.0;
+    for (std::size_t i = bulk; i < system.size(); ++i) {
+      if (system.role[i] == ParticleRole::TopWall) top_force += system.fx[i];
+    }
+    return -top_force / system.box_x;
+  };
+  return (stress_at(strain) - stress_at(-strain)) / (2.0 * strain);
 }
 
 }  // namespace shearflow

@@ -17,9 +17,10 @@ struct MinimizationResult {
 };
 
 // FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the undamped potential, periodic in
-// the directions the system says, until max |F_i| < force_tolerance.
+// the directions the system says, until max |F_i| < force_tolerance. Only particles
+// [0, movable) move (the bulk; walls stay put); all of them by default.
 MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
-                                 int max_iterations);
+                                 int max_iterations, std::size_t movable = SIZE_MAX);
 
 // Force tolerance of the preparation quench: max |F_i| < 1e-12 (spring forces are
 // about 1e-2 at phi = 0.90, so ten orders of magnitude below a typical contact).
@@ -36,6 +37,17 @@ struct PreparedPacking {
 // box L_x by (L_y + 2 w), w = kWallThickness, N from phi; quenched with FIRE; then
 // the particles below y = 0 and above y = L_y become the rigid bottom and top walls.
 PreparedPacking prepare_packing(const ExperimentSpec& spec, Rng& rng);
+
+// The first half of prepare_packing: the quenched doubly periodic packing, all bulk.
+PreparedPacking quench_periodic_packing(const ExperimentSpec& spec, Rng& rng);
+// The second half: particles below y = 0 and above y = L_y become the walls; y stops
+// being periodic; particles are reordered bulk, bottom wall, top wall.
+void cut_walls(ParticleSystem& system, double L_y);
+
+// Static shear modulus G of a walled packing: the top wall displaced by +-strain L_y
+// in x, the bulk relaxed with FIRE, G = (sigma(+) - sigma(-)) / (2 strain), with
+// sigma = -F_x(top wall) / L_x.
+double static_shear_modulus(const ParticleSystem& walled, double L_y, double strain = 1e-4);
 
 // Disks in a doubly periodic box of height `height` for phi (even, N/2 of each size).
 std::size_t particle_count(double phi, double box_x, double height);

@@ -29,6 +29,12 @@ struct Sample {
   double kinetic_energy = 0.0;            // bulk particles, per particle
   double potential_energy = 0.0;          // all computed pairs, per bulk particle
   double contact_number = 0.0;            // mean overlapping neighbours of a bulk particle
+
+  // Protocol shear_wave only (empty / 0 otherwise): j_perp(k_n, t) = sum_l v_l,y
+  // exp(-i k_n x_l) at the end of the interval for k_n = 2 pi n / L_x, n = 1..3, as
+  // (Re j_1, Im j_1, Re j_2, ...); and the static shear modulus G of the packing.
+  std::vector<double> transverse_current;
+  double shear_modulus = 0.0;
 };
 
 }  // namespace shearflow

@@ -48,6 +48,7 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
       {"sample_interval", a.sample_interval != b.sample_interval, number(a.sample_interval),
        number(b.sample_interval)},
       {"bin_height", a.bin_height != b.bin_height, number(a.bin_height), number(b.bin_height)},
+      {"protocol", a.protocol != b.protocol, to_string(a.protocol), to_string(b.protocol)},
   };
   for (const auto& field : fields) {
     if (field.differs) {
@@ -56,6 +57,38 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
     }
   }
   return "no difference";
+}
+
+// Protocol shear_wave: the quenched packing kept doubly periodic (all bulk), with
+// random velocities of zero total momentum at temperature kShearWaveTemperature; G
+// from the same packing with its walls cut (static_shear_modulus).
+ParticleSystem prepare_quiescent_packing(const ExperimentSpec& spec, Rng& rng,
+                                         double& shear_modulus) {
+  ParticleSystem system = quench_periodic_packing(spec, rng).system;
+  ParticleSystem walled = system;
+  cut_walls(walled, spec.L_y);
+  shear_modulus = static_shear_modulus(walled, spec.L_y);
+  const std::size_t n = system.size();
+  double mean_vx = 0.0, mean_vy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    system.vx[i] = rng.uniform() - 0.5;
+    system.vy[i] = rng.uniform() - 0.5;
+    mean_vx += system.vx[i] / n;
+    mean_vy += system.vy[i] / n;
+  }
+  double kinetic = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    system.vx[i] -= mean_vx;
+    system.vy[i] -= mean_vy;
+    kinetic += 0.5 * (system.vx[i] * system.vx[i] + system.vy[i] * system.vy[i]);
+  }
+  // Kinetic energy per particle = T (two degrees of freedom, T/2 each).
+  const double scale = std::sqrt(kShearWaveTemperature * n / kinetic);
+  for (std::size_t i = 0; i < n; ++i) {
+    system.vx[i] *= scale;
+    system.vy[i] *= scale;
+  }
+  return system;
 }
 
 }  // namespace
@@ -71,7 +104,7 @@ struct Simulation::Impl {
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
-        forces(state.spec.b_n),
+        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
@@ -102,8 +135,12 @@ struct Simulation::Impl {
       accumulator.add(state.sums, s, pairs, walls.top_force(s), walls.bottom_force(s));
     }
     if (next % state.spec.steps_per_sample() == 0) {
-      const Sample sample = accumulator.finish(state.sums, state.samples_done, next, t_new,
-                                               state.walls.top_displacement);
+      Sample sample = accumulator.finish(state.sums, state.samples_done, next, t_new,
+                                         state.walls.top_displacement);
+      if (state.spec.protocol == Protocol::ShearWave) {
+        sample.transverse_current = transverse_current(s, kShearWaveModes);
+        sample.shear_modulus = state.shear_modulus;
+      }
       ++state.samples_done;
       if (sink) sink(sample);
     }
@@ -115,7 +152,11 @@ Simulation::Simulation(const ExperimentSpec& spec) {
   Rng rng(spec.seed);
   SimulationState initial;
   initial.spec = spec;
-  initial.system = prepare_packing(spec, rng).system;
+  if (spec.protocol == Protocol::Shear) {
+    initial.system = prepare_packing(spec, rng).system;
+  } else {
+    initial.system = prepare_quiescent_packing(spec, rng, initial.shear_modulus);
+  }
   initial.rng_state = rng.state();
   impl_ = std::make_unique<Impl>(std::move(initial));
   Impl& impl = *impl_;

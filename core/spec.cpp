@@ -65,6 +65,17 @@ DriveMode parse_drive_mode(const std::string& text) {
                               "\" is invalid: must be one of velocity, stress");
 }
 
+std::string to_string(Protocol protocol) {
+  return protocol == Protocol::Shear ? "shear" : "shear_wave";
+}
+
+Protocol parse_protocol(const std::string& text) {
+  if (text == "shear") return Protocol::Shear;
+  if (text == "shear_wave") return Protocol::ShearWave;
+  throw std::invalid_argument("spec: 'protocol' = \"" + text +
+                              "\" is invalid: must be one of shear, shear_wave");
+}
+
 void ExperimentSpec::validate() const {
   const double inf = HUGE_VAL;
   require_range("phi", phi, 0.1, 0.99, true, true);
@@ -89,6 +100,13 @@ void ExperimentSpec::validate() const {
   if (mode == DriveMode::Velocity && stress != 0.0) {
     reject("stress", stress, "applies only in mode 'stress'");
   }
+  if (protocol == Protocol::ShearWave) {
+    if (u != 0.0) reject("u", u, "must be 0 in protocol 'shear_wave' (a quiescent packing)");
+    if (mode != DriveMode::Velocity || vibrated_wall != VibratedWall::None) {
+      throw std::invalid_argument(
+          "spec: 'protocol' = \"shear_wave\" needs mode 'velocity' and vibrated_wall 'none'");
+    }
+  }
   if (mode == DriveMode::Stress && u != 0.0) {
     reject("u", u, "must be 0 in mode 'stress' (the top wall moves under the applied stress)");
   }
@@ -112,7 +130,8 @@ bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
   return a.phi == b.phi && a.u == b.u && a.b_n == b.b_n && a.seed == b.seed &&
          a.omega == b.omega && a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude &&
          a.mode == b.mode && a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect &&
-         a.dt == b.dt && a.sample_interval == b.sample_interval && a.bin_height == b.bin_height;
+         a.dt == b.dt && a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
+         a.protocol == b.protocol;
 }
 
 }  // namespace shearflow

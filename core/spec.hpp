@@ -7,11 +7,17 @@ namespace shearflow {
 
 enum class VibratedWall { None, Top, Bottom };
 enum class DriveMode { Velocity, Stress };
+// shear: the paper's planar shear cell. shear_wave: the same prepared packing kept
+// doubly periodic, undamped, from small random velocities, sampling the transverse
+// current j_perp(k, t) for the shear-wave speed u_s (and the static shear modulus).
+enum class Protocol { Shear, ShearWave };
 
 std::string to_string(VibratedWall wall);
 std::string to_string(DriveMode mode);
 VibratedWall parse_vibrated_wall(const std::string& text);  // throws std::invalid_argument
 DriveMode parse_drive_mode(const std::string& text);        // throws std::invalid_argument
+std::string to_string(Protocol protocol);
+Protocol parse_protocol(const std::string& text);           // throws std::invalid_argument
 
 // One experiment: a parameter point of the paper's planar-shear model plus a seed.
 // Plain value type; validate() throws std::invalid_argument naming the key and value.
@@ -31,6 +37,7 @@ struct ExperimentSpec {
   double t_end = 0.0;                // simulated time to reach (required; not part of identity)
   double sample_interval = 10.0;     // time between samples
   double bin_height = 2.8;           // target bin height, about 2 large diameters
+  Protocol protocol = Protocol::Shear;
 
   void validate() const;
 
@@ -47,5 +54,9 @@ bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b);
 inline constexpr double kWallThickness = 2.8;
 inline constexpr double kSmallDiameter = 1.0;
 inline constexpr double kLargeDiameter = 1.4;
+// Shear-wave protocol: initial kinetic temperature (per degree of freedom), far in the
+// linear regime, and the number of wave numbers k_n = 2 pi n / L_x sampled (n = 1..3).
+inline constexpr double kShearWaveTemperature = 1e-6;
+inline constexpr int kShearWaveModes = 3;
 
 }  // namespace shearflow

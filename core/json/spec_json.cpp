@@ -15,7 +15,8 @@ using nlohmann::json;
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys = {
       "phi",  "u",      "b_n", "seed", "omega", "vibrated_wall",   "amplitude", "mode",
-      "stress", "L_y", "aspect", "dt", "t_end", "sample_interval", "bin_height"};
+      "stress", "L_y", "aspect", "dt", "t_end", "sample_interval", "bin_height",
+      "protocol"};
   return keys;
 }
 
@@ -94,6 +95,7 @@ ExperimentSpec spec_from_json(const json& object) {
     spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
   }
   if (object.contains("mode")) spec.mode = parse_drive_mode(read_string(object, "mode"));
+  if (object.contains("protocol")) spec.protocol = parse_protocol(read_string(object, "protocol"));
   spec.validate();
   return spec;
 }
@@ -113,7 +115,8 @@ json spec_to_json(const ExperimentSpec& spec) {
               {"dt", spec.dt},
               {"t_end", spec.t_end},
               {"sample_interval", spec.sample_interval},
-              {"bin_height", spec.bin_height}};
+              {"bin_height", spec.bin_height},
+              {"protocol", to_string(spec.protocol)}};
 }
 
 std::string canonical_spec(const ExperimentSpec& spec) {
@@ -146,7 +149,9 @@ json sample_to_json(const Sample& s) {
               {"strain", s.strain},
               {"kinetic_energy", s.kinetic_energy},
               {"potential_energy", s.potential_energy},
-              {"contact_number", s.contact_number}};
+              {"contact_number", s.contact_number},
+              {"transverse_current", s.transverse_current},
+              {"shear_modulus", s.shear_modulus}};
 }
 
 Sample sample_from_json(const json& o) {
@@ -171,6 +176,10 @@ Sample sample_from_json(const json& o) {
     s.kinetic_energy = o.at("kinetic_energy").get<double>();
     s.potential_energy = o.at("potential_energy").get<double>();
     s.contact_number = o.at("contact_number").get<double>();
+    if (o.contains("transverse_current")) {
+      s.transverse_current = o.at("transverse_current").get<std::vector<double>>();
+    }
+    if (o.contains("shear_modulus")) s.shear_modulus = o.at("shear_modulus").get<double>();
     return s;
   } catch (const json::exception& error) {
     throw std::invalid_argument(std::string("sample: ") + error.what());
