@@ -51,6 +51,17 @@ std::vector<TransverseCurrentMode> transverse_current_spectra(
     const std::vector<std::vector<double>>& x, const std::vector<std::vector<double>>& v_y,
     double frame_interval, double L_x, const TransverseCurrentOptions& options = {});
 
+// The same from sampled transverse currents instead of frames (the shear_wave protocol's
+// Sample::transverse_current): seeds[s][f] = (Re j_1, Im j_1, Re j_2, Im j_2, ...) of
+// j_perp(k_n, t) = sum_l v_l,y exp(-i k_n x_l), k_n = 2 pi n / L_x, for series s at
+// frame f, frames frame_interval apart. C_T(k, t) = (k^2 / particles) <j(t0 + t) j*(t0)>
+// averaged over every time origin of every series (independent packings of one point);
+// max_lag = 0 means half the shortest series. Throws std::invalid_argument on no series,
+// ragged frames, a mode not sampled, particles = 0, or too few frames.
+std::vector<TransverseCurrentMode> transverse_current_spectra_from_currents(
+    const std::vector<std::vector<std::vector<double>>>& seeds, std::size_t particles,
+    double frame_interval, double L_x, const TransverseCurrentOptions& options = {});
+
 // u_s from a dispersion relation: slope of nu(k) through the origin, with its standard
 // error (NaN from one mode).
 struct ShearWaveSpeed {

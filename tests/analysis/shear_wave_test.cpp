@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <random>
 
@@ -43,6 +44,58 @@ TEST(ShearWaveSpeed, TransverseWaveOnAChainGivesItsSpeed) {
   const ShearWaveSpeed speed = shear_wave_speed(modes);
   EXPECT_NEAR(speed.u_s, c, 2e-3 * c);
   EXPECT_EQ(speed.k.size(), 3u);
+}
+
+// The sampled currents of the shear_wave protocol give the same C_T as the frames they
+// come from, and split into two series (two "seeds") they give the same wave speed.
+TEST(ShearWaveSpeed, CurrentSeriesGiveTheSpectraOfTheirFrames) {
+  const double L_x = 20.0, c = 0.8, dt = 0.1;
+  const std::size_t particles = 48, frames = 3000;
+  std::vector<std::vector<double>> x(frames), v_y(frames), currents(frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double t = dt * static_cast<double>(f);
+    for (std::size_t l = 0; l < particles; ++l) {
+      const double xl = L_x * (static_cast<double>(l) + 0.3 * std::sin(1.0 * l)) / particles;
+      double v = 0.0;
+      for (int n = 1; n <= 3; ++n) {
+        const double k = 2.0 * std::numbers::pi * n / L_x;
+        v += 0.01 / n * std::sin(k * xl - c * k * t + 0.5 * n);
+      }
+      x[f].push_back(xl);
+      v_y[f].push_back(v);
+    }
+    for (int n = 1; n <= 3; ++n) {
+      const double k = 2.0 * std::numbers::pi * n / L_x;
+      std::complex<double> j = 0.0;
+      for (std::size_t l = 0; l < particles; ++l) j += v_y[f][l] * std::polar(1.0, -k * x[f][l]);
+      currents[f].push_back(j.real());
+      currents[f].push_back(j.imag());
+    }
+  }
+  const auto from_frames = transverse_current_spectra(x, v_y, dt, L_x);
+  const auto from_currents =
+      transverse_current_spectra_from_currents({currents}, particles, dt, L_x);
+  ASSERT_EQ(from_currents.size(), from_frames.size());
+  for (std::size_t i = 0; i < from_frames.size(); ++i) {
+    ASSERT_EQ(from_currents[i].correlation.size(), from_frames[i].correlation.size());
+    for (std::size_t m = 0; m < from_frames[i].correlation.size(); ++m) {
+      EXPECT_NEAR(from_currents[i].correlation[m], from_frames[i].correlation[m],
+                  1e-9 * std::abs(from_frames[i].correlation[0]));
+    }
+    ASSERT_TRUE(from_currents[i].peak_frequency.has_value());
+    EXPECT_NEAR(*from_currents[i].peak_frequency, *from_frames[i].peak_frequency, 1e-9);
+  }
+  const std::vector<std::vector<double>> first(currents.begin(), currents.begin() + frames / 2);
+  const std::vector<std::vector<double>> second(currents.begin() + frames / 2, currents.end());
+  const ShearWaveSpeed speed = shear_wave_speed(
+      transverse_current_spectra_from_currents({first, second}, particles, dt, L_x));
+  EXPECT_NEAR(speed.u_s, c, 5e-3 * c);  // shorter lags: a coarser frequency grid
+}
+
+TEST(ShearWaveSpeed, CurrentSeriesRefuseAModeThatWasNotSampled) {
+  const std::vector<std::vector<double>> series(10, std::vector<double>{1.0, 0.0});
+  EXPECT_THROW(transverse_current_spectra_from_currents({series}, 10, 0.1, 5.0),
+               std::invalid_argument);  // default modes 1..3, only n = 1 sampled
 }
 
 // A triangular lattice of harmonic springs (stiffness K, spacing a, mass m) has the static
