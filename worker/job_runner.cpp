@@ -254,8 +254,11 @@ bool JobRunner::heartbeat_if_due() {
     return true;
   }
   last_heartbeat_ = now;
-  const std::uint64_t step = simulation_ ? simulation_->step() : 0;
-  const double time = simulation_ ? simulation_->time() : 0.0;
+  // Before the simulation is ready, the progress is the checkpoint's (or none).
+  const std::uint64_t step =
+      simulation_ ? simulation_->step() : (lease_.checkpoint ? lease_.checkpoint->step : 0);
+  const double time =
+      simulation_ ? simulation_->time() : (lease_.checkpoint ? lease_.checkpoint->time : 0.0);
   try {
     const HttpResponse response = api_.heartbeat(lease_.job_id, lease_.attempt, step, time);
     switch (classify(response)) {

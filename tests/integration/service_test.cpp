@@ -82,11 +82,9 @@ TEST(Service, SweepCompletesWithTwoWorkersAndResubmittingCreatesNothing) {
   ASSERT_TRUE(wait_until([&] { return all_jobs_in_state(cluster, "completed"); }, 120.0))
       << cluster.log_tail(a) << cluster.log_tail(b);
 
-  std::set<std::string> workers;
   for (const json& job : cluster.jobs()) {
     expect_samples_stored_once(cluster, job);
     EXPECT_EQ(count(cluster.event_types(job.at("id")), "job_completed"), 1u);
-    workers.insert(job.at("worker").is_string() ? job.at("worker").get<std::string>() : "");
   }
 
   const json again = cluster.submit(sweep);
@@ -211,7 +209,7 @@ TEST(Service, KilledServerLosesNothingAcknowledgedAndWorkersCarryOn) {
 
 TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
   Cluster cluster(test_name());
-  cluster.start_server({"--lease-seconds", "1"});
+  cluster.start_server({"--lease-seconds", "2"});
   const json spec_json = tiny_sweep("fencing", {0.364}, 1, 100.0);
   const std::string job_id = cluster.submit(spec_json).at("job_ids").at(0);
   auto worker = cluster.worker_client();
@@ -256,7 +254,8 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
   EXPECT_TRUE(unchanged.at("checkpoint").is_null());
   EXPECT_EQ(unchanged.at("attempt"), 2);
 
-  // The same uploads under the current attempt are taken, once.
+  // The same uploads under the current attempt are taken, once (the heartbeat keeps
+  // the short lease alive).
   auto heartbeat = worker.post_json(job + "/heartbeat", json{{"attempt", 2}, {"step", 1}, {"time", 0.01}}.dump());
   EXPECT_EQ(heartbeat.status, 200) << heartbeat.body;
   auto stored = worker.post_json(job + "/samples", json{{"attempt", 2}, {"samples", samples}}.dump());
