@@ -13,7 +13,9 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "aggregate_routes.hpp"
 #include "api_json.hpp"
+#include "configuration_route.hpp"
 #include "progress_meter.hpp"
 #include "status_report.hpp"
 #include "store.hpp"
@@ -272,6 +274,9 @@ struct HttpApi::Impl {
       if (!bytes) throw NotFoundError("job '" + std::string(req.matches[1]) + "' has no checkpoint");
       res.set_content(std::string(bytes->begin(), bytes->end()), "application/octet-stream");
     }));
+    server.Get(jobs + "/configuration", wrap([this](const auto& req, auto& res) {
+      send_json(res, 200, configuration_json(store, req.matches[1]));
+    }));
     server.Post(jobs + "/cancel", wrap([this](const auto& req, auto& res) {
       require(req, TokenScope::Admin);
       const json body = parse_body(req);
@@ -342,6 +347,21 @@ struct HttpApi::Impl {
       require(req, TokenScope::Worker);
       store.release(req.matches[1], require_attempt(parse_body(req)));
       send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
+    }));
+
+    // The aggregate curves and tables (aggregate_routes.hpp).
+    auto aggregate = [this](const std::string& route, const httplib::Request& req,
+                            httplib::Response& res) {
+      const QueryParams params(req.params.begin(), req.params.end());
+      const AggregateResponse answer = answer_aggregate(store, route, params);
+      res.status = 200;
+      res.set_content(answer.body, answer.content_type);
+    };
+    server.Get("/api/v1/points", wrap([aggregate](const auto& req, auto& res) {
+      aggregate("points", req, res);
+    }));
+    server.Get("/api/v1/(curves|tables)/([a-z_]{1,32})", wrap([aggregate](const auto& req, auto& res) {
+      aggregate(std::string(req.matches[1]) + "/" + std::string(req.matches[2]), req, res);
     }));
 
     if (options.web_root) {
