@@ -6,6 +6,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(shearflow_server STATIC
+  aggregate_projection.cpp
+  aggregate_queries.cpp
+  aggregate_routes.cpp
   api_json.cpp
   configuration_route.cpp
   http_api.cpp
@@ -23,7 +26,7 @@ add_library(shearflow_server STATIC
 )
 target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
-  PUBLIC shearflow_core shearflow_core_json shearflow_schema nlohmann_json::nlohmann_json
+  PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_schema nlohmann_json::nlohmann_json
          Threads::Threads
   PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB)
 

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "aggregate_routes.hpp"
 #include "api_json.hpp"
 #include "configuration_route.hpp"
 #include "progress_meter.hpp"
@@ -346,6 +347,21 @@ struct HttpApi::Impl {
       require(req, TokenScope::Worker);
       store.release(req.matches[1], require_attempt(parse_body(req)));
       send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
+    }));
+
+    // The aggregate curves and tables (aggregate_routes.hpp).
+    auto aggregate = [this](const std::string& route, const httplib::Request& req,
+                            httplib::Response& res) {
+      const QueryParams params(req.params.begin(), req.params.end());
+      const AggregateResponse answer = answer_aggregate(store, route, params);
+      res.status = 200;
+      res.set_content(answer.body, answer.content_type);
+    };
+    server.Get("/api/v1/points", wrap([aggregate](const auto& req, auto& res) {
+      aggregate("points", req, res);
+    }));
+    server.Get("/api/v1/(curves|tables)/([a-z_]{1,32})", wrap([aggregate](const auto& req, auto& res) {
+      aggregate(std::string(req.matches[1]) + "/" + std::string(req.matches[2]), req, res);
     }));
 
     if (options.web_root) {

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "aggregate_projection.hpp"
 #include "sqlite_db.hpp"
 
 namespace shearflow {
@@ -144,8 +145,11 @@ void apply_job_completed(SqliteDatabase& db, const Event& event) {
 }  // namespace
 
 const std::vector<std::string>& Projector::projection_tables() {
-  static const std::vector<std::string> tables = {"sweeps", "sweep_jobs", "jobs", "samples",
-                                                  "latest_checkpoints"};
+  static const std::vector<std::string> tables = [] {
+    std::vector<std::string> all = {"sweeps", "sweep_jobs", "jobs", "samples", "latest_checkpoints"};
+    for (const auto& table : AggregateProjection::tables()) all.push_back(table);
+    return all;
+  }();
   return tables;
 }
 
@@ -156,10 +160,16 @@ void Projector::clear(SqliteDatabase& db) {
 void Projector::apply(SqliteDatabase& db, const Event& event) {
   const std::string& type = event.type;
   if (type == "sweep_submitted") return apply_sweep_submitted(db, event);
-  if (type == "job_created") return apply_job_created(db, event);
+  if (type == "job_created") {
+    apply_job_created(db, event);
+    return AggregateProjection::apply_job_created(db, event);
+  }
   if (type == "job_leased") return apply_job_leased(db, event);
   if (type == "heartbeat") return apply_heartbeat(db, event);
-  if (type == "samples_stored") return apply_samples_stored(db, event);
+  if (type == "samples_stored") {
+    apply_samples_stored(db, event);
+    return AggregateProjection::apply_samples_stored(db, event);
+  }
   if (type == "checkpoint_stored") return apply_checkpoint_stored(db, event);
   if (type == "lease_released") return apply_back_to_queue(db, event, false);
   if (type == "lease_expired") return apply_back_to_queue(db, event, true);

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "aggregate_projection.hpp"
 #include "json/spec_json.hpp"
 #include "migrations.hpp"
 #include "projector.hpp"
@@ -91,7 +92,10 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
     throw std::invalid_argument("max attempts = " + std::to_string(options_.max_attempts) +
                                 " must be at least 1");
   }
+  const int before = shearflow::schema_version(db_);
   migrate_schema(db_, embedded_migrations());
+  // Version 2 added the aggregate projections: fill them from the existing events.
+  if (before == 1) rebuild_projections();
 }
 
 int Store::schema_version() {
@@ -144,12 +148,15 @@ std::int64_t Store::rebuild_projections() {
 
 std::string Store::projection_dump() {
   std::lock_guard lock(mutex_);
-  static const std::vector<std::pair<std::string, std::string>> order = {
-      {"sweeps", "sweep_id"},
-      {"sweep_jobs", "sweep_id, job_id"},
-      {"jobs", "job_id"},
-      {"samples", "job_id, sample_index"},
-      {"latest_checkpoints", "job_id"}};
+  static const std::vector<std::pair<std::string, std::string>> order = [] {
+    std::vector<std::pair<std::string, std::string>> all = {{"sweeps", "sweep_id"},
+                                                            {"sweep_jobs", "sweep_id, job_id"},
+                                                            {"jobs", "job_id"},
+                                                            {"samples", "job_id, sample_index"},
+                                                            {"latest_checkpoints", "job_id"}};
+    for (const auto& entry : AggregateProjection::dump_order()) all.push_back(entry);
+    return all;
+  }();
   std::string dump;
   for (const auto& [table, key] : order) {
     dump += "[" + table + "]\n";

@@ -78,6 +78,14 @@ class Store {
   std::string projection_dump();
   int schema_version();
 
+  // Runs `reader` on the database under the store's lock and returns its result: for
+  // read-only queries of the projections (the aggregate routes). It must not write.
+  template <typename Reader>
+  auto read(Reader&& reader) {
+    std::lock_guard lock(mutex_);
+    return reader(db_);
+  }
+
   const StoreOptions& options() const { return options_; }
   double now() const { return clock_(); }
 

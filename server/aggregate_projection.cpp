@@ -1,0 +1,247 @@
+#include "aggregate_projection.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <stdexcept>
+
+#include "json/spec_json.hpp"
+#include "sha256.hpp"
+#include "sqlite_db.hpp"
+#include "version.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+std::string quantised(double value) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.12g", value);
+  return buffer;
+}
+
+// What the projection needs to know of a job.
+struct PointJob {
+  std::string point_key;
+  std::uint64_t seed_group = 0;
+  double t_end = 0.0;
+  bool shear_wave = false;
+};
+
+PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
+  auto row = db.prepare(
+      "SELECT pj.point_key, pj.seed_group, pj.t_end, p.spec FROM point_jobs pj "
+      "JOIN aggregate_points p ON p.point_key = pj.point_key WHERE pj.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) throw std::runtime_error("aggregates: job " + job_id + " has no point");
+  PointJob job;
+  job.point_key = row.column_text(0);
+  job.seed_group = static_cast<std::uint64_t>(row.column_int(1));
+  job.t_end = row.column_double(2);
+  job.shear_wave = json::parse(row.column_text(3)).value("protocol", "shear") == "shear_wave";
+  return job;
+}
+
+void add_into(std::vector<double>& sums, const std::vector<double>& values, const char* what) {
+  if (sums.size() != values.size()) {
+    throw std::runtime_error(std::string("aggregates: ") + what + " holds " +
+                             std::to_string(sums.size()) + " values, the sample " +
+                             std::to_string(values.size()));
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) sums[i] += values[i];
+}
+
+}  // namespace
+
+std::vector<double> aggregate_values(const Sample& sample) {
+  const std::size_t bins = sample.v_x.size();
+  if (sample.v_y.size() != bins || sample.dvy2.size() != bins || sample.phi.size() != bins) {
+    throw std::runtime_error("aggregates: sample " + std::to_string(sample.index) +
+                             " has profiles of different lengths");
+  }
+  std::vector<double> values;
+  values.reserve(AggregateLayout{bins}.size());
+  for (const auto* profile : {&sample.v_x, &sample.v_y, &sample.dvy2, &sample.phi}) {
+    values.insert(values.end(), profile->begin(), profile->end());
+  }
+  for (double scalar :
+       {sample.shear_stress, sample.shear_stress_kinetic, sample.shear_stress_conservative,
+        sample.shear_stress_damping, sample.wall_stress_top, sample.wall_stress_bottom,
+        sample.top_wall_displacement, sample.strain, sample.kinetic_energy,
+        sample.potential_energy, sample.contact_number}) {
+    values.push_back(scalar);
+  }
+  return values;
+}
+
+std::string canonical_point(const json& point_spec) {
+  json canonical = json::object();
+  for (const auto& item : point_spec.items()) {
+    canonical[item.key()] =
+        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  }
+  canonical["engine"] = kEngineVersion;
+  return canonical.dump();
+}
+
+ParameterPoint parameter_point(const ExperimentSpec& spec) {
+  ParameterPoint point;
+  point.spec = spec_to_json(spec);
+  point.spec.erase("seed");
+  point.spec.erase("t_end");
+  point.canonical = canonical_point(point.spec);
+  point.key = sha256_hex(point.canonical).substr(0, 16);
+  return point;
+}
+
+std::vector<std::uint8_t> to_blob(std::span<const double> values) {
+  std::vector<std::uint8_t> bytes(values.size() * sizeof(double));
+  if (!values.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
+}
+
+std::vector<double> from_blob(const std::vector<std::uint8_t>& bytes) {
+  if (bytes.size() % sizeof(double) != 0) {
+    throw std::runtime_error("aggregates: a BLOB of " + std::to_string(bytes.size()) +
+                             " bytes is not a vector of doubles");
+  }
+  std::vector<double> values(bytes.size() / sizeof(double));
+  if (!values.empty()) std::memcpy(values.data(), bytes.data(), bytes.size());
+  return values;
+}
+
+const std::vector<std::string>& AggregateProjection::tables() {
+  static const std::vector<std::string> tables = {"aggregate_points",    "point_jobs",
+                                                  "aggregate_samples",   "aggregate_vx_groups",
+                                                  "job_steady_sums",     "job_currents"};
+  return tables;
+}
+
+const std::vector<std::pair<std::string, std::string>>& AggregateProjection::dump_order() {
+  static const std::vector<std::pair<std::string, std::string>> order = {
+      {"aggregate_points", "point_key"},
+      {"point_jobs", "job_id"},
+      {"aggregate_samples", "point_key, sample_index"},
+      {"aggregate_vx_groups", "point_key, sample_index"},
+      {"job_steady_sums", "job_id"},
+      {"job_currents", "job_id, sample_index"}};
+  return order;
+}
+
+void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& event) {
+  const ExperimentSpec spec = spec_from_json(event.payload.at("spec"));
+  const ParameterPoint point = parameter_point(spec);
+  db.prepare("INSERT OR IGNORE INTO aggregate_points (point_key, spec, canonical) VALUES (?, ?, ?)")
+      .bind_all(point.key, point.spec.dump(), point.canonical)
+      .run();
+  db.prepare(
+        "INSERT INTO point_jobs (job_id, point_key, seed, seed_group, t_end) VALUES (?, ?, ?, ?, ?)")
+      .bind_all(*event.job_id, point.key, spec.seed, spec.seed % kSeedGroups, spec.t_end)
+      .run();
+}
+
+// Folds the new samples of one job into the sums of its point (every index), of its
+// seed group (v_x), of its steady state (time >= t_end / 2) and, for shear-wave jobs,
+// keeps their transverse currents.
+void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& event) {
+  const json& samples = event.payload.at("samples");
+  if (samples.empty()) return;
+  const std::string& job_id = *event.job_id;
+  const PointJob job = point_job(db, job_id);
+
+  auto read_total = db.prepare(
+      "SELECT seeds, bins, sums, squares FROM aggregate_samples "
+      "WHERE point_key = ? AND sample_index = ?");
+  auto write_total = db.prepare(
+      "INSERT OR REPLACE INTO aggregate_samples "
+      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?)");
+  auto read_group = db.prepare(
+      "SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? AND sample_index = ?");
+  auto write_group = db.prepare(
+      "INSERT OR REPLACE INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
+      "VALUES (?, ?, ?, ?, ?)");
+  auto write_current = db.prepare(
+      "INSERT INTO job_currents (job_id, sample_index, time, current, shear_modulus) "
+      "VALUES (?, ?, ?, ?, ?)");
+
+  std::optional<std::vector<double>> steady;
+  std::int64_t steady_samples = 0;
+  std::size_t steady_bins = 0;
+  {
+    auto row = db.prepare("SELECT samples, bins, sums FROM job_steady_sums WHERE job_id = ?");
+    row.bind_all(job_id);
+    if (row.step()) {
+      steady_samples = row.column_int(0);
+      steady_bins = static_cast<std::size_t>(row.column_int(1));
+      steady = from_blob(row.column_blob(2));
+    }
+  }
+
+  for (const json& sample_json : samples) {
+    const Sample sample = sample_from_json(sample_json);
+    const std::vector<double> values = aggregate_values(sample);
+    const std::size_t bins = sample.v_x.size();
+    const auto index = static_cast<std::int64_t>(sample.index);
+
+    std::vector<double> sums(values.size(), 0.0), squares(values.size(), 0.0);
+    std::int64_t seeds = 0;
+    read_total.bind_all(job.point_key, index);
+    if (read_total.step()) {
+      seeds = read_total.column_int(0);
+      sums = from_blob(read_total.column_blob(2));
+      squares = from_blob(read_total.column_blob(3));
+    }
+    read_total.reset();
+    add_into(sums, values, "aggregate_samples.sums");
+    for (std::size_t i = 0; i < values.size(); ++i) squares[i] += values[i] * values[i];
+    write_total.bind_all(job.point_key, index, sample.time, seeds + 1,
+                         static_cast<std::int64_t>(bins));
+    write_total.bind_blob(6, to_blob(sums)).bind_blob(7, to_blob(squares)).run();
+    write_total.reset();
+
+    std::vector<double> counts(kSeedGroups, 0.0), group_sums(kSeedGroups * bins, 0.0);
+    read_group.bind_all(job.point_key, index);
+    if (read_group.step()) {
+      counts = from_blob(read_group.column_blob(0));
+      group_sums = from_blob(read_group.column_blob(1));
+    }
+    read_group.reset();
+    if (group_sums.size() != kSeedGroups * bins) {
+      throw std::runtime_error("aggregates: v_x group sums of point " + job.point_key +
+                               " do not hold " + std::to_string(bins) + " bins");
+    }
+    counts[job.seed_group] += 1.0;
+    for (std::size_t b = 0; b < bins; ++b) group_sums[job.seed_group * bins + b] += sample.v_x[b];
+    write_group.bind_all(job.point_key, index, sample.time);
+    write_group.bind_blob(4, to_blob(counts)).bind_blob(5, to_blob(group_sums)).run();
+    write_group.reset();
+
+    if (sample.time >= 0.5 * job.t_end) {
+      if (!steady) {
+        steady.emplace(values.size(), 0.0);
+        steady_bins = bins;
+      }
+      add_into(*steady, values, "job_steady_sums.sums");
+      ++steady_samples;
+    }
+
+    if (job.shear_wave) {
+      write_current.bind_all(job_id, index, sample.time);
+      write_current.bind_blob(4, to_blob(sample.transverse_current));
+      write_current.bind(5, sample.shear_modulus).run();
+      write_current.reset();
+    }
+  }
+
+  if (steady) {
+    db.prepare(
+          "INSERT OR REPLACE INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
+          "VALUES (?, ?, ?, ?, ?)")
+        .bind_all(job_id, job.point_key, steady_samples, static_cast<std::int64_t>(steady_bins))
+        .bind_blob(5, to_blob(*steady))
+        .run();
+  }
+}
+
+}  // namespace shearflow

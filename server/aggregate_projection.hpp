@@ -1,0 +1,78 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "job_records.hpp"
+#include "sample.hpp"
+#include "spec.hpp"
+
+// The aggregate projections (schema/0002_aggregates.sql): per parameter point (a spec
+// minus seed and t_end) and sample index, sums over seeds of every sampled quantity, so
+// that the curves and tables of docs/API.md read a few rows instead of every sample.
+namespace shearflow {
+
+class SqliteDatabase;
+
+// Jackknife groups of seeds: seed mod kSeedGroups.
+inline constexpr std::size_t kSeedGroups = 10;
+// The scalars of a sample, in the order they follow the profiles in a sums vector.
+inline constexpr std::size_t kAggregateScalars = 11;
+enum class AggregateScalar : std::size_t {
+  ShearStress,
+  ShearStressKinetic,
+  ShearStressConservative,
+  ShearStressDamping,
+  WallStressTop,
+  WallStressBottom,
+  TopWallDisplacement,
+  Strain,
+  KineticEnergy,
+  PotentialEnergy,
+  ContactNumber,
+};
+// The profiles, in order, each `bins` long.
+enum class AggregateProfile : std::size_t { VelocityX, VelocityY, VelocityFluctuation, PackingFraction };
+
+// Layout of a sums (or squares) vector of a sample with `bins` bins:
+// [v_x | v_y | dvy2 | phi | 11 scalars].
+struct AggregateLayout {
+  std::size_t bins = 0;
+  std::size_t size() const { return 4 * bins + kAggregateScalars; }
+  std::size_t profile(AggregateProfile p) const { return static_cast<std::size_t>(p) * bins; }
+  std::size_t scalar(AggregateScalar s) const { return 4 * bins + static_cast<std::size_t>(s); }
+};
+
+// A sample's quantities in that layout.
+std::vector<double> aggregate_values(const Sample& sample);
+
+// A parameter point: the spec without seed and t_end, its canonical text and key.
+struct ParameterPoint {
+  nlohmann::json spec;    // spec_to_json without seed and t_end
+  std::string canonical;  // sorted keys, floats to 12 digits, engine version
+  std::string key;        // first 16 hex digits of SHA-256 of canonical
+};
+ParameterPoint parameter_point(const ExperimentSpec& spec);
+// The canonical text of point values shaped like ParameterPoint::spec.
+std::string canonical_point(const nlohmann::json& point_spec);
+
+// Doubles <-> BLOB bytes (host order; the server and its database live on one machine).
+std::vector<std::uint8_t> to_blob(std::span<const double> values);
+std::vector<double> from_blob(const std::vector<std::uint8_t>& bytes);
+
+// Applies the events that change aggregates; called by Projector::apply in the same
+// transaction as the other projections, reading only the event and projections.
+class AggregateProjection {
+ public:
+  static const std::vector<std::string>& tables();
+  // (table, key columns) in the order of Store::projection_dump.
+  static const std::vector<std::pair<std::string, std::string>>& dump_order();
+  static void apply_job_created(SqliteDatabase& db, const Event& event);
+  static void apply_samples_stored(SqliteDatabase& db, const Event& event);
+};
+
+}  // namespace shearflow

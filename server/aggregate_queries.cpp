@@ -1,0 +1,201 @@
+#include "aggregate_queries.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "aggregate_projection.hpp"
+#include "json/spec_json.hpp"
+#include "spec.hpp"
+#include "sqlite_db.hpp"
+#include "store_errors.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+
+// The spec keys a query may name, with their defaults.
+const json& default_point_values() {
+  static const json defaults = [] {
+    json values = spec_to_json(ExperimentSpec{});
+    values.erase("seed");
+    values.erase("t_end");
+    return values;
+  }();
+  return defaults;
+}
+
+double parse_number(const std::string& key, const std::string& text) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
+                                "\" must be a finite number");
+  }
+  return value;
+}
+
+std::string parse_word(const std::string& key, const std::string& text) {
+  try {
+    if (key == "vibrated_wall") return to_string(parse_vibrated_wall(text));
+    if (key == "mode") return to_string(parse_drive_mode(text));
+    if (key == "protocol") return to_string(parse_protocol(text));
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) + "\": " +
+                                error.what());
+  }
+  throw std::invalid_argument("query '" + key + "' is not a word-valued spec key");
+}
+
+}  // namespace
+
+std::string compared_value(const json& value) {
+  if (value.is_number_float()) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.12g", value.get<double>());
+    return buffer;
+  }
+  return value.dump();
+}
+
+PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options) {
+  PointQuery query;
+  query.values = default_point_values();
+  for (const auto& [key, text] : params) {
+    if (params.count(key) > 1) throw std::invalid_argument("query '" + key + "' is given twice");
+    if (route_options.contains(key)) {
+      query.options[key] = text;
+      continue;
+    }
+    if (key == "seed" || key == "t_end") {
+      throw std::invalid_argument("query '" + key +
+                                  "' cannot select a parameter point (the seeds are averaged)");
+    }
+    if (!default_point_values().contains(key)) {
+      std::string allowed;
+      for (const auto& item : default_point_values().items()) allowed += " " + item.key();
+      for (const auto& option : route_options) allowed += " " + option;
+      throw std::invalid_argument("query '" + key + "' is not a spec key nor an option of this "
+                                  "route; allowed:" + allowed);
+    }
+    const json& default_value = default_point_values().at(key);
+    const json value = default_value.is_string() ? json(parse_word(key, text))
+                                                 : json(parse_number(key, text));
+    query.given[key] = value;
+    query.values[key] = value;
+  }
+  return query;
+}
+
+bool point_matches(const json& point_spec, const json& wanted, const std::set<std::string>& ignored) {
+  for (const auto& item : wanted.items()) {
+    if (ignored.contains(item.key())) continue;
+    if (!point_spec.contains(item.key())) return false;
+    if (compared_value(point_spec.at(item.key())) != compared_value(item.value())) return false;
+  }
+  return true;
+}
+
+std::vector<PointSummary> read_points(SqliteDatabase& db, const std::optional<std::string>& sweep) {
+  if (sweep) {
+    auto exists = db.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+    exists.bind_all(*sweep);
+    if (!exists.step()) throw NotFoundError("sweep '" + *sweep + "' does not exist");
+  }
+  const std::string sql =
+      std::string(
+          "SELECT p.point_key, p.spec, COUNT(*), SUM(j.state = 'completed'), "
+          "SUM(j.samples_stored > 0), SUM(j.state IN ('queued', 'running')) "
+          "FROM aggregate_points p JOIN point_jobs pj ON pj.point_key = p.point_key "
+          "JOIN jobs j ON j.job_id = pj.job_id ") +
+      (sweep ? "WHERE pj.job_id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?) " : "") +
+      "GROUP BY p.point_key ORDER BY p.point_key";
+  auto rows = db.prepare(sql);
+  if (sweep) rows.bind_all(*sweep);
+  std::vector<PointSummary> points;
+  while (rows.step()) {
+    PointSummary point;
+    point.key = rows.column_text(0);
+    point.spec = json::parse(rows.column_text(1));
+    point.jobs = rows.column_int(2);
+    point.completed = rows.column_int(3);
+    point.with_samples = rows.column_int(4);
+    point.in_progress = rows.column_int(5) > 0;
+    points.push_back(std::move(point));
+  }
+  return points;
+}
+
+std::vector<EnsembleSums> read_ensemble(SqliteDatabase& db, const std::string& point_key) {
+  auto rows = db.prepare(
+      "SELECT sample_index, time, seeds, bins, sums, squares FROM aggregate_samples "
+      "WHERE point_key = ? ORDER BY sample_index");
+  rows.bind_all(point_key);
+  std::vector<EnsembleSums> result;
+  while (rows.step()) {
+    EnsembleSums row;
+    row.index = rows.column_int(0);
+    row.time = rows.column_double(1);
+    row.seeds = rows.column_int(2);
+    row.bins = static_cast<std::size_t>(rows.column_int(3));
+    row.sums = from_blob(rows.column_blob(4));
+    row.squares = from_blob(rows.column_blob(5));
+    result.push_back(std::move(row));
+  }
+  return result;
+}
+
+std::vector<VxGroupSums> read_vx_groups(SqliteDatabase& db, const std::string& point_key) {
+  auto rows = db.prepare(
+      "SELECT sample_index, time, counts, sums FROM aggregate_vx_groups WHERE point_key = ? "
+      "ORDER BY sample_index");
+  rows.bind_all(point_key);
+  std::vector<VxGroupSums> result;
+  while (rows.step()) {
+    VxGroupSums row;
+    row.index = rows.column_int(0);
+    row.time = rows.column_double(1);
+    row.counts = from_blob(rows.column_blob(2));
+    row.sums = from_blob(rows.column_blob(3));
+    result.push_back(std::move(row));
+  }
+  return result;
+}
+
+std::vector<SteadySums> read_steady(SqliteDatabase& db, const std::string& point_key) {
+  auto rows = db.prepare(
+      "SELECT job_id, samples, bins, sums FROM job_steady_sums WHERE point_key = ? ORDER BY job_id");
+  rows.bind_all(point_key);
+  std::vector<SteadySums> result;
+  while (rows.step()) {
+    SteadySums row;
+    row.job_id = rows.column_text(0);
+    row.samples = rows.column_int(1);
+    row.bins = static_cast<std::size_t>(rows.column_int(2));
+    row.sums = from_blob(rows.column_blob(3));
+    result.push_back(std::move(row));
+  }
+  return result;
+}
+
+std::vector<CurrentSeries> read_currents(SqliteDatabase& db, const std::string& point_key) {
+  auto rows = db.prepare(
+      "SELECT c.job_id, c.time, c.current, c.shear_modulus FROM job_currents c "
+      "JOIN point_jobs pj ON pj.job_id = c.job_id WHERE pj.point_key = ? "
+      "ORDER BY c.job_id, c.sample_index");
+  rows.bind_all(point_key);
+  std::vector<CurrentSeries> result;
+  while (rows.step()) {
+    const std::string job_id = rows.column_text(0);
+    if (result.empty() || result.back().job_id != job_id) result.push_back({job_id, {}, {}, 0.0});
+    result.back().time.push_back(rows.column_double(1));
+    result.back().current.push_back(from_blob(rows.column_blob(2)));
+    result.back().shear_modulus = rows.column_double(3);
+  }
+  return result;
+}
+
+}  // namespace shearflow

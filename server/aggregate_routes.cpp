@@ -1,0 +1,1008 @@
+#include "aggregate_routes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+#include "aggregate_projection.hpp"
+#include "analysis/ensemble.hpp"
+#include "analysis/nonlinearity.hpp"
+#include "analysis/power_law_fit.hpp"
+#include "analysis/shear_wave.hpp"
+#include "analysis/statistics.hpp"
+#include "analysis/temperature_difference.hpp"
+#include "analysis/yield_stress.hpp"
+#include "json/spec_json.hpp"
+#include "packing.hpp"
+#include "spec.hpp"
+#include "store.hpp"
+#include "store_errors.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+namespace an = analysis;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+json number(const std::optional<double>& value) { return value ? number(*value) : json(nullptr); }
+
+// ---------------------------------------------------------------------------------
+// Answers: a JSON body and the same as CSV rows.
+
+struct Answer {
+  json body = json::object();
+  std::vector<std::string> header;
+  std::vector<std::vector<json>> rows;
+};
+
+std::string csv_cell(const json& value) {
+  if (value.is_null()) return "";
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_number()) return value.dump();
+  std::string text = value.is_string() ? value.get<std::string>() : value.dump();
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string csv_text(const Answer& answer) {
+  std::string text;
+  for (std::size_t i = 0; i < answer.header.size(); ++i) {
+    if (i) text += ',';
+    text += answer.header[i];
+  }
+  text += '\n';
+  for (const auto& row : answer.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) text += ',';
+      text += csv_cell(row[i]);
+    }
+    text += '\n';
+  }
+  return text;
+}
+
+// ---------------------------------------------------------------------------------
+// Query helpers
+
+const std::set<std::string> kAnalysisOptions = {"format", "threshold", "reference_fraction",
+                                                "excluded_bins"};
+
+std::set<std::string> with(std::set<std::string> options, std::initializer_list<const char*> more) {
+  for (const char* key : more) options.insert(key);
+  return options;
+}
+
+double option_number(const PointQuery& query, const std::string& key, double fallback) {
+  const auto it = query.options.find(key);
+  if (it == query.options.end()) return fallback;
+  const char* begin = it->second.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (it->second.empty() || end != begin + it->second.size() || !std::isfinite(value)) {
+    throw std::invalid_argument("query '" + key + "' = \"" + it->second.substr(0, 60) +
+                                "\" must be a finite number");
+  }
+  return value;
+}
+
+std::string option_word(const PointQuery& query, const std::string& key, const std::string& fallback,
+                        const std::set<std::string>& allowed) {
+  const auto it = query.options.find(key);
+  if (it == query.options.end()) return fallback;
+  if (!allowed.contains(it->second)) {
+    std::string list;
+    for (const auto& word : allowed) list += (list.empty() ? "" : "|") + word;
+    throw std::invalid_argument("query '" + key + "' = \"" + it->second.substr(0, 60) +
+                                "\" must be one of " + list);
+  }
+  return it->second;
+}
+
+bool wants_csv(const PointQuery& query) {
+  return option_word(query, "format", "json", {"json", "csv"}) == "csv";
+}
+
+void require_key(const PointQuery& query, const std::string& key) {
+  if (!query.has(key)) throw std::invalid_argument("query '" + key + "' is required");
+}
+
+struct DeltaOptions {
+  an::NonlinearityOptions nonlinearity;
+  double threshold = 0.05;
+};
+
+DeltaOptions delta_options(const PointQuery& query) {
+  DeltaOptions options;
+  options.threshold = option_number(query, "threshold", 0.05);
+  if (!(options.threshold > 0.0)) {
+    throw std::invalid_argument("query 'threshold' = " + std::to_string(options.threshold) +
+                                " must be positive");
+  }
+  options.nonlinearity.reference_fraction = option_number(query, "reference_fraction", 0.25);
+  const double fraction = options.nonlinearity.reference_fraction;
+  if (!(fraction > 0.0 && fraction <= 1.0)) {
+    throw std::invalid_argument("query 'reference_fraction' = " + std::to_string(fraction) +
+                                " must lie in (0, 1]");
+  }
+  const double excluded = option_number(query, "excluded_bins", 1.0);
+  if (!(excluded >= 0.0 && excluded <= 1000.0) || excluded != std::floor(excluded)) {
+    throw std::invalid_argument("query 'excluded_bins' = " + std::to_string(excluded) +
+                                " must be a non-negative integer");
+  }
+  options.nonlinearity.excluded_bins = static_cast<std::size_t>(excluded);
+  return options;
+}
+
+// The keys a route varies when it varies `key` (omega carries the vibrated wall along).
+std::set<std::string> varied_keys(const PointQuery& query, const std::string& key) {
+  if (key == "omega" && !query.has("vibrated_wall")) return {"omega", "vibrated_wall"};
+  return {key};
+}
+
+[[noreturn]] void no_match(const json& wanted, const std::set<std::string>& varied) {
+  json asked = wanted;
+  std::string any;
+  for (const auto& key : varied) {
+    asked.erase(key);
+    any += (any.empty() ? "" : ", ") + key;
+  }
+  throw NotFoundError("no parameter point matches " + asked.dump() +
+                      (any.empty() ? "" : " (any " + any + ")") +
+                      "; GET /api/v1/points lists the points");
+}
+
+// The points matching `wanted` outside `varied`, ordered by `order_key` (then key).
+std::vector<PointSummary> select_points(const std::vector<PointSummary>& all, const json& wanted,
+                                        const std::set<std::string>& varied,
+                                        const std::string& order_key = "") {
+  std::vector<PointSummary> chosen;
+  for (const auto& point : all) {
+    if (point_matches(point.spec, wanted, varied)) chosen.push_back(point);
+  }
+  if (!order_key.empty()) {
+    std::stable_sort(chosen.begin(), chosen.end(), [&](const auto& a, const auto& b) {
+      const json& x = a.spec.at(order_key);
+      const json& y = b.spec.at(order_key);
+      if (x.is_number() && y.is_number()) return x.get<double>() < y.get<double>();
+      return x.dump() < y.dump();
+    });
+  }
+  return chosen;
+}
+
+std::vector<PointSummary> all_points(Store& store) {
+  return store.read([](SqliteDatabase& db) { return read_points(db, std::nullopt); });
+}
+
+// ---------------------------------------------------------------------------------
+// Ensemble statistics from sums
+
+double mean_of(double sum, double count) { return count > 0.0 ? sum / count : kNaN; }
+double error_of(double sum, double squares, double count) {
+  if (count < 2.0) return kNaN;
+  const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
+  return std::sqrt(variance / count);
+}
+
+// The ensemble-mean v_x over every seed group but `left_out`.
+struct VxSeries {
+  std::vector<double> time;
+  std::vector<std::vector<double>> mean;
+};
+
+VxSeries vx_series(const std::vector<VxGroupSums>& rows, std::optional<std::size_t> left_out) {
+  VxSeries series;
+  for (const auto& row : rows) {
+    const std::size_t bins = row.sums.size() / kSeedGroups;
+    double count = 0.0;
+    std::vector<double> sum(bins, 0.0);
+    for (std::size_t g = 0; g < kSeedGroups; ++g) {
+      if (g == left_out || row.counts[g] == 0.0) continue;
+      count += row.counts[g];
+      for (std::size_t b = 0; b < bins; ++b) sum[b] += row.sums[g * bins + b];
+    }
+    if (count == 0.0) continue;
+    for (double& v : sum) v /= count;
+    series.time.push_back(row.time);
+    series.mean.push_back(std::move(sum));
+  }
+  return series;
+}
+
+std::set<std::size_t> groups_present(const std::vector<VxGroupSums>& rows) {
+  std::set<std::size_t> groups;
+  for (const auto& row : rows) {
+    for (std::size_t g = 0; g < kSeedGroups; ++g) {
+      if (row.counts[g] > 0.0) groups.insert(g);
+    }
+  }
+  return groups;
+}
+
+std::int64_t seeds_of(const std::vector<VxGroupSums>& rows) {
+  double most = 0.0;
+  for (const auto& row : rows) {
+    double count = 0.0;
+    for (double c : row.counts) count += c;
+    most = std::max(most, count);
+  }
+  return static_cast<std::int64_t>(most);
+}
+
+struct DeltaResult {
+  std::optional<an::NonlinearityCurve> curve;
+  std::optional<double> t_l;
+};
+
+DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options) {
+  DeltaResult result;
+  if (series.time.empty()) return result;
+  try {
+    result.curve = an::degree_of_nonlinearity(series.time, series.mean, options.nonlinearity);
+    result.t_l = an::linearization_time(*result.curve, options.threshold);
+  } catch (const std::invalid_argument&) {
+    result = {};  // e.g. a zero reference profile (u = 0): Delta undefined
+  }
+  return result;
+}
+
+// Delete-one-group jackknife standard error; NaN with fewer than 2 replicates.
+double jackknife_error(const std::vector<double>& replicates) {
+  const double g = static_cast<double>(replicates.size());
+  if (replicates.size() < 2) return kNaN;
+  double mean = 0.0;
+  for (double x : replicates) mean += x;
+  mean /= g;
+  double squares = 0.0;
+  for (double x : replicates) squares += (x - mean) * (x - mean);
+  return std::sqrt((g - 1.0) / g * squares);
+}
+
+// t_l of one point from all its seeds, and its jackknife replicates.
+struct LinearizationEstimate {
+  std::int64_t seeds = 0;
+  std::optional<double> t_l;
+  double t_l_error = kNaN;
+  double reached_fraction = 0.0;
+  std::map<std::size_t, std::optional<double>> replicates;  // by left-out group
+};
+
+LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
+                                       const DeltaOptions& options) {
+  LinearizationEstimate estimate;
+  estimate.seeds = seeds_of(rows);
+  estimate.t_l = delta_of(vx_series(rows, std::nullopt), options).t_l;
+  const std::set<std::size_t> groups = groups_present(rows);
+  std::vector<double> reached;
+  for (std::size_t g : groups) {
+    estimate.replicates[g] = delta_of(vx_series(rows, g), options).t_l;
+    if (estimate.replicates[g]) reached.push_back(*estimate.replicates[g]);
+  }
+  if (!groups.empty()) {
+    estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
+  }
+  estimate.t_l_error = jackknife_error(reached);
+  return estimate;
+}
+
+// Eq. (6) fit over the rows with t_l > t_s; nullopt with fewer than 3.
+std::optional<an::PowerLawFit> try_fit(const std::vector<double>& u,
+                                       const std::vector<std::optional<double>>& t_l, double t_s) {
+  std::vector<double> u_used, t_used;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    if (!t_l[i] || !(*t_l[i] > t_s)) continue;
+    u_used.push_back(u[i]);
+    t_used.push_back(*t_l[i]);
+  }
+  if (u_used.size() < 3) return std::nullopt;
+  try {
+    return an::fit_linearization_power_law(u_used, t_used, t_s);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
+// The fit of all seeds and its jackknife errors: replicate g leaves group g out of every u.
+std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
+                                               const std::vector<LinearizationEstimate>& rows,
+                                               double t_s) {
+  std::vector<std::optional<double>> t_l;
+  std::set<std::size_t> groups;
+  for (const auto& row : rows) {
+    t_l.push_back(row.t_l);
+    for (const auto& [g, value] : row.replicates) groups.insert(g);
+  }
+  auto fit = try_fit(u, t_l, t_s);
+  if (!fit) return fit;
+  std::vector<double> A, u_l, beta;
+  for (std::size_t g : groups) {
+    std::vector<std::optional<double>> replicate;
+    for (const auto& row : rows) {
+      const auto it = row.replicates.find(g);
+      replicate.push_back(it == row.replicates.end() ? row.t_l : it->second);
+    }
+    if (const auto refit = try_fit(u, replicate, t_s)) {
+      A.push_back(refit->A);
+      u_l.push_back(refit->u_l);
+      beta.push_back(refit->beta);
+    }
+  }
+  fit->resamples = beta.size();
+  fit->A_error = jackknife_error(A);
+  fit->u_l_error = jackknife_error(u_l);
+  fit->beta_error = jackknife_error(beta);
+  return fit;
+}
+
+// ---------------------------------------------------------------------------------
+// Shear-wave speed
+
+struct ShearWaveEstimate {
+  std::int64_t seeds = 0;
+  std::optional<double> u_s, u_s_error, t_s, G, u_s_from_G;
+};
+
+// Height of the doubly periodic box of a shear-wave packing: the walled cell's L_y plus
+// the two wall slabs it is cut from.
+double periodic_height(const ExperimentSpec& spec) { return spec.L_y + 2.0 * kWallThickness; }
+
+ExperimentSpec point_spec(const PointSummary& point) {
+  json spec = point.spec;
+  spec["seed"] = 1;
+  spec["t_end"] = std::max(1.0, spec.value("sample_interval", 10.0));
+  return spec_from_json(spec);
+}
+
+ShearWaveEstimate shear_wave_of(Store& store, const PointSummary& point) {
+  ShearWaveEstimate estimate;
+  const auto series = store.read([&](SqliteDatabase& db) { return read_currents(db, point.key); });
+  const ExperimentSpec spec = point_spec(point);
+  std::vector<std::vector<std::vector<double>>> currents;
+  an::RunningMean modulus;
+  for (const auto& job : series) {
+    if (job.current.size() >= 2 && !job.current.front().empty()) currents.push_back(job.current);
+    modulus.add(job.shear_modulus);
+  }
+  estimate.seeds = static_cast<std::int64_t>(series.size());
+  const double height = periodic_height(spec);
+  const std::size_t particles = particle_count(spec.phi, spec.L_x(), height);
+  if (modulus.count() > 0) {
+    estimate.G = modulus.mean();
+    try {
+      const double rho = an::areal_mass_density(static_cast<double>(particles), spec.L_x() * height);
+      estimate.u_s_from_G = an::shear_wave_speed_from_modulus(modulus.mean(), rho);
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  if (currents.empty()) return estimate;
+  try {
+    const auto modes = an::transverse_current_spectra_from_currents(currents, particles,
+                                                                    spec.sample_interval, spec.L_x());
+    const an::ShearWaveSpeed speed = an::shear_wave_speed(modes);
+    estimate.u_s = speed.u_s;
+    estimate.u_s_error = speed.standard_error;
+    estimate.t_s = an::shear_wave_transit_time(spec.L_y, speed.u_s);
+  } catch (const std::invalid_argument&) {
+  }
+  return estimate;
+}
+
+// t_s for a point of the shear cell: from the shear-wave point of the same phi, L_y and
+// aspect with most seeds (nullopt when there is none or it has no u_s yet).
+std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummary>& all,
+                                     const json& values) {
+  const PointSummary* best = nullptr;
+  for (const auto& point : all) {
+    if (point.spec.value("protocol", "shear") != "shear_wave") continue;
+    bool same = true;
+    for (const char* key : {"phi", "L_y", "aspect"}) {
+      same = same && compared_value(point.spec.at(key)) == compared_value(values.at(key));
+    }
+    if (same && (!best || point.with_samples > best->with_samples)) best = &point;
+  }
+  if (!best) return std::nullopt;
+  return shear_wave_of(store, *best).t_s;
+}
+
+// ---------------------------------------------------------------------------------
+// Steady state (time >= t_end / 2 of each seed)
+
+struct SteadyEstimate {
+  std::size_t seeds = 0;
+  an::Estimate stress;
+  an::ProfileEstimate dvy2;
+};
+
+SteadyEstimate steady_of(const std::vector<SteadySums>& jobs) {
+  SteadyEstimate estimate;
+  an::RunningMean stress;
+  std::vector<an::RunningMean> dvy2;
+  for (const auto& job : jobs) {
+    if (job.samples == 0) continue;
+    const AggregateLayout layout{job.bins};
+    const double n = static_cast<double>(job.samples);
+    stress.add(job.sums[layout.scalar(AggregateScalar::ShearStress)] / n);
+    if (dvy2.empty()) dvy2.resize(job.bins);
+    if (dvy2.size() != job.bins) continue;
+    const std::size_t first = layout.profile(AggregateProfile::VelocityFluctuation);
+    for (std::size_t b = 0; b < job.bins; ++b) dvy2[b].add(job.sums[first + b] / n);
+  }
+  estimate.seeds = stress.count();
+  estimate.stress = stress.estimate();
+  if (stress.count() == 0) estimate.stress.mean = kNaN;
+  for (const auto& bin : dvy2) {
+    estimate.dvy2.mean.push_back(bin.mean());
+    estimate.dvy2.standard_error.push_back(bin.standard_error());
+  }
+  estimate.dvy2.count = estimate.seeds;
+  return estimate;
+}
+
+// ---------------------------------------------------------------------------------
+// Yield runs
+
+struct YieldSeries {
+  PointSummary point;
+  an::YieldRun run;
+  std::int64_t seeds = 0;
+  an::YieldOutcome outcome = an::YieldOutcome::Undecided;
+};
+
+struct YieldData {
+  std::vector<YieldSeries> series;
+  an::YieldStressEstimate estimate;
+};
+
+json yield_wanted(const PointQuery& query) {
+  json wanted = query.values;
+  wanted["mode"] = "stress";
+  wanted["u"] = 0.0;
+  return wanted;
+}
+
+YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const json& wanted) {
+  YieldData data;
+  std::vector<an::YieldRun> runs;
+  for (const auto& point : select_points(all, wanted, {"stress"}, "stress")) {
+    YieldSeries series;
+    series.point = point;
+    series.run.stress = point.spec.at("stress").get<double>();
+    series.run.finished = point.jobs > 0 && point.completed == point.jobs;
+    const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
+    for (const auto& row : rows) {
+      const AggregateLayout layout{row.bins};
+      series.run.time.push_back(row.time);
+      series.run.strain.push_back(
+          mean_of(row.sums[layout.scalar(AggregateScalar::Strain)], static_cast<double>(row.seeds)));
+      series.seeds = std::max(series.seeds, row.seeds);
+    }
+    series.outcome = an::yield_outcome(series.run);
+    runs.push_back(series.run);
+    data.series.push_back(std::move(series));
+  }
+  data.estimate = an::yield_stress(runs);
+  return data;
+}
+
+const char* outcome_name(an::YieldOutcome outcome) {
+  switch (outcome) {
+    case an::YieldOutcome::Flowed: return "flowed";
+    case an::YieldOutcome::Stopped: return "stopped";
+    case an::YieldOutcome::Undecided: return "undecided";
+  }
+  return "undecided";
+}
+
+// Top-level seeds (smallest row's) and in_progress (any row's).
+void summarise(json& body, const std::vector<std::int64_t>& seeds, bool in_progress) {
+  body["seeds"] = seeds.empty() ? 0 : *std::min_element(seeds.begin(), seeds.end());
+  body["in_progress"] = in_progress;
+}
+
+// ---------------------------------------------------------------------------------
+// Routes
+
+Answer points_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format", "sweep"});
+  csv = wants_csv(query);
+  std::optional<std::string> sweep;
+  if (query.options.contains("sweep")) sweep = query.options.at("sweep");
+  const auto points = store.read([&](SqliteDatabase& db) { return read_points(db, sweep); });
+  Answer answer;
+  answer.body["points"] = json::array();
+  std::vector<std::string> spec_keys;
+  for (const auto& item : query.values.items()) spec_keys.push_back(item.key());
+  answer.header = {"key", "seeds", "completed", "in_progress"};
+  answer.header.insert(answer.header.end(), spec_keys.begin(), spec_keys.end());
+  for (const auto& point : points) {
+    if (!point_matches(point.spec, query.given, {})) continue;
+    answer.body["points"].push_back({{"key", point.key},
+                                     {"spec", point.spec},
+                                     {"seeds", point.jobs},
+                                     {"completed", point.completed},
+                                     {"in_progress", point.in_progress}});
+    std::vector<json> row = {point.key, point.jobs, point.completed, point.in_progress};
+    for (const auto& key : spec_keys) row.push_back(point.spec.value(key, json(nullptr)));
+    answer.rows.push_back(std::move(row));
+  }
+  return answer;
+}
+
+const PointSummary& single_point(const std::vector<PointSummary>& all, const json& wanted,
+                                 std::vector<PointSummary>& storage) {
+  storage = select_points(all, wanted, {});
+  if (storage.empty()) no_match(wanted, {});
+  return storage.front();
+}
+
+Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format", "times"});
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  std::vector<double> asked;
+  if (query.options.contains("times")) {
+    const std::string& text = query.options.at("times");
+    std::size_t start = 0;
+    while (start <= text.size()) {
+      const std::size_t comma = std::min(text.find(',', start), text.size());
+      const std::string item = text.substr(start, comma - start);
+      const char* begin = item.c_str();
+      char* end = nullptr;
+      const double t = std::strtod(begin, &end);
+      if (item.empty() || end != begin + item.size() || !std::isfinite(t)) {
+        throw std::invalid_argument("query 'times' = \"" + text.substr(0, 100) +
+                                    "\": \"" + item.substr(0, 40) + "\" is not a number");
+      }
+      asked.push_back(t);
+      start = comma + 1;
+    }
+  }
+  const auto all = all_points(store);
+  std::vector<PointSummary> storage;
+  const PointSummary& point = single_point(all, query.values, storage);
+  const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
+  const double u = point.spec.at("u").get<double>();
+  const double L_y = point.spec.at("L_y").get<double>();
+  const double scale = u != 0.0 ? u : 1.0;
+
+  Answer answer;
+  answer.body["point"] = point.spec;
+  answer.body["key"] = point.key;
+  answer.body["seeds"] = point.with_samples;
+  answer.body["in_progress"] = point.in_progress;
+  answer.body["u"] = u;
+  answer.body["L_y"] = L_y;
+  answer.body["curves"] = json::array();
+  const std::size_t bins = rows.empty() ? 0 : rows.front().bins;
+  json centres = json::array();
+  for (std::size_t b = 0; b < bins; ++b) {
+    centres.push_back((static_cast<double>(b) + 0.5) / static_cast<double>(bins));
+  }
+  answer.body["y_over_L_y"] = centres;
+  answer.header = {"time", "seeds", "y_over_L_y", "v_x_over_u", "v_x_over_u_error",
+                   "phi", "phi_error", "dvy2", "dvy2_error"};
+  if (rows.empty()) return answer;
+  if (asked.empty()) {
+    for (double fraction : {0.025, 0.05, 0.1, 1.0}) asked.push_back(fraction * rows.back().time);
+  }
+  std::set<std::int64_t> shown;
+  for (double t : asked) {
+    const auto nearest = std::min_element(rows.begin(), rows.end(), [t](const auto& a, const auto& b) {
+      return std::abs(a.time - t) < std::abs(b.time - t);
+    });
+    if (!shown.insert(nearest->index).second) continue;
+    const EnsembleSums& row = *nearest;
+    const AggregateLayout layout{row.bins};
+    const double n = static_cast<double>(row.seeds);
+    json curve = {{"time", row.time}, {"index", row.index}, {"seeds", row.seeds}};
+    auto profile = [&](AggregateProfile p, double divide, const char* name) {
+      json mean = json::array(), error = json::array();
+      for (std::size_t b = 0; b < row.bins; ++b) {
+        const std::size_t i = layout.profile(p) + b;
+        mean.push_back(number(mean_of(row.sums[i], n) / divide));
+        error.push_back(number(error_of(row.sums[i], row.squares[i], n) / divide));
+      }
+      curve[name] = mean;
+      curve[std::string(name) + "_error"] = error;
+    };
+    profile(AggregateProfile::VelocityX, scale, "v_x_over_u");
+    profile(AggregateProfile::PackingFraction, 1.0, "phi");
+    profile(AggregateProfile::VelocityFluctuation, 1.0, "dvy2");
+    for (std::size_t b = 0; b < row.bins; ++b) {
+      answer.rows.push_back({row.time, row.seeds, centres[b], curve["v_x_over_u"][b],
+                             curve["v_x_over_u_error"][b], curve["phi"][b], curve["phi_error"][b],
+                             curve["dvy2"][b], curve["dvy2_error"][b]});
+    }
+    answer.body["curves"].push_back(std::move(curve));
+  }
+  return answer;
+}
+
+Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, with(kAnalysisOptions, {"vary"}));
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  const std::string vary = option_word(query, "vary", "u", {"u", "omega"});
+  const DeltaOptions options = delta_options(query);
+  const std::set<std::string> varied = varied_keys(query, vary);
+  const auto points = select_points(all_points(store), query.values, varied, vary);
+  if (points.empty()) no_match(query.values, varied);
+  const bool with_wall = varied.contains("vibrated_wall");
+
+  Answer answer;
+  answer.body["threshold"] = options.threshold;
+  answer.body["vary"] = vary;
+  answer.body["series"] = json::array();
+  answer.header = {vary};
+  if (with_wall) answer.header.push_back("vibrated_wall");
+  for (const char* column : {"seeds", "time", "delta", "t_l"}) answer.header.push_back(column);
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const auto rows = store.read([&](SqliteDatabase& db) { return read_vx_groups(db, point.key); });
+    const DeltaResult delta = delta_of(vx_series(rows, std::nullopt), options);
+    json series = {{vary, point.spec.at(vary)}};
+    if (with_wall) series["vibrated_wall"] = point.spec.at("vibrated_wall");
+    series["point"] = point.spec;
+    series["key"] = point.key;
+    series["seeds"] = seeds_of(rows);
+    series["in_progress"] = point.in_progress;
+    series["time"] = delta.curve ? json(delta.curve->time) : json::array();
+    json values = json::array();
+    if (delta.curve) {
+      for (double d : delta.curve->delta) values.push_back(number(d));
+    }
+    series["delta"] = values;
+    series["t_l"] = number(delta.t_l);
+    series["reference_window"] =
+        delta.curve ? json::array({delta.curve->reference_window.t_start,
+                                   delta.curve->reference_window.t_end})
+                    : json(nullptr);
+    series["reference_drift"] = delta.curve ? number(delta.curve->reference_drift) : json(nullptr);
+    if (delta.curve) {
+      for (std::size_t i = 0; i < delta.curve->time.size(); ++i) {
+        std::vector<json> row = {point.spec.at(vary)};
+        if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
+        row.insert(row.end(), {series["seeds"], delta.curve->time[i], values[i], series["t_l"]});
+        answer.rows.push_back(std::move(row));
+      }
+    }
+    seeds.push_back(series["seeds"].get<std::int64_t>());
+    in_progress = in_progress || point.in_progress;
+    answer.body["series"].push_back(std::move(series));
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+// t_l with its jackknife error for every point matching the query but `vary`.
+struct TlTable {
+  std::vector<PointSummary> points;
+  std::vector<LinearizationEstimate> rows;
+};
+
+TlTable tl_table(Store& store, const std::vector<PointSummary>& all, const PointQuery& query,
+                 const std::string& vary, const DeltaOptions& options) {
+  TlTable table;
+  for (const auto& point : select_points(all, query.values, {vary}, vary)) {
+    if (!(point.spec.at(vary).get<double>() > 0.0)) continue;  // u = 0, b_n = 0: no t_l(u), 1/b_n
+    table.points.push_back(point);
+  }
+  if (table.points.empty()) no_match(query.values, {vary});
+  const auto groups = store.read([&](SqliteDatabase& db) {
+    std::vector<std::vector<VxGroupSums>> all_rows;
+    for (const auto& point : table.points) all_rows.push_back(read_vx_groups(db, point.key));
+    return all_rows;
+  });
+  for (const auto& rows : groups) table.rows.push_back(linearization_of(rows, options));
+  return table;
+}
+
+Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, with(kAnalysisOptions, {"t_s"}));
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  const DeltaOptions options = delta_options(query);
+  const auto all = all_points(store);
+  const TlTable table = tl_table(store, all, query, "u", options);
+
+  std::optional<double> t_s;
+  std::string t_s_source = "assumed_zero";
+  if (query.options.contains("t_s")) {
+    t_s = option_number(query, "t_s", 0.0);
+    t_s_source = "query";
+  } else if ((t_s = shear_wave_t_s(store, all, query.values))) {
+    t_s_source = "shear_wave";
+  }
+  const double t_s_fit = t_s.value_or(0.0);
+  std::vector<double> u;
+  for (const auto& point : table.points) u.push_back(point.spec.at("u").get<double>());
+  const auto fit = fit_with_errors(u, table.rows, t_s_fit);
+
+  Answer answer;
+  answer.body["t_s"] = number(t_s);
+  answer.body["threshold"] = options.threshold;
+  answer.body["rows"] = json::array();
+  json fit_json = nullptr;
+  if (fit) {
+    fit_json = {{"A", number(fit->A)},           {"A_error", number(fit->A_error)},
+                {"beta", number(fit->beta)},     {"beta_error", number(fit->beta_error)},
+                {"u_l", number(fit->u_l)},       {"u_l_error", number(fit->u_l_error)},
+                {"points", fit->points},         {"t_s", t_s_fit},
+                {"t_s_source", t_s_source}};
+  }
+  answer.body["fit"] = fit_json;
+  answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
+                   "A", "beta", "beta_error", "u_l", "u_l_error"};
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    const auto& row = table.rows[i];
+    const json entry = {{"u", u[i]},
+                        {"seeds", row.seeds},
+                        {"in_progress", table.points[i].in_progress},
+                        {"t_l", number(row.t_l)},
+                        {"t_l_error", number(row.t_l_error)},
+                        {"t_s", number(t_s)},
+                        {"reached_fraction", row.reached_fraction}};
+    auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
+    answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
+                           entry["t_s"], row.reached_fraction, fitted("A"), fitted("beta"),
+                           fitted("beta_error"), fitted("u_l"), fitted("u_l_error")});
+    answer.body["rows"].push_back(entry);
+    seeds.push_back(row.seeds);
+    in_progress = in_progress || table.points[i].in_progress;
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+Answer tl_vary_route(Store& store, const QueryParams& params, bool& csv, const std::string& vary) {
+  const PointQuery query = parse_point_query(params, kAnalysisOptions);
+  csv = wants_csv(query);
+  if (vary == "b_n") require_key(query, "phi");
+  const DeltaOptions options = delta_options(query);
+  const TlTable table = tl_table(store, all_points(store), query, vary, options);
+  Answer answer;
+  answer.body["threshold"] = options.threshold;
+  answer.body["rows"] = json::array();
+  answer.header = {vary};
+  if (vary == "b_n") answer.header.push_back("inverse_b_n");
+  for (const char* column : {"seeds", "in_progress", "t_l", "t_l_error"}) answer.header.push_back(column);
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    const auto& row = table.rows[i];
+    const double value = table.points[i].spec.at(vary).get<double>();
+    json entry = {{vary, value}};
+    if (vary == "b_n") entry["inverse_b_n"] = 1.0 / value;
+    entry["seeds"] = row.seeds;
+    entry["in_progress"] = table.points[i].in_progress;
+    entry["t_l"] = number(row.t_l);
+    entry["t_l_error"] = number(row.t_l_error);
+    std::vector<json> csv_row;
+    for (const auto& column : answer.header) csv_row.push_back(entry.at(column));
+    answer.rows.push_back(std::move(csv_row));
+    answer.body["rows"].push_back(std::move(entry));
+    if (row.t_l && *row.t_l > 0.0) {
+      x.push_back(1.0 / value);
+      y.push_back(*row.t_l);
+    }
+    seeds.push_back(row.seeds);
+    in_progress = in_progress || table.points[i].in_progress;
+  }
+  if (vary == "b_n") {
+    answer.body["slope"] = nullptr;
+    answer.body["slope_error"] = nullptr;
+    if (x.size() >= 2) {
+      try {
+        const an::LinearFit fit = an::log_log_slope(x, y);
+        answer.body["slope"] = number(fit.slope);
+        answer.body["slope_error"] = number(fit.slope_error);
+      } catch (const std::invalid_argument&) {
+      }
+    }
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+Answer stress_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format", "vary"});
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  const std::string vary = option_word(query, "vary", "u", {"u", "omega"});
+  const std::set<std::string> varied = varied_keys(query, vary);
+  const auto all = all_points(store);
+  const auto points = select_points(all, query.values, varied, vary);
+  if (points.empty()) no_match(query.values, varied);
+  const bool with_wall = varied.contains("vibrated_wall");
+  const YieldData yield = yield_data(store, all, yield_wanted(query));
+
+  Answer answer;
+  answer.body["vary"] = vary;
+  answer.body["sigma_0"] = number(yield.estimate.sigma_0);
+  answer.body["rows"] = json::array();
+  answer.header = {vary};
+  if (with_wall) answer.header.push_back("vibrated_wall");
+  for (const char* column : {"stress", "stress_error", "seeds", "in_progress", "sigma_0"}) {
+    answer.header.push_back(column);
+  }
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const SteadyEstimate steady =
+        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    json entry = {{vary, point.spec.at(vary)}};
+    if (with_wall) entry["vibrated_wall"] = point.spec.at("vibrated_wall");
+    entry["stress"] = number(steady.stress.mean);
+    entry["stress_error"] = number(steady.stress.standard_error);
+    entry["seeds"] = steady.seeds;
+    entry["in_progress"] = point.in_progress;
+    std::vector<json> row;
+    for (const auto& column : answer.header) {
+      row.push_back(column == "sigma_0" ? answer.body["sigma_0"] : entry.at(column));
+    }
+    answer.rows.push_back(std::move(row));
+    answer.body["rows"].push_back(std::move(entry));
+    seeds.push_back(static_cast<std::int64_t>(steady.seeds));
+    in_progress = in_progress || point.in_progress;
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+Answer strain_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format"});
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  json wanted = query.values;
+  if (!query.has("mode")) wanted["mode"] = "stress";
+  const YieldData yield = yield_data(store, all_points(store), wanted);
+  if (yield.series.empty()) no_match(wanted, {"stress"});
+  Answer answer;
+  answer.body["sigma_0"] = number(yield.estimate.sigma_0);
+  answer.body["largest_stopped"] = number(yield.estimate.largest_stopped);
+  answer.body["smallest_flowed"] = number(yield.estimate.smallest_flowed);
+  answer.body["consistent"] = yield.estimate.consistent;
+  answer.body["series"] = json::array();
+  answer.header = {"stress", "seeds", "outcome", "time", "strain"};
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& series : yield.series) {
+    json strain = json::array();
+    for (double s : series.run.strain) strain.push_back(number(s));
+    answer.body["series"].push_back({{"stress", series.run.stress},
+                                     {"key", series.point.key},
+                                     {"seeds", series.seeds},
+                                     {"in_progress", series.point.in_progress},
+                                     {"time", series.run.time},
+                                     {"strain", strain},
+                                     {"outcome", outcome_name(series.outcome)}});
+    for (std::size_t i = 0; i < series.run.time.size(); ++i) {
+      answer.rows.push_back({series.run.stress, series.seeds, outcome_name(series.outcome),
+                             series.run.time[i], strain[i]});
+    }
+    seeds.push_back(series.seeds);
+    in_progress = in_progress || series.point.in_progress;
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+Answer delta_t_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format"});
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  const std::set<std::string> varied = varied_keys(query, "omega");
+  const auto points = select_points(all_points(store), query.values, varied, "omega");
+  if (points.empty()) no_match(query.values, varied);
+  Answer answer;
+  answer.body["rows"] = json::array();
+  answer.header = {"omega", "vibrated_wall", "delta_T", "delta_T_error", "seeds", "in_progress"};
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const SteadyEstimate steady =
+        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    an::Estimate delta{kNaN, kNaN, steady.seeds};
+    if (steady.seeds > 0) {
+      try {
+        const VibratedWall wall =
+            parse_vibrated_wall(point.spec.at("vibrated_wall").get<std::string>());
+        delta = an::temperature_difference(steady.dvy2, an::hot_wall(wall));
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    const json entry = {{"omega", point.spec.at("omega")},
+                        {"vibrated_wall", point.spec.at("vibrated_wall")},
+                        {"delta_T", number(delta.mean)},
+                        {"delta_T_error", number(delta.standard_error)},
+                        {"seeds", steady.seeds},
+                        {"in_progress", point.in_progress}};
+    std::vector<json> row;
+    for (const auto& column : answer.header) row.push_back(entry.at(column));
+    answer.rows.push_back(std::move(row));
+    answer.body["rows"].push_back(entry);
+    seeds.push_back(static_cast<std::int64_t>(steady.seeds));
+    in_progress = in_progress || point.in_progress;
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format"});
+  csv = wants_csv(query);
+  json wanted = query.given;
+  wanted["protocol"] = "shear_wave";
+  const auto points = select_points(all_points(store), wanted, {}, "phi");
+  if (points.empty()) no_match(wanted, {});
+  Answer answer;
+  answer.body["rows"] = json::array();
+  answer.header = {"phi", "L_y", "seeds", "in_progress", "u_s", "u_s_error", "t_s", "G",
+                   "u_s_from_G"};
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const ShearWaveEstimate estimate = shear_wave_of(store, point);
+    json entry = {{"phi", point.spec.at("phi")},
+                  {"L_y", point.spec.at("L_y")},
+                  {"key", point.key},
+                  {"seeds", estimate.seeds},
+                  {"in_progress", point.in_progress},
+                  {"u_s", number(estimate.u_s)},
+                  {"u_s_error", number(estimate.u_s_error)},
+                  {"t_s", number(estimate.t_s)},
+                  {"G", number(estimate.G)},
+                  {"u_s_from_G", number(estimate.u_s_from_G)}};
+    std::vector<json> row;
+    for (const auto& column : answer.header) row.push_back(entry.at(column));
+    answer.rows.push_back(std::move(row));
+    answer.body["rows"].push_back(std::move(entry));
+    seeds.push_back(estimate.seeds);
+    in_progress = in_progress || point.in_progress;
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
+}  // namespace
+
+AggregateResponse answer_aggregate(Store& store, const std::string& route, const QueryParams& params) {
+  using Route = std::function<Answer(Store&, const QueryParams&, bool&)>;
+  static const std::map<std::string, Route> routes = {
+      {"points", points_route},
+      {"curves/profiles", profiles_route},
+      {"curves/nonlinearity", nonlinearity_route},
+      {"curves/strain", strain_route},
+      {"tables/tl", tl_route},
+      {"tables/tl_phi",
+       [](Store& s, const QueryParams& p, bool& c) { return tl_vary_route(s, p, c, "phi"); }},
+      {"tables/tl_bn",
+       [](Store& s, const QueryParams& p, bool& c) { return tl_vary_route(s, p, c, "b_n"); }},
+      {"tables/stress", stress_route},
+      {"tables/delta_t", delta_t_route},
+      {"tables/ts", ts_route},
+  };
+  const auto it = routes.find(route);
+  if (it == routes.end()) throw NotFoundError("no route GET /api/v1/" + route);
+  bool csv = false;
+  const Answer answer = it->second(store, params, csv);
+  if (csv) return {"text/csv", csv_text(answer)};
+  return {"application/json", answer.body.dump()};
+}
+
+}  // namespace shearflow
