@@ -114,7 +114,8 @@ std::vector<json> Cluster::samples(const std::string& job_id) const {
 
 std::vector<std::string> Cluster::event_types(const std::string& job_id) const {
   std::vector<std::string> types;
-  for (const json& event : get("/api/v1/jobs/" + job_id + "/events").at("events")) {
+  const json answer = get("/api/v1/jobs/" + job_id + "/events");  // outlives the loop
+  for (const json& event : answer.at("events")) {
     types.push_back(event.at("type").get<std::string>());
   }
   return types;

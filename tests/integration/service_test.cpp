@@ -52,7 +52,8 @@ void expect_samples_stored_once(const Cluster& cluster, const json& job) {
     EXPECT_EQ(samples[i].at("index").get<std::size_t>(), i) << "job " << id;
   }
   std::size_t logged = 0;
-  for (const json& event : cluster.get("/api/v1/jobs/" + id + "/events").at("events")) {
+  const json answer = cluster.get("/api/v1/jobs/" + id + "/events");  // outlives the loop
+  for (const json& event : answer.at("events")) {
     if (event.at("type") == "samples_stored") logged += event.at("payload").at("count").get<std::size_t>();
   }
   EXPECT_EQ(logged, expected) << "job " << id << ": samples in the event log";
@@ -118,6 +119,8 @@ TEST(Service, KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly
   ASSERT_EQ(doomed.wait(10.0), 128 + SIGKILL);
   const json at_kill = cluster.job(job_id);
   ASSERT_NE(at_kill.at("state"), "completed") << "the job finished before the kill; make it longer";
+  // Nobody tells the server; the lease runs out and the job goes back to the queue.
+  ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("state") == "queued"; }, 15.0));
 
   ChildProcess& heir = cluster.start_worker("heir", flags({"--once"}, kFastUploads));
   ASSERT_EQ(heir.wait(120.0), 0) << cluster.log_tail(heir);
