@@ -10,5 +10,6 @@ int bench_command(int argc, char** argv);   // shearflow bench
 int submit_command(int argc, char** argv);  // shearflow submit
 int status_command(int argc, char** argv);  // shearflow status
 int jobs_command(int argc, char** argv);    // shearflow jobs
+int table_command(int argc, char** argv);   // shearflow table
 
 }  // namespace shearflow::cli

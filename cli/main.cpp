@@ -21,6 +21,8 @@ const Subcommand kSubcommands[] = {
     {"submit", shearflow::cli::submit_command, "submit a sweep: --server URL SWEEP.json"},
     {"status", shearflow::cli::status_command, "show the server's status: --server URL"},
     {"jobs", shearflow::cli::jobs_command, "list jobs: --server URL [--sweep ID]"},
+    {"table", shearflow::cli::table_command,
+     "print an aggregate table: tl|tl_phi|tl_bn|stress|delta_t|ts --server URL --phi X [--csv]"},
 };
 
 void print_usage() {
