@@ -105,7 +105,9 @@ TEST(Service, SweepCompletesWithTwoWorkersAndResubmittingCreatesNothing) {
 
 TEST(Service, KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly) {
   Cluster cluster(test_name());
-  cluster.start_server({"--lease-seconds", "2"});
+  // Leases short enough for a quick test, long enough that a worker on a loaded
+  // machine (three heartbeats per lease) never loses one by being slow.
+  cluster.start_server({"--lease-seconds", "3"});
   const json submitted = cluster.submit(tiny_sweep("kill a worker", {0.364}, 1, 4000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
 
@@ -271,7 +273,7 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
 
 TEST(Service, FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob) {
   Cluster cluster(test_name());
-  cluster.start_server({"--lease-seconds", "1.5"});
+  cluster.start_server({"--lease-seconds", "3"});
   const std::string job_id =
       cluster.submit(tiny_sweep("freeze a worker", {0.364}, 1, 3000.0)).at("job_ids").at(0);
   ChildProcess& frozen =
@@ -298,7 +300,7 @@ TEST(Service, FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob) {
 
 TEST(Service, ProjectionsRebuiltFromTheEventsEqualTheLiveOnes) {
   Cluster cluster(test_name());
-  cluster.start_server({"--lease-seconds", "2"});
+  cluster.start_server({"--lease-seconds", "3"});
   cluster.submit(tiny_sweep("rebuild", {0.364, 0.727}, 1, 1500.0));
   // A history with checkpoints, a release and an expired lease, then completion.
   ChildProcess& released =
