@@ -50,8 +50,11 @@ if port_in_use "$PORT"; then
   PORT=0
 fi
 
+# The dashboard's static files, when the tree has them.
 WEB_FLAGS=()
-[ -f "$ROOT/web/index.html" ] && WEB_FLAGS=(--web-root "$ROOT/web")
+for web_root in "$ROOT/web/public" "$ROOT/web"; do
+  if [ -f "$web_root/index.html" ]; then WEB_FLAGS=(--web-root "$web_root"); break; fi
+done
 : > "$DEMO_DIR/server.log"
 setsid "$BIN/shearflow-server" --db "$DEMO_DIR/shearflow.db" --listen "127.0.0.1:$PORT" \
   --admin-token-file "$DEMO_DIR/admin.token" --worker-token-file "$DEMO_DIR/worker.token" \
