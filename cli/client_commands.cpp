@@ -27,6 +27,7 @@ struct ClientOptions {
   std::string sweep_id;    // jobs --sweep
   std::string state;       // jobs --state
   std::string sweep_file;  // submit's positional argument
+  int seeds = 0;           // submit --seeds N: replaces the file's seed count (0: keep it)
   bool raw_json = false;   // --json: print the server's answer as it came
 };
 
@@ -44,6 +45,19 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
     else if (flag == "--sweep") options.sweep_id = value();
     else if (flag == "--state") options.state = value();
     else if (flag == "--json") options.raw_json = true;
+    else if (flag == "--seeds") {
+      const std::string text = value();
+      std::size_t used = 0;
+      int seeds = 0;
+      try {
+        seeds = std::stoi(text, &used);
+      } catch (const std::exception&) {
+      }
+      if (used != text.size() || seeds < 1) {
+        throw std::invalid_argument("--seeds '" + text + "' must be a positive integer");
+      }
+      options.seeds = seeds;
+    }
     else if (!flag.starts_with("-") && !positional.empty() && options.sweep_file.empty())
       options.sweep_file = flag;
     else throw std::invalid_argument("unknown argument '" + flag + "'");
@@ -153,10 +167,11 @@ int submit_command(int argc, char** argv) {
   std::ifstream in(options.sweep_file);
   if (!in) throw std::invalid_argument("cannot read sweep file '" + options.sweep_file + "'");
   const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  const json sweep = json::parse(text, nullptr, false);
+  json sweep = json::parse(text, nullptr, false);
   if (sweep.is_discarded()) {
     throw std::invalid_argument("sweep file '" + options.sweep_file + "' is not valid JSON");
   }
+  if (options.seeds > 0 && sweep.is_object()) sweep["seeds"] = options.seeds;
   const char* token = std::getenv("SHEARFLOW_ADMIN_TOKEN");
   if (!token || !*token) std::fprintf(stderr, "shearflow submit: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
   HttpClient client(options.server_url, token ? token : "");

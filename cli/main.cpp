@@ -18,7 +18,7 @@ const Subcommand kSubcommands[] = {
     {"export", shearflow::cli::export_command,
      "write the prepared configuration: --spec SPEC.json --format lammps|xyz --out FILE"},
     {"bench", shearflow::cli::bench_command, "time the standard system against LAMMPS [--json]"},
-    {"submit", shearflow::cli::submit_command, "submit a sweep: --server URL SWEEP.json"},
+    {"submit", shearflow::cli::submit_command, "submit a sweep: --server URL SWEEP.json [--seeds N]"},
     {"status", shearflow::cli::status_command, "show the server's status: --server URL"},
     {"jobs", shearflow::cli::jobs_command, "list jobs: --server URL [--sweep ID]"},
     {"table", shearflow::cli::table_command,
