@@ -1,0 +1,420 @@
+// End-to-end test of the dashboard in headless Chromium: a real shearflow-server
+// (serving web/public) and a real shearflow-worker; a sweep submitted through the
+// form, its progress seen moving, the plots compared with the JSON routes they draw,
+// the server's validation messages shown beside the fields, screenshots saved.
+//
+// Usage: node tests/web/dashboard.test.mjs [--bin-dir build/bin] [--out build/tests/web]
+// Installs what is missing: Debian's chromium, and web/'s npm packages (npm ci).
+import assert from 'node:assert/strict';
+import { execFileSync, spawn } from 'node:child_process';
+import { randomBytes } from 'node:crypto';
+import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const repo = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
+const web = join(repo, 'web');
+const args = process.argv.slice(2);
+const flag = (name, fallback) => {
+  const i = args.indexOf(name);
+  return i >= 0 && i + 1 < args.length ? resolve(args[i + 1]) : fallback;
+};
+const binDir = flag('--bin-dir', join(repo, 'build', 'bin'));
+const outDir = flag('--out', join(repo, 'build', 'tests', 'web'));
+const shotDir = join(outDir, 'screenshots');
+const CHROMIUM = '/usr/bin/chromium';
+
+function log(message) {
+  console.log(`[dashboard test ${new Date().toISOString().slice(11, 19)}] ${message}`);
+}
+
+function asRoot(command, commandArgs) {
+  const root = typeof process.getuid === 'function' && process.getuid() === 0;
+  execFileSync(root ? command : 'sudo', root ? commandArgs : [command, ...commandArgs], {
+    stdio: 'inherit',
+    env: { ...process.env, DEBIAN_FRONTEND: 'noninteractive' },
+  });
+}
+
+// What the test needs, installed when missing: Debian's Chromium (never a
+// downloaded browser) and the page's npm packages (uPlot, playwright-core).
+function ensureDependencies() {
+  if (!existsSync(CHROMIUM)) {
+    log('installing Debian chromium');
+    asRoot('apt-get', ['update', '-qq']);
+    asRoot('apt-get', ['install', '-y', '-qq', 'chromium']);
+  }
+  const vendored = join(web, 'public', 'vendor', 'uPlot.iife.min.js');
+  if (!existsSync(join(web, 'node_modules', 'playwright-core')) || !existsSync(vendored)) {
+    log('installing the npm packages of web/ (npm ci)');
+    execFileSync('npm', ['ci', '--no-audit', '--no-fund'], { cwd: web, stdio: 'inherit' });
+  }
+}
+
+// Starts a child process; resolves with it and its first stdout line matching `ready`.
+function start(name, command, commandArgs, env, ready) {
+  return new Promise((resolvePromise, reject) => {
+    const child = spawn(command, commandArgs, { env: { ...process.env, ...env }, stdio: ['ignore', 'pipe', 'pipe'] });
+    const output = [];
+    const timer = setTimeout(() => reject(new Error(`${name} did not start: ${output.join('')}`)), 20000);
+    child.output = output;
+    const onData = (chunk) => {
+      output.push(chunk.toString());
+      const match = ready && ready.exec(output.join(''));
+      if (match) {
+        clearTimeout(timer);
+        resolvePromise({ child, match });
+      }
+    };
+    child.stdout.on('data', onData);
+    child.stderr.on('data', (chunk) => output.push(chunk.toString()));
+    child.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`${name} exited with ${code}: ${output.join('')}`));
+    });
+    if (!ready) {
+      clearTimeout(timer);
+      resolvePromise({ child, match: null });
+    }
+  });
+}
+
+async function stop(child) {
+  if (!child || child.exitCode !== null) return;
+  const exited = new Promise((r) => child.once('exit', r));
+  child.kill('SIGTERM');
+  const timer = setTimeout(() => child.kill('SIGKILL'), 10000);
+  await exited;
+  clearTimeout(timer);
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function waitFor(what, predicate, timeoutMs, everyMs = 250) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await predicate();
+    if (value) return value;
+    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
+    await sleep(everyMs);
+  }
+}
+
+// Values as the chart holds them: non-finite numbers are gaps (null).
+const asPlotted = (values) => values.map((v) => (v === null || v === undefined || !Number.isFinite(v) ? null : v));
+
+function assertClose(actual, expected, what) {
+  assert.equal(actual.length, expected.length, `${what}: ${actual.length} values, expected ${expected.length}`);
+  actual.forEach((a, i) => {
+    const e = expected[i];
+    if (e === null) assert.equal(a, null, `${what}[${i}] = ${a}, expected a gap`);
+    else assert.ok(a !== null && Math.abs(a - e) <= 1e-9 * Math.max(1, Math.abs(e)), `${what}[${i}] = ${a}, expected ${e}`);
+  });
+}
+
+async function main() {
+  ensureDependencies();
+  const require = createRequire(join(web, 'package.json'));
+  const { chromium } = require('playwright-core');
+  mkdirSync(shotDir, { recursive: true });
+  const scratch = mkdtempSync(join(tmpdir(), 'shearflow-web-test-'));
+  const adminToken = randomBytes(16).toString('hex');
+  const workerToken = randomBytes(16).toString('hex');
+  const tokens = { SHEARFLOW_ADMIN_TOKEN: adminToken, SHEARFLOW_WORKER_TOKEN: workerToken };
+  let server;
+  let worker;
+  let browser;
+  const pageErrors = [];
+  try {
+    server = await start('shearflow-server', join(binDir, 'shearflow-server'),
+      ['--db', join(scratch, 'dashboard.db'), '--listen', '127.0.0.1:0', '--web-root', join(web, 'public'),
+        '--lease-seconds', '20'],
+      tokens, /listening on (http:\/\/127\.0\.0\.1:\d+)/);
+    const base = server.match[1];
+    log(`server at ${base}`);
+    const api = async (path, options = {}) => {
+      const response = await fetch(base + path, options);
+      const text = await response.text();
+      return { status: response.status, type: response.headers.get('content-type'), text, json: () => JSON.parse(text) };
+    };
+    worker = await start('shearflow-worker', join(binDir, 'shearflow-worker'),
+      ['--server', base, '--spool', join(scratch, 'spool'), '--checkpoint-interval', '0.5', '--upload-interval', '0.5'],
+      tokens, null);
+
+    // A fresh profile (playwright passes it as --user-data-dir), and no network but loopback.
+    browser = await chromium.launchPersistentContext(join(scratch, 'chromium-profile'), {
+      executablePath: CHROMIUM,
+      headless: true,
+      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+        '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+      viewport: { width: 1400, height: 1000 },
+    });
+    const page = await browser.newPage();
+    page.on('pageerror', (error) => pageErrors.push(error.message));
+    await page.goto(`${base}/`);
+    await page.waitForSelector('#spec-rows tr[data-key="phi"]');
+    assert.equal(await page.evaluate(() => typeof window.uPlot), 'function', 'uPlot is served from vendor/');
+
+    // --- The form: the server's validation messages beside the fields they name.
+    const submitAndReadAnswer = async () => {
+      const answer = page.waitForResponse((r) => r.url().endsWith('/api/v1/sweeps') && r.request().method() === 'POST');
+      await page.click('#submit-button');
+      const response = await answer;
+      return { status: response.status(), body: await response.json() };
+    };
+    const errorBeside = (field) => page.textContent(`[data-error-for="${field}"]`);
+    await page.fill('#admin-token', 'not-the-token');
+    await page.fill('#sweep-name', 'web test');
+    await page.fill('#base-phi', '0.9');
+    await page.fill('#base-L_y', '12');
+    await page.fill('#base-aspect', '1');
+    await page.fill('#base-t_end', '1000');
+    await page.fill('#base-sample_interval', '5');
+    await page.fill('#grid-u', '0.3, 0.5, 0.7');
+    await page.fill('#sweep-seeds', '2');
+    let refused = await submitAndReadAnswer();
+    assert.equal(refused.status, 401);
+    assert.equal(await errorBeside('token'), refused.body.error.message, 'a wrong token is reported beside the token field');
+
+    await page.fill('#admin-token', adminToken);
+    await page.fill('#base-phi', '1.5');
+    refused = await submitAndReadAnswer();
+    assert.equal(refused.status, 400);
+    assert.match(refused.body.error.message, /'phi'/);
+    assert.equal(await errorBeside('base.phi'), refused.body.error.message, "the server's message is beside base phi");
+    assert.equal(await page.getAttribute('#base-phi', 'aria-invalid'), 'true');
+    await page.locator('#submit-section').screenshot({ path: join(shotDir, 'form-error-phi.png') });
+
+    await page.fill('#base-phi', '0.9');
+    await page.fill('#grid-u', '0.3, fast');
+    refused = await submitAndReadAnswer();
+    assert.equal(refused.status, 400);
+    assert.equal(await errorBeside('grid.u'), refused.body.error.message, "the server's message is beside the u grid");
+    assert.equal(await errorBeside('base.phi'), '', 'the earlier message is gone');
+
+    await page.fill('#base-t_end', '-5');
+    await page.fill('#grid-u', '0.3, 0.5, 0.7');
+    refused = await submitAndReadAnswer();
+    assert.equal(refused.status, 400);
+    assert.equal(await errorBeside('base.t_end'), refused.body.error.message, "the server's message is beside t_end");
+    log(`validation messages shown beside phi, grid u, t_end and the token`);
+
+    // --- A real sweep through the form; its progress must move while it runs.
+    await page.fill('#base-t_end', '1000');
+    const accepted = await submitAndReadAnswer();
+    assert.equal(accepted.status, 201, JSON.stringify(accepted.body));
+    const sweepId = accepted.body.sweep_id;
+    assert.equal(accepted.body.jobs, 6);
+    assert.equal(await page.evaluate(() => localStorage.getItem('shearflow.adminToken')), adminToken,
+      'the token is kept in localStorage');
+    // Yield runs for Fig. 1, submitted over the API, run after the form's sweep.
+    const yieldSweep = await api('/api/v1/sweeps', {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify({
+        name: 'web test yield',
+        base: { phi: 0.9, L_y: 12, aspect: 1, t_end: 300, sample_interval: 5, mode: 'stress' },
+        grid: { stress: [0.0005, 0.02] },
+        seeds: 1,
+      }),
+    });
+    assert.equal(yieldSweep.status, 201, yieldSweep.text);
+
+    const seen = { progress: [], etas: new Set(), running: false, workers: new Set() };
+    let midShot = false;
+    const row = `#sweeps-table tr[data-sweep-id="${sweepId}"]`;
+    await page.waitForSelector(row);
+    await waitFor('the sweep to finish in the page', async () => {
+      const snapshot = await page.evaluate(({ row }) => {
+        const sweep = document.querySelector(row);
+        const jobs = [...document.querySelectorAll('#jobs-table tbody tr')];
+        return {
+          progress: sweep ? Number(sweep.querySelector('[data-progress]').dataset.progress) : null,
+          eta: sweep ? sweep.querySelector('.eta').textContent : '',
+          states: sweep ? sweep.querySelector('.badges').textContent : '',
+          running: jobs.filter((r) => r.textContent.includes('running')).length,
+          workers: jobs.map((r) => r.children[6].textContent).filter(Boolean),
+          jobRows: jobs.length,
+        };
+      }, { row });
+      if (snapshot.progress !== null && seen.progress.at(-1) !== snapshot.progress) seen.progress.push(snapshot.progress);
+      seen.etas.add(snapshot.eta);
+      if (snapshot.running) seen.running = true;
+      snapshot.workers.forEach((w) => seen.workers.add(w));
+      if (!midShot && snapshot.progress > 0.2 && snapshot.progress < 0.8) {
+        midShot = true;
+        await page.evaluate(() => window.scrollTo(0, 0));
+        await page.screenshot({ path: join(shotDir, 'status-running.png') });
+      }
+      return snapshot.states.includes('6 completed') && snapshot.jobRows === 6;
+    }, 120000, 200);
+    log(`progress seen: ${seen.progress.map((p) => p.toFixed(3)).join(' ')}; ETAs: ${[...seen.etas].join(' | ')}`);
+    const intermediate = seen.progress.filter((p) => p > 0 && p < 1);
+    assert.ok(intermediate.length >= 2, `progress moved through intermediate values: ${seen.progress}`);
+    for (let i = 1; i < seen.progress.length; ++i) {
+      assert.ok(seen.progress[i] >= seen.progress[i - 1] - 1e-9, `progress never goes back: ${seen.progress}`);
+    }
+    assert.equal(seen.progress.at(-1), 1);
+    assert.ok(seen.running, 'a running job was shown');
+    assert.ok(seen.workers.size >= 1, 'the worker of a job was shown');
+    assert.ok([...seen.etas].some((eta) => /\d+ (s|min|h)|< 1 s/.test(eta)), `an ETA was shown: ${[...seen.etas]}`);
+    assert.ok([...seen.etas].includes('done'));
+
+    await waitFor('the yield runs to finish', async () => {
+      const status = (await api('/api/v1/status')).json();
+      return status.jobs_by_state.completed === 8;
+    }, 120000, 500);
+
+    // --- The plots of the point u = 0.5, with threshold 0.2 (a tiny cell is noisy).
+    const points = (await api(`/api/v1/points?sweep=${sweepId}`)).json().points;
+    const point = points.find((p) => p.spec.u === 0.5);
+    assert.ok(point, 'the point u = 0.5 is listed');
+    const loadsBefore = await page.evaluate(() => window.shearflowPlots.loads);
+    await page.fill('#analysis-threshold', '0.2');
+    await page.selectOption('#point-select', point.key);
+    await page.dispatchEvent('#analysis-threshold', 'change');
+    await waitFor('the plots to reload', () => page.evaluate(
+      ({ before, key }) => window.shearflowPlots.loads > before && !window.shearflowDashboard.plots.loading &&
+        document.getElementById('point-select').value === key, { before: loadsBefore, key: point.key }), 30000);
+    await sleep(300);
+
+    const chart = (name) => page.evaluate((n) => {
+      const entry = window.shearflowCharts[n];
+      if (!entry) return null;
+      return { routes: entry.routes, labels: entry.chart.series.map((s) => s.label), data: entry.chart.data };
+    }, name);
+    const routeJson = async (route) => {
+      const answer = await api(route);
+      assert.equal(answer.status, 200, `${route}: ${answer.text}`);
+      return answer.json();
+    };
+
+    // Figs. 2 and 6: one series per sample time, values as served.
+    for (const [name, field] of [['profiles_vx', 'v_x_over_u'], ['profiles_dvy2', 'dvy2'], ['profiles_phi', 'phi']]) {
+      const plotted = await chart(name);
+      assert.ok(plotted, `chart ${name} exists`);
+      const served = await routeJson(plotted.routes[0]);
+      assert.match(plotted.routes[0], /u=0\.5/);
+      assert.ok(served.curves.length >= 2);
+      assert.equal(plotted.data.length, served.curves.length + 1, `${name}: one series per time`);
+      assertClose(plotted.data[0], served.y_over_L_y, `${name} x`);
+      served.curves.forEach((curve, i) => assertClose(plotted.data[i + 1], asPlotted(curve[field]), `${name} t=${curve.time}`));
+    }
+
+    // Fig. 3: one <Delta(t)>_y curve per u, and the threshold line.
+    const nonlinearity = await chart('nonlinearity');
+    const servedDelta = await routeJson(nonlinearity.routes[0]);
+    assert.match(nonlinearity.routes[0], /threshold=0\.2/);
+    const deltaSeries = servedDelta.series.filter((s) => s.time.length);
+    assert.equal(deltaSeries.length, 3, 'three values of u');
+    assert.equal(nonlinearity.data.length, deltaSeries.length + 2, 'x, one series per u, the threshold line');
+    deltaSeries.forEach((series, i) => {
+      const plottedAtTimes = series.time.map((t) => nonlinearity.data[i + 1][nonlinearity.data[0].indexOf(t)]);
+      assertClose(plottedAtTimes, asPlotted(series.delta), `Delta u=${series.u}`);
+    });
+    assert.ok(nonlinearity.data.at(-1).every((v) => v === 0.2), 'the threshold line is at 0.2');
+
+    // Fig. 4: t_l(u) points (and the fit when the server has one).
+    const tl = await chart('tl');
+    const servedTl = await routeJson(tl.routes[0]);
+    const reached = servedTl.rows.filter((r) => r.t_l !== null);
+    const ts = servedTl.fit ? servedTl.fit.t_s : servedTl.t_s;
+    const scaled = ts !== null && ts > 0;
+    const u_l = servedTl.fit ? servedTl.fit.u_l : 0;
+    const expected = reached.map((r) => [r.u - u_l, scaled ? (r.t_l - ts) / ts : r.t_l]).filter(([x, y]) => x > 0 && y > 0);
+    const measured = tl.data[0].map((x, i) => [x, tl.data[1][i]]).filter(([, y]) => y !== null);
+    assert.equal(measured.length, expected.length, `t_l points: ${JSON.stringify(measured)} vs ${JSON.stringify(expected)}`);
+    measured.forEach(([x, y], i) => assertClose([x, y], expected[i], 't_l point'));
+    const caption = await page.textContent('#panel-tl .caption');
+    if (servedTl.fit) {
+      assert.equal(tl.data.length, 3, 'points and the fitted power law');
+      assert.ok(caption.includes(`\u03b2 = ${Number(servedTl.fit.beta.toPrecision(4))}`), `beta printed: ${caption}`);
+      log(`t_l fit: beta = ${servedTl.fit.beta}, u_l = ${servedTl.fit.u_l}`);
+    } else {
+      assert.match(caption, /needs 3 values of u/);
+      log('t_l fit: the server has none for this tiny sweep');
+    }
+
+    // Fig. 10: <sigma_xy>_t against u.
+    const stress = await chart('stress_u');
+    const servedStress = await routeJson(stress.routes[0]);
+    assertClose(stress.data[0], servedStress.rows.map((r) => r.u), 'stress u');
+    assertClose(stress.data[1], asPlotted(servedStress.rows.map((r) => r.stress)), 'stress');
+
+    // Fig. 1: strain against time, one curve per applied stress.
+    const strain = await chart('strain');
+    assert.ok(strain, 'the strain chart exists');
+    const servedStrain = await routeJson(strain.routes[0]);
+    assert.equal(servedStrain.series.length, 2);
+    assert.equal(strain.data.length, 3, 'one strain curve per applied stress');
+    servedStrain.series.forEach((series, i) => {
+      const plotted = series.time.map((t) => strain.data[i + 1][strain.data[0].indexOf(t)]);
+      assertClose(plotted, asPlotted(series.strain), `strain sigma=${series.stress}`);
+    });
+
+    // Fig. 5a: t_l against phi (one phi here).
+    const tlPhi = await chart('tl_phi');
+    const servedTlPhi = await routeJson(tlPhi.routes[0]);
+    assertClose(tlPhi.data[0], servedTlPhi.rows.map((r) => r.phi), 't_l(phi) x');
+    assertClose(tlPhi.data[1], asPlotted(servedTlPhi.rows.map((r) => r.t_l)), 't_l(phi)');
+
+    // Every table behind a plot downloads as CSV with a header row.
+    const links = await page.$$eval('a.csv-link', (as) => as.map((a) => a.href));
+    assert.ok(links.length >= 8, `CSV links: ${links.length}`);
+    for (const href of links) {
+      const answer = await api(href.slice(base.length));
+      if (answer.status === 404) continue;  // e.g. no vibrated runs for Delta T
+      assert.equal(answer.status, 200, `${href}: ${answer.text}`);
+      assert.match(answer.type, /text\/csv/, href);
+      assert.ok(answer.text.split('\n')[0].includes(','), `${href} has a header row`);
+    }
+    const profilesCsv = (await api(links.find((h) => h.includes('/curves/profiles')).slice(base.length))).text;
+    assert.ok(profilesCsv.startsWith('time,seeds,y_over_L_y,v_x_over_u'), profilesCsv.slice(0, 80));
+    log(`${links.length} CSV links answer`);
+
+    // --- The configuration picture of a job with a checkpoint.
+    const jobs = (await api(`/api/v1/jobs?sweep=${sweepId}`)).json().jobs;
+    let pictured = null;
+    for (const job of jobs) {
+      if ((await api(`/api/v1/jobs/${job.id}`)).json().checkpoint) {
+        pictured = job.id;
+        break;
+      }
+    }
+    assert.ok(pictured, 'some job has a checkpoint');
+    await page.click(`#jobs-table tr[data-job-id="${pictured}"] button`);
+    await waitFor('the configuration picture', () => page.evaluate(
+      (id) => window.shearflowConfiguration && window.shearflowConfiguration.job_id === id, pictured), 10000);
+    const drawn = await page.evaluate(() => window.shearflowConfiguration);
+    const configuration = (await api(`/api/v1/jobs/${pictured}/configuration`)).json();
+    const roles = configuration.particles.role;
+    assert.equal(drawn.particles, roles.length);
+    assert.equal(drawn.drawn + drawn.outside, roles.length, 'every disk drawn or counted as escaped');
+    assert.equal(drawn.walls, roles.filter((r) => r !== 'bulk').length, 'the wall disks are marked');
+    assert.ok(roles.includes('top_wall') && roles.includes('bottom_wall'));
+    log(`configuration of ${pictured}: ${drawn.drawn} disks drawn, ${drawn.walls} in the walls`);
+
+    // Screenshots for a person to look at.
+    await page.locator('#configuration-section').screenshot({ path: join(shotDir, 'configuration.png') });
+    for (const id of ['profiles', 'nonlinearity', 'tl', 'tl-family', 'stress', 'strain']) {
+      await page.locator(`#panel-${id}`).screenshot({ path: join(shotDir, `panel-${id}.png`) });
+    }
+    await page.screenshot({ path: join(shotDir, 'dashboard.png'), fullPage: true });
+    assert.deepEqual(pageErrors, [], 'no script errors in the page');
+    log(`passed; screenshots in ${shotDir}`);
+  } finally {
+    if (browser) await browser.close();
+    await stop(worker?.child);
+    await stop(server?.child);
+    if (server) writeFileSync(join(outDir, 'server.log'), server.child.output.join(''));
+    if (worker) writeFileSync(join(outDir, 'worker.log'), worker.child.output.join(''));
+    rmSync(scratch, { recursive: true, force: true });
+  }
+}
+
+main().catch((error) => {
+  console.error(`[dashboard test] FAILED: ${error.stack || error}`);
+  process.exit(1);
+});

@@ -1,0 +1,129 @@
+// A thin layer over uPlot (served from vendor/): one chart per name, updated in
+// place while its series stay the same, and kept in window.shearflowCharts so that a
+// person (or the browser test) can read what each chart holds.
+/* global uPlot */
+
+export const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b',
+  '#e377c2', '#7f7f7f', '#bcbd22'];
+const DASHES = [[6, 4], [2, 3], [8, 3, 2, 3], [], [12, 4], [1, 2]];
+
+window.shearflowCharts = window.shearflowCharts || {};
+
+// Line style of series i: a colour, and for curves at successive times the paper's
+// dashed, dotted, dot-dashed, ..., solid sequence.
+export function lineStyle(i, count, { dashed = false } = {}) {
+  const style = { stroke: PALETTE[i % PALETTE.length], width: 2 };
+  if (dashed) style.dash = i === count - 1 ? [] : DASHES[i % DASHES.length];
+  return style;
+}
+
+// Scatter series: points only, no line.
+export function pointStyle(i) {
+  return {
+    stroke: PALETTE[i % PALETTE.length],
+    width: 0,
+    paths: () => null,
+    points: { show: true, size: 8, width: 2, fill: PALETTE[i % PALETTE.length] },
+  };
+}
+
+// A horizontal reference line (0.05 for t_l, sigma_0) as a grey dotted series.
+export function referenceStyle() {
+  return { stroke: '#555', width: 1.5, dash: [2, 4], points: { show: false } };
+}
+
+function positiveOrNull(values) {
+  return values.map((v) => (v === null || v === undefined || !(v > 0) ? null : v));
+}
+
+function finiteOrNull(values) {
+  return values.map((v) => (v === null || v === undefined || !Number.isFinite(v) ? null : v));
+}
+
+function axis(label, log) {
+  return {
+    label,
+    labelSize: 22,
+    size: 52,
+    grid: { stroke: '#e6e6e6', width: 1 },
+    ticks: { stroke: '#bbb', width: 1 },
+    values: log
+      ? (u, splits) => splits.map((v) => (v == null ? '' : v >= 1e4 || v < 1e-2 ? v.toExponential(0) : String(+v.toPrecision(3))))
+      : undefined,
+  };
+}
+
+// Draws (or updates) chart `name` inside `container`.
+//   data: [x, y1, y2, ...] aligned arrays; series: [{label, ...style}] for y1, y2, ...
+//   options: {title, xLabel, yLabel, xLog, yLog, routes, height}
+export function renderChart(name, container, data, series, options) {
+  const xLog = !!options.xLog;
+  const yLog = !!options.yLog;
+  // On a log x axis, points at x <= 0 cannot be placed: they are left out.
+  const keep = data[0].map((x) => Number.isFinite(x) && (!xLog || x > 0));
+  const clean = data.map((values, i) => {
+    const kept = values.filter((_, j) => keep[j]);
+    return i === 0 ? kept : yLog ? positiveOrNull(kept) : finiteOrNull(kept);
+  });
+  const labels = series.map((s) => s.label).join('\u0000');
+  const existing = window.shearflowCharts[name];
+  if (existing && existing.labels === labels && existing.container === container &&
+      existing.xLog === xLog && existing.yLog === yLog) {
+    existing.chart.setData(clean);
+    existing.routes = options.routes || [];
+    return existing.chart;
+  }
+  if (existing) existing.chart.destroy();
+  container.replaceChildren();
+  const width = Math.max(320, container.clientWidth || 480);
+  const chart = new uPlot(
+    {
+      title: options.title,
+      width,
+      height: options.height || 300,
+      scales: {
+        x: { time: false, distr: xLog ? 3 : 1 },
+        y: { distr: yLog ? 3 : 1 },
+      },
+      axes: [axis(options.xLabel, xLog), axis(options.yLabel, yLog)],
+      series: [{ label: options.xLabel }, ...series.map((s) => ({ spanGaps: true, ...s }))],
+      legend: { live: true },
+      cursor: { drag: { x: true, y: true } },
+    },
+    clean,
+    container,
+  );
+  window.shearflowCharts[name] = { chart, labels, container, xLog, yLog, routes: options.routes || [] };
+  return chart;
+}
+
+// Removes chart `name` (its data no longer exists) and leaves `message` in its place.
+export function clearChart(name, container, message) {
+  const existing = window.shearflowCharts[name];
+  if (existing) existing.chart.destroy();
+  delete window.shearflowCharts[name];
+  container.replaceChildren();
+  const note = document.createElement('p');
+  note.className = 'muted chart-note';
+  note.textContent = message;
+  container.append(note);
+}
+
+// Joins series sampled at different x into one aligned table (uPlot.join), each
+// [x[], y[]] pair sorted by x.
+export function joinSeries(pairs) {
+  if (pairs.length === 0) return [[]];
+  const tables = pairs.map(([xs, ys]) => {
+    const order = xs.map((_, i) => i).sort((a, b) => xs[a] - xs[b]);
+    return [order.map((i) => xs[i]), order.map((i) => ys[i])];
+  });
+  return uPlot.join(tables);
+}
+
+// Keeps charts as wide as their panels.
+window.addEventListener('resize', () => {
+  for (const entry of Object.values(window.shearflowCharts)) {
+    const width = Math.max(320, entry.container.clientWidth || 480);
+    entry.chart.setSize({ width, height: entry.chart.height });
+  }
+});

@@ -1,0 +1,495 @@
+// The paper's plots for a chosen parameter point, each from one aggregate route of
+// docs/API.md (and a CSV link to the same route). Figure numbers are DESIGN.md's.
+import { ApiError, csvUrl, getJson, pointQuery } from './api.js';
+import { clearChart, joinSeries, lineStyle, pointStyle, referenceStyle, renderChart } from './charts.js';
+import { formatNumber } from './status.js';
+
+// Axis labels in the paper's symbols.
+const LABEL = {
+  yOverLy: 'y / L\u1d67',
+  vxOverU: '\u27e8v\u2093(y)\u27e9 / u',
+  dvy2: '\u27e8\u03b4v\u1d67\u00b2\u27e9(y)',
+  phi: '\u03c6(y)',
+  time: 't',
+  delta: '\u27e8\u0394(t)\u27e9\u1d67',
+  uMinusUl: 'u \u2212 u\u2097',
+  tlOverTs: '(t\u2097 \u2212 t\u209b) / t\u209b',
+  tl: 't\u2097',
+  u: 'u',
+  phiAxis: '\u03c6',
+  inverseBn: '1 / b\u2099',
+  stress: '\u27e8\u03c3\u2093\u1d67\u27e9\u209c',
+  omega: '\u03c9',
+  strain: '\u03b3 = x / L\u1d67',
+  deltaT: '\u0394T',
+};
+
+function element(tag, className, text) {
+  const node = document.createElement(tag);
+  if (className) node.className = className;
+  if (text !== undefined) node.textContent = text;
+  return node;
+}
+
+// One plot panel: title, controls, chart slots, a caption and CSV download links.
+class Panel {
+  constructor(parent, id, title) {
+    this.root = element('article', 'plot-panel');
+    this.root.id = `panel-${id}`;
+    this.root.append(element('h3', '', title));
+    this.controls = element('div', 'controls');
+    this.charts = element('div', 'charts');
+    this.caption = element('div', 'caption');
+    this.table = element('div', 'table-slot');
+    this.downloads = element('div', 'downloads');
+    this.root.append(this.controls, this.charts, this.caption, this.table, this.downloads);
+    parent.append(this.root);
+    this.slots = {};
+  }
+
+  slot(name) {
+    if (!this.slots[name]) {
+      const node = element('div', 'chart');
+      node.dataset.chart = name;
+      this.charts.append(node);
+      this.slots[name] = node;
+    }
+    return this.slots[name];
+  }
+
+  setDownloads(routes) {
+    this.downloads.replaceChildren();
+    if (!routes.length) return;
+    this.downloads.append('CSV: ');
+    routes.forEach(({ label, route }, i) => {
+      const link = element('a', 'csv-link', label);
+      link.href = csvUrl(route);
+      link.download = '';
+      link.dataset.route = route;
+      if (i) this.downloads.append(' · ');
+      this.downloads.append(link);
+    });
+  }
+
+  setTable(columns, rows) {
+    this.table.replaceChildren();
+    if (!rows.length) return;
+    const table = element('table', 'grid-table compact');
+    const head = element('tr');
+    for (const column of columns) head.append(element('th', '', column.label));
+    table.append(element('thead'));
+    table.firstChild.append(head);
+    const body = element('tbody');
+    for (const row of rows) {
+      const tr = element('tr');
+      for (const column of columns) tr.append(element('td', '', column.format(row)));
+      body.append(tr);
+    }
+    table.append(body);
+    this.table.append(table);
+  }
+
+  empty(names, message) {
+    for (const name of names) clearChart(name, this.slot(name), message);
+    this.caption.textContent = '';
+    this.table.replaceChildren();
+  }
+}
+
+const withError = (value, error) =>
+  value === null || value === undefined ? '—' : error == null ? formatNumber(value, 4) : `${formatNumber(value, 4)} ± ${formatNumber(error, 2)}`;
+
+// A route's answer, or null with the panel told why (404: nothing matches yet).
+async function fetchOrExplain(panel, route, chartNames) {
+  try {
+    return await getJson(route);
+  } catch (error) {
+    const why = error instanceof ApiError ? error.message : `cannot reach the server: ${error.message}`;
+    panel.empty(chartNames, why);
+    return null;
+  }
+}
+
+function seedsNote(answer) {
+  return `${answer.seeds ?? 0} seeds${answer.in_progress ? ', runs in progress' : ''}`;
+}
+
+// Profiles at chosen times: Fig. 2 (v_x/u), Fig. 6 (<dv_y^2>), phi(y).
+class ProfilesPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'profiles', 'Profiles at chosen times (Figs. 2, 6)');
+    const label = element('label', '', 'times ');
+    this.times = element('input');
+    this.times.type = 'text';
+    this.times.placeholder = 'e.g. 520, 1000, 2000 (default: 2.5, 5, 10, 100 % of the run)';
+    this.times.size = 44;
+    this.times.addEventListener('change', () => this.onChange && this.onChange());
+    label.append(this.times);
+    this.controls.append(label);
+  }
+
+  async load(spec) {
+    const names = ['profiles_vx', 'profiles_dvy2', 'profiles_phi'];
+    const route = `/api/v1/curves/profiles?${pointQuery(spec, [], { times: this.times.value.replace(/\s+/g, '') })}`;
+    this.setDownloads([{ label: 'profiles', route }]);
+    const answer = await fetchOrExplain(this, route, names);
+    if (!answer) return false;
+    const x = answer.y_over_L_y;
+    const curves = answer.curves || [];
+    const series = curves.map((c, i) => ({ label: `t = ${formatNumber(c.time, 4)}`, ...lineStyle(i, curves.length, { dashed: true }) }));
+    const common = { xLabel: LABEL.yOverLy, routes: [route] };
+    renderChart('profiles_vx', this.slot('profiles_vx'), [x, ...curves.map((c) => c.v_x_over_u)], series,
+      { ...common, title: `Fig. 2: velocity profile (u = ${answer.u})`, yLabel: answer.u ? LABEL.vxOverU : '\u27e8v\u2093(y)\u27e9' });
+    renderChart('profiles_dvy2', this.slot('profiles_dvy2'), [x, ...curves.map((c) => c.dvy2)], series,
+      { ...common, title: 'Fig. 6: velocity fluctuations', yLabel: LABEL.dvy2 });
+    renderChart('profiles_phi', this.slot('profiles_phi'), [x, ...curves.map((c) => c.phi)], series,
+      { ...common, title: 'packing fraction', yLabel: LABEL.phi });
+    this.caption.textContent = `${seedsNote(answer)}; L_y = ${answer.L_y}; ${curves.length} sample times`;
+    return !!answer.in_progress;
+  }
+}
+
+// <Delta(t)>_y against t, one curve per u (Fig. 3) or per omega (Fig. 7), log time.
+class NonlinearityPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'nonlinearity', 'Degree of nonlinearity (Figs. 3, 7)');
+    const label = element('label', '', 'one curve per ');
+    this.vary = element('select');
+    this.vary.append(new Option('u (Fig. 3)', 'u'), new Option('\u03c9 (Fig. 7)', 'omega'));
+    this.vary.addEventListener('change', () => this.onChange && this.onChange());
+    label.append(this.vary);
+    this.controls.append(label);
+  }
+
+  async load(spec, points, analysis) {
+    const vary = this.vary.value;
+    const dropped = vary === 'u' ? ['u'] : ['omega', 'vibrated_wall'];
+    const route = `/api/v1/curves/nonlinearity?${pointQuery(spec, dropped, { vary: vary === 'u' ? undefined : vary, ...analysis })}`;
+    this.setDownloads([{ label: '\u27e8\u0394(t)\u27e9_y', route }]);
+    const answer = await fetchOrExplain(this, route, ['nonlinearity']);
+    if (!answer) return false;
+    const shown = (answer.series || []).filter((s) => s.time && s.time.length);
+    const joined = joinSeries(shown.map((s) => [s.time, s.delta]));
+    const threshold = answer.threshold ?? 0.05;
+    const data = [...joined, joined[0].map(() => threshold)];
+    const name = (s) => (vary === 'u' ? `u = ${s.u}` : `\u03c9 = ${s.omega}${s.vibrated_wall && s.vibrated_wall !== 'none' ? ` (${s.vibrated_wall})` : ''}`);
+    const series = [...shown.map((s, i) => ({ label: name(s), ...lineStyle(i, shown.length) })),
+      { label: `${threshold} (t\u2097)`, ...referenceStyle() }];
+    renderChart('nonlinearity', this.slot('nonlinearity'), data, series, {
+      title: vary === 'u' ? 'Fig. 3: \u27e8\u0394(t)\u27e9\u1d67, one curve per u' : 'Fig. 7: \u27e8\u0394(t)\u27e9\u1d67, one curve per \u03c9',
+      xLabel: LABEL.time, yLabel: LABEL.delta, xLog: true, routes: [route],
+    });
+    this.caption.textContent = `${seedsNote(answer)}; t\u2097 where \u27e8\u0394\u27e9\u1d67 stays below ${threshold}`;
+    this.setTable(
+      [{ label: vary, format: (s) => String(s[vary]) }, { label: 'seeds', format: (s) => String(s.seeds) },
+        { label: 't_l', format: (s) => (s.t_l == null ? 'not reached' : formatNumber(s.t_l, 4)) }],
+      answer.series || []);
+    return !!answer.in_progress;
+  }
+}
+
+// t_l(u) with the Eq. 6 fit, (t_l - t_s)/t_s against u - u_l, log-log (Fig. 4).
+class LinearizationPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'tl', 'Linearization time against u (Fig. 4)');
+  }
+
+  async load(spec, points, analysis) {
+    const route = `/api/v1/tables/tl?${pointQuery(spec, ['u'], analysis)}`;
+    this.setDownloads([{ label: 't_l(u)', route }]);
+    const answer = await fetchOrExplain(this, route, ['tl']);
+    if (!answer) return false;
+    const rows = (answer.rows || []).filter((r) => r.t_l !== null && r.t_l !== undefined);
+    const fit = answer.fit;
+    const t_s = fit ? fit.t_s : answer.t_s;
+    const scaled = t_s !== null && t_s !== undefined && t_s > 0;
+    const u_l = fit ? fit.u_l : 0;
+    const toY = (t_l) => (scaled ? (t_l - t_s) / t_s : t_l);
+    const measured = [rows.map((r) => r.u - u_l), rows.map((r) => toY(r.t_l))];
+    const pairs = [measured];
+    const series = [{ label: 'measured', ...pointStyle(0) }];
+    if (fit) {
+      const xs = measured[0].filter((x) => x > 0);
+      const lo = Math.min(...xs) / 1.5;
+      const hi = Math.max(...xs) * 1.5;
+      const fitX = Array.from({ length: 24 }, (_, i) => lo * (hi / lo) ** (i / 23));
+      pairs.push([fitX, fitX.map((x) => toY(t_s + fit.A * x ** fit.beta))]);
+      series.push({ label: `fit, \u03b2 = ${formatNumber(fit.beta, 3)}`, ...lineStyle(1, 2) });
+    }
+    renderChart('tl', this.slot('tl'), joinSeries(pairs), series, {
+      title: 'Fig. 4: t\u2097 \u2212 t\u209b = A (u \u2212 u\u2097)^\u03b2',
+      xLabel: fit ? LABEL.uMinusUl : LABEL.u,
+      yLabel: scaled ? LABEL.tlOverTs : LABEL.tl,
+      xLog: true, yLog: true, routes: [route],
+    });
+    const fitText = fit
+      ? `\u03b2 = ${withError(fit.beta, fit.beta_error)}, u\u2097 = ${withError(fit.u_l, fit.u_l_error)}, ` +
+        `A = ${withError(fit.A, fit.A_error)}, t\u209b = ${formatNumber(fit.t_s, 4)} (${fit.t_s_source}), ${fit.points} points`
+      : 'fit: needs 3 values of u whose t\u2097 exceeds t\u209b';
+    this.caption.replaceChildren(element('strong', 'fit-text', fitText), element('span', 'muted', ` \u00b7 ${seedsNote(answer)}`));
+    this.setTable(
+      [{ label: 'u', format: (r) => String(r.u) }, { label: 'seeds', format: (r) => String(r.seeds) },
+        { label: 't_l', format: (r) => withError(r.t_l, r.t_l_error) },
+        { label: 't_s', format: (r) => formatNumber(r.t_s, 4) },
+        { label: 'reached', format: (r) => formatNumber(r.reached_fraction, 2) }],
+      answer.rows || []);
+    return !!answer.in_progress;
+  }
+}
+
+// t_l against phi (Fig. 5a) and against 1/b_n, log-log with its slope (Fig. 5b).
+class LinearizationFamilyPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'tl-family', 'Linearization time against \u03c6 and 1/b\u2099 (Fig. 5)');
+  }
+
+  async load(spec, points, analysis) {
+    const phiRoute = `/api/v1/tables/tl_phi?${pointQuery(spec, ['phi'], analysis)}`;
+    const bnRoute = `/api/v1/tables/tl_bn?${pointQuery(spec, ['b_n'], analysis)}`;
+    this.setDownloads([{ label: 't_l(\u03c6)', route: phiRoute }, { label: 't_l(b_n)', route: bnRoute }]);
+    const [phiAnswer, bnAnswer] = await Promise.all([
+      fetchOrExplain(this, phiRoute, ['tl_phi']), fetchOrExplain(this, bnRoute, ['tl_bn'])]);
+    const notes = [];
+    if (phiAnswer) {
+      const rows = phiAnswer.rows || [];
+      renderChart('tl_phi', this.slot('tl_phi'), [rows.map((r) => r.phi), rows.map((r) => r.t_l)],
+        [{ label: 't\u2097', ...pointStyle(0) }],
+        { title: 'Fig. 5a: t\u2097 against \u03c6', xLabel: LABEL.phiAxis, yLabel: LABEL.tl, routes: [phiRoute] });
+      notes.push(`t_l(\u03c6): ${rows.length} values of \u03c6`);
+    }
+    if (bnAnswer) {
+      const rows = (bnAnswer.rows || []).slice().sort((a, b) => a.inverse_b_n - b.inverse_b_n);
+      const pairs = [[rows.map((r) => r.inverse_b_n), rows.map((r) => r.t_l)]];
+      const series = [{ label: 't\u2097', ...pointStyle(0) }];
+      const usable = rows.filter((r) => r.t_l > 0);
+      if (bnAnswer.slope !== null && bnAnswer.slope !== undefined && usable.length >= 2) {
+        // The unweighted log-log line passes through the mean of log x and log y.
+        const meanX = usable.reduce((s, r) => s + Math.log(r.inverse_b_n), 0) / usable.length;
+        const meanY = usable.reduce((s, r) => s + Math.log(r.t_l), 0) / usable.length;
+        const xs = usable.map((r) => r.inverse_b_n);
+        pairs.push([xs, xs.map((x) => Math.exp(meanY + bnAnswer.slope * (Math.log(x) - meanX)))]);
+        series.push({ label: `slope ${formatNumber(bnAnswer.slope, 3)}`, ...lineStyle(1, 2) });
+      }
+      renderChart('tl_bn', this.slot('tl_bn'), joinSeries(pairs), series, {
+        title: 'Fig. 5b: t\u2097 against 1/b\u2099', xLabel: LABEL.inverseBn, yLabel: LABEL.tl,
+        xLog: true, yLog: true, routes: [bnRoute],
+      });
+      notes.push(`slope of log t_l against log 1/b_n: ${withError(bnAnswer.slope, bnAnswer.slope_error)}`);
+    }
+    this.caption.textContent = notes.join(' \u00b7 ');
+    return !!(phiAnswer?.in_progress || bnAnswer?.in_progress);
+  }
+}
+
+// <sigma_xy>_t against u (Fig. 10) and against omega for each u (Fig. 11), with sigma_0.
+class StressPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'stress', 'Steady shear stress (Figs. 10, 11)');
+  }
+
+  async load(spec, points) {
+    const uRoute = `/api/v1/tables/stress?${pointQuery(spec, ['u', 'omega', 'vibrated_wall'], { vary: 'u' })}`;
+    // Fig. 11: one curve per u among the known points that differ from this one only
+    // in u, omega and the vibrated wall.
+    const same = (p) => ['phi', 'b_n', 'L_y', 'aspect', 'mode'].every((k) => p.spec[k] === spec[k]);
+    const us = [...new Set(points.filter(same).map((p) => p.spec.u))].filter((u) => u > 0).sort((a, b) => a - b);
+    const omegaRoutes = us.map((u) => ({
+      u, route: `/api/v1/tables/stress?${pointQuery(spec, ['u', 'omega', 'vibrated_wall'], { vary: 'omega', u })}`,
+    }));
+    this.setDownloads([{ label: '\u03c3(u)', route: uRoute },
+      ...omegaRoutes.map(({ u, route }) => ({ label: `\u03c3(\u03c9), u = ${u}`, route }))]);
+
+    const uAnswer = await fetchOrExplain(this, uRoute, ['stress_u']);
+    let inProgress = !!uAnswer?.in_progress;
+    let sigma0 = uAnswer?.sigma_0 ?? null;
+    if (uAnswer) {
+      const rows = uAnswer.rows || [];
+      const data = [rows.map((r) => r.u), rows.map((r) => r.stress)];
+      const series = [{ label: '\u27e8\u03c3\u2093\u1d67\u27e9\u209c', ...pointStyle(0), paths: undefined, width: 1.5 }];
+      if (sigma0 !== null) {
+        data.push(rows.map(() => sigma0));
+        series.push({ label: `\u03c3\u2080 = ${formatNumber(sigma0, 3)}`, ...referenceStyle() });
+      }
+      renderChart('stress_u', this.slot('stress_u'), data, series, {
+        title: 'Fig. 10: \u27e8\u03c3\u2093\u1d67\u27e9\u209c against u', xLabel: LABEL.u, yLabel: LABEL.stress,
+        xLog: true, routes: [uRoute],
+      });
+    }
+    const omegaAnswers = await Promise.all(omegaRoutes.map(({ route }) => getJson(route).catch(() => null)));
+    const curves = omegaAnswers
+      .map((answer, i) => ({ answer, u: omegaRoutes[i].u }))
+      .filter(({ answer }) => answer && (answer.rows || []).length > 1);
+    if (curves.length) {
+      sigma0 = sigma0 ?? curves.find(({ answer }) => answer.sigma_0 !== null)?.answer.sigma_0 ?? null;
+      const pairs = curves.map(({ answer }) => [answer.rows.map((r) => r.omega), answer.rows.map((r) => r.stress)]);
+      const series = curves.map(({ u }, i) => ({ label: `u = ${u}`, ...pointStyle(i), paths: undefined, width: 1.5 }));
+      const joined = joinSeries(pairs);
+      if (sigma0 !== null) {
+        joined.push(joined[0].map(() => sigma0));
+        series.push({ label: `\u03c3\u2080 = ${formatNumber(sigma0, 3)}`, ...referenceStyle() });
+      }
+      renderChart('stress_omega', this.slot('stress_omega'), joined, series, {
+        title: 'Fig. 11: \u27e8\u03c3\u2093\u1d67\u27e9\u209c against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.stress,
+        routes: curves.map(({ u }) => omegaRoutes.find((r) => r.u === u).route),
+      });
+      inProgress = inProgress || curves.some(({ answer }) => answer.in_progress);
+    } else {
+      clearChart('stress_omega', this.slot('stress_omega'), 'Fig. 11 needs points at several \u03c9 for one u.');
+    }
+    this.caption.textContent = uAnswer ? `${seedsNote(uAnswer)}; \u03c3\u2080 ${sigma0 === null ? 'not known (no yield runs)' : `= ${formatNumber(sigma0, 4)}`}` : '';
+    return inProgress;
+  }
+}
+
+// Strain against time under constant applied stress, one curve per stress (Fig. 1).
+class StrainPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'strain', 'Yield runs: strain against time (Fig. 1)');
+  }
+
+  async load(spec) {
+    const dropped = ['u', 'mode', 'stress', 'omega', 'vibrated_wall', 'amplitude'];
+    const route = `/api/v1/curves/strain?${pointQuery(spec, dropped)}`;
+    this.setDownloads([{ label: '\u03b3(t)', route }]);
+    const answer = await fetchOrExplain(this, route, ['strain']);
+    if (!answer) return false;
+    const shown = (answer.series || []).filter((s) => s.time && s.time.length);
+    const series = shown.map((s, i) => ({ label: `\u03c3\u2093\u1d67 = ${s.stress} (${s.outcome})`, ...lineStyle(i, shown.length) }));
+    renderChart('strain', this.slot('strain'), joinSeries(shown.map((s) => [s.time, s.strain])), series, {
+      title: 'Fig. 1: \u03b3 = x/L\u1d67 against t', xLabel: LABEL.time, yLabel: LABEL.strain, routes: [route],
+    });
+    const sigma0 = answer.sigma_0 === null || answer.sigma_0 === undefined ? 'not yet bracketed' : formatNumber(answer.sigma_0, 4);
+    this.caption.textContent = `${seedsNote(answer)}; \u03c3\u2080 = ${sigma0}` +
+      (answer.consistent === false ? ' (outcomes not monotonic in the stress)' : '');
+    return !!answer.in_progress;
+  }
+}
+
+// Delta T across the cell against omega (Figs. 8, 9).
+class TemperaturePanel extends Panel {
+  constructor(parent) {
+    super(parent, 'delta-t', 'Temperature difference across the cell (Figs. 8, 9)');
+  }
+
+  async load(spec) {
+    const route = `/api/v1/tables/delta_t?${pointQuery(spec, ['omega', 'vibrated_wall'])}`;
+    this.setDownloads([{ label: '\u0394T(\u03c9)', route }]);
+    const answer = await fetchOrExplain(this, route, ['delta_t']);
+    if (!answer) return false;
+    const walls = [...new Set((answer.rows || []).map((r) => r.vibrated_wall))];
+    const pairs = walls.map((wall) => {
+      const rows = answer.rows.filter((r) => r.vibrated_wall === wall);
+      return [rows.map((r) => r.omega), rows.map((r) => r.delta_T)];
+    });
+    renderChart('delta_t', this.slot('delta_t'), joinSeries(pairs),
+      walls.map((wall, i) => ({ label: `vibrated wall: ${wall}`, ...pointStyle(i), paths: undefined, width: 1.5 })),
+      { title: '\u0394T against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.deltaT, routes: [route] });
+    this.caption.textContent = seedsNote(answer);
+    return !!answer.in_progress;
+  }
+}
+
+// All panels for the selected point; reloads them while their runs are in progress.
+export class Plots {
+  constructor(container) {
+    this.container = container;
+    this.analysis = this.analysisControls(container);
+    this.panels = [
+      new ProfilesPanel(container),
+      new NonlinearityPanel(container),
+      new LinearizationPanel(container),
+      new LinearizationFamilyPanel(container),
+      new StressPanel(container),
+      new StrainPanel(container),
+      new TemperaturePanel(container),
+    ];
+    for (const panel of this.panels) panel.onChange = () => this.reload(panel);
+    this.spec = null;
+    this.points = [];
+    this.inProgress = new Map();
+    this.loading = null;
+    this.pending = false;
+    window.shearflowPlots = { loads: 0, spec: null };
+  }
+
+  // The t_l options of the routes (threshold, reference window, bins left out at the
+  // walls); empty fields take the server's defaults.
+  analysisControls(container) {
+    const bar = element('div', 'analysis-options');
+    bar.append('t\u2097 analysis: ');
+    const fields = {};
+    for (const [key, label, placeholder] of [
+      ['threshold', 'threshold', '0.05'],
+      ['reference_fraction', 'reference fraction', '0.25'],
+      ['excluded_bins', 'bins excluded at each wall', '1'],
+    ]) {
+      const wrapper = element('label', '', `${label} `);
+      const input = element('input');
+      input.type = 'text';
+      input.size = 6;
+      input.id = `analysis-${key}`;
+      input.placeholder = placeholder;
+      input.addEventListener('change', () => this.reloadAll());
+      wrapper.append(input);
+      bar.append(wrapper);
+      fields[key] = input;
+    }
+    container.before(bar);
+    return fields;
+  }
+
+  analysisOptions() {
+    const options = {};
+    for (const [key, input] of Object.entries(this.analysis)) {
+      if (input.value.trim() !== '') options[key] = input.value.trim();
+    }
+    return options;
+  }
+
+  async show(spec, points) {
+    this.spec = spec;
+    this.points = points;
+    window.shearflowPlots.spec = spec;
+    await this.reloadAll();
+  }
+
+  async reload(panel) {
+    if (!this.spec) return;
+    try {
+      this.inProgress.set(panel, await panel.load(this.spec, this.points, this.analysisOptions()));
+    } catch (error) {
+      panel.caption.textContent = `could not draw: ${error.message}`;
+      console.error(error);
+    }
+  }
+
+  // Reloads every panel; a request that comes while a reload runs makes it run once
+  // more afterwards (with the newest point and options), never twice at once.
+  async reloadAll() {
+    if (!this.spec) return;
+    if (this.loading) {
+      this.pending = true;
+      await this.loading;
+      return;
+    }
+    this.loading = (async () => {
+      do {
+        this.pending = false;
+        await Promise.all(this.panels.map((panel) => this.reload(panel)));
+        window.shearflowPlots.loads += 1;
+        window.shearflowPlots.lastLoad = Date.now();
+      } while (this.pending);
+    })();
+    try {
+      await this.loading;
+    } finally {
+      this.loading = null;
+    }
+  }
+
+  // Called on every poll: reloads only while some runs behind the plots go on.
+  async refreshIfLive(points) {
+    this.points = points;
+    if ([...this.inProgress.values()].some(Boolean)) await this.reloadAll();
+  }
+}
