@@ -23,6 +23,7 @@ add_library(shearflow_server STATIC
   store.cpp
   sweep_expansion.cpp
   token_auth.cpp
+  upload_checks.cpp
 )
 target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
@@ -32,3 +33,7 @@ target_link_libraries(shearflow_server
 
 add_executable(shearflow-server main.cpp)
 target_link_libraries(shearflow-server PRIVATE shearflow_server)
+
+# Latency of the aggregate routes at the paper's sweep size (not a test; see README).
+add_executable(shearflow-aggregate-bench bench/aggregate_bench.cpp)
+target_link_libraries(shearflow-aggregate-bench PRIVATE shearflow_server)

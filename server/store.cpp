@@ -14,6 +14,7 @@
 #include "simulation.hpp"
 #include "store_errors.hpp"
 #include "sweep_expansion.hpp"
+#include "upload_checks.hpp"
 
 namespace shearflow {
 namespace {
@@ -96,6 +97,9 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   migrate_schema(db_, embedded_migrations());
   // Version 2 added the aggregate projections: fill them from the existing events.
   if (before == 1) rebuild_projections();
+  // The aggregate routes read thousands of rows a request: keep them in memory (64 MiB
+  // page cache, the file memory-mapped) rather than pread page by page.
+  db_.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");
 }
 
 int Store::schema_version() {
@@ -370,11 +374,19 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
   const double now = clock_();
   SqliteTransaction transaction(db_);
   const JobRecord job = require_current_lease(job_id, attempt, now);
+  const ExperimentSpec job_spec = spec_from_json(job.spec);
   SampleUploadResult result;
   std::uint64_t next = job.samples_stored;
   json fresh = json::array();
   for (std::size_t i = 0; i < parsed.size(); ++i) {
     const std::uint64_t index = parsed[i].index;
+    if (i > 0 && index <= parsed[i - 1].index) {
+      throw UnprocessableError("sample_out_of_order",
+                               "samples[" + std::to_string(i) + "].index = " +
+                                   std::to_string(index) + " does not come after samples[" +
+                                   std::to_string(i - 1) + "].index = " +
+                                   std::to_string(parsed[i - 1].index));
+    }
     if (index < next) {
       ++result.duplicates;
       continue;
@@ -391,6 +403,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
                                                  " leaves a gap: the next index expected is " +
                                                  std::to_string(next));
     }
+    check_sample_fits_job(parsed[i], job_spec, i);
     fresh.push_back(sample_to_json(parsed[i]));
     ++next;
   }
@@ -412,6 +425,7 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
   } catch (const std::exception& error) {
     throw UnprocessableError("bad_checkpoint", std::string("checkpoint: ") + error.what());
   }
+  check_checkpoint_decodes(bytes);
   std::lock_guard lock(mutex_);
   const double now = clock_();
   SqliteTransaction transaction(db_);
