@@ -223,6 +223,7 @@ async function main() {
     assert.equal(yieldSweep.status, 201, yieldSweep.text);
 
     const seen = { progress: [], etas: new Set(), running: false, workers: new Set() };
+    const loadsAtSubmit = await page.evaluate(() => window.shearflowPlots.loads);
     let midShot = false;
     const row = `#sweeps-table tr[data-sweep-id="${sweepId}"]`;
     await page.waitForSelector(row);
@@ -261,6 +262,8 @@ async function main() {
     assert.ok(seen.workers.size >= 1, 'the worker of a job was shown');
     assert.ok([...seen.etas].some((eta) => /\d+ (s|min|h)|< 1 s/.test(eta)), `an ETA was shown: ${[...seen.etas]}`);
     assert.ok([...seen.etas].includes('done'));
+    const loadsWhileRunning = (await page.evaluate(() => window.shearflowPlots.loads)) - loadsAtSubmit;
+    assert.ok(loadsWhileRunning >= 2, `the plots reloaded while the sweep ran (${loadsWhileRunning} times)`);
 
     await waitFor('the yield runs to finish', async () => {
       const status = (await api('/api/v1/status')).json();

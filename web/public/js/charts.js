@@ -40,16 +40,49 @@ function finiteOrNull(values) {
   return values.map((v) => (v === null || v === undefined || !Number.isFinite(v) ? null : v));
 }
 
+// Tick labels of a linear axis with as many decimals as the tick spacing needs.
+function linearValues(u, splits) {
+  const step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : Math.abs(splits[0]) || 1;
+  const largest = Math.max(...splits.map((v) => Math.abs(v)));
+  if (largest >= 1e5 || (largest > 0 && largest < 1e-3)) {
+    const digits = Math.max(0, Math.min(6, Math.ceil(Math.log10(largest / step))));
+    return splits.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
+  }
+  const decimals = Math.max(0, Math.min(10, Math.ceil(-Math.log10(step) - 1e-9)));
+  return splits.map((v) => v.toFixed(decimals));
+}
+
+function logValues(u, splits) {
+  return splits.map((v) => (v == null ? '' : v >= 1e4 || v < 1e-2 ? v.toExponential(0) : String(+v.toPrecision(3))));
+}
+
+// Which log-axis ticks get a label: every decade, then 2 and 5, then the rest, each
+// only where it keeps its distance from the labels already chosen.
+function logFilter(u, splits, axisIndex) {
+  const scale = u.axes[axisIndex].scale;
+  const minGap = axisIndex === 0 ? 42 : 20;
+  const position = splits.map((v) => u.valToPos(v, scale));
+  const mantissa = splits.map((v) => Math.round(v / 10 ** Math.floor(Math.log10(v) + 1e-9)));
+  const kept = splits.map(() => false);
+  for (const group of [[1], [2, 5], [3, 4, 6, 7, 8, 9]]) {
+    splits.forEach((v, i) => {
+      if (kept[i] || !group.includes(mantissa[i])) return;
+      const clear = kept.every((k, j) => !k || Math.abs(position[j] - position[i]) >= minGap);
+      if (clear || group[0] === 1) kept[i] = true;
+    });
+  }
+  return splits.map((v, i) => (kept[i] ? v : null));
+}
+
 function axis(label, log) {
   return {
     label,
     labelSize: 22,
-    size: 52,
+    size: 60,
     grid: { stroke: '#e6e6e6', width: 1 },
     ticks: { stroke: '#bbb', width: 1 },
-    values: log
-      ? (u, splits) => splits.map((v) => (v == null ? '' : v >= 1e4 || v < 1e-2 ? v.toExponential(0) : String(+v.toPrecision(3))))
-      : undefined,
+    values: log ? logValues : linearValues,
+    ...(log ? { filter: logFilter } : {}),
   };
 }
 

@@ -44,6 +44,15 @@ async function refreshPoints(sweep) {
   pointsSignature = signature;
   document.getElementById('plots-empty').hidden = points.length > 0;
   const keys = varyingKeys(points);
+  // Ordered by the values that tell the points apart (u, then omega, ...).
+  points.sort((a, b) => {
+    for (const key of keys) {
+      const x = a.spec[key];
+      const y = b.spec[key];
+      if (x !== y) return typeof x === 'number' && typeof y === 'number' ? x - y : String(x).localeCompare(String(y));
+    }
+    return 0;
+  });
   const current = pointSelect.value;
   pointSelect.replaceChildren(...points.map((p) => new Option(pointLabel(p, keys), p.key)));
   if (points.some((p) => p.key === current)) pointSelect.value = current;

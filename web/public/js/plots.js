@@ -384,7 +384,10 @@ class TemperaturePanel extends Panel {
     renderChart('delta_t', this.slot('delta_t'), joinSeries(pairs),
       walls.map((wall, i) => ({ label: `vibrated wall: ${wall}`, ...pointStyle(i), paths: undefined, width: 1.5 })),
       { title: '\u0394T against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.deltaT, routes: [route] });
-    this.caption.textContent = seedsNote(answer);
+    const computed = (answer.rows || []).filter((r) => r.delta_T !== null).length;
+    this.caption.textContent = `${seedsNote(answer)}; ` + (computed
+      ? `\u0394T at ${computed} of ${answer.rows.length} points`
+      : 'no \u0394T yet (it needs a steady state and enough bins across the cell)');
     return !!answer.in_progress;
   }
 }
