@@ -146,26 +146,56 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     return;
   }
 
-  // Half stencil: the cell itself (j after i), east, and the three cells above.
+  // Half stencil: the cell itself (j after i), east, and the three cells above. The
+  // image shift of a neighbouring cell is the same for all its pairs, so it is found
+  // once per cell pair, and i's data is read once per cell pair.
+  is_wall_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) is_wall_[i] = system.is_wall(i);
+  const double* diameter = system.diameter.data();
+  auto list_cell_pair = [&](int c, int o, double sx, double sy) {
+    const bool shifted = sx != 0.0 || sy != 0.0;
+    for (int a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
+      const int i = cell_particles_[a];
+      const double xi = x_ref_[i] + sx;
+      const double yi = y_ref_[i] + sy;
+      const double di = diameter[i];
+      const bool wall_i = is_wall_[i];
+      for (int b = o == c ? a + 1 : cell_start_[o]; b < cell_start_[o + 1]; ++b) {
+        const int j = cell_particles_[b];
+        if (wall_i && is_wall_[j]) continue;
+        const double dx = xi - x_ref_[j];
+        const double dy = yi - y_ref_[j];
+        const double sij = 0.5 * (di + diameter[j]);
+        const double cutoff = sij + skin_;
+        if (dx * dx + dy * dy >= cutoff * cutoff) continue;
+        if (shifted) {
+          wrapped_.push_back({i, j, sx, sy, sij});
+        } else {
+          first.push_back(i);
+          second.push_back(j);
+          sigma.push_back(sij);
+        }
+      }
+    }
+  };
   constexpr int kStencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
   for (int cy = 0; cy < ny; ++cy) {
     for (int cx = 0; cx < nx; ++cx) {
       const int c = cy * nx + cx;
-      for (int a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
-        const int i = cell_particles_[a];
-        for (int b = a + 1; b < cell_start_[c + 1]; ++b) try_pair(i, cell_particles_[b]);
-        for (const auto& offset : kStencil) {
-          int ox = cx + offset[0];
-          int oy = cy + offset[1];
-          if (system.periodic_y) {
-            oy = (oy + ny) % ny;
-          } else if (oy >= ny) {
-            continue;
-          }
-          ox = (ox + nx) % nx;
-          const int o = oy * nx + ox;
-          for (int b = cell_start_[o]; b < cell_start_[o + 1]; ++b) try_pair(i, cell_particles_[b]);
+      list_cell_pair(c, c, 0.0, 0.0);
+      for (const auto& offset : kStencil) {
+        int ox = cx + offset[0];
+        int oy = cy + offset[1];
+        // j's cell across an edge: dx = x_i - x_j + shift brings j to its nearest image.
+        double sx = 0.0, sy = 0.0;
+        if (ox == nx) { ox = 0; sx = -lx; }
+        if (ox < 0) { ox = nx - 1; sx = lx; }
+        if (oy == ny) {
+          if (!system.periodic_y) continue;
+          oy = 0;
+          sy = -system.box_y;
         }
+        list_cell_pair(c, oy * nx + ox, sx, sy);
       }
     }
   }

@@ -51,6 +51,7 @@ class NeighborList {
     double shift_x, shift_y, sigma;
   };
   std::vector<WrappedPair> wrapped_;
+  std::vector<std::uint8_t> is_wall_;
 
   double skin_;
   std::uint64_t builds_ = 0;
