@@ -15,6 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev      # unit and integration tests
   libbenchmark-dev               # micro-benchmarks
   lammps                         # the peer that `shearflow bench` runs against
+  curl gnuplot-nox               # scripts/plot-paper.sh: the paper's figures as PNG
 )
 
 missing=()

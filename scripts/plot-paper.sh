@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# Plots the paper's figures from the data a shearflow server serves (its aggregate
+# routes, as CSV) into PNG files, with gnuplot.
+# Usage: scripts/plot-paper.sh URL OUT_DIR [POINT_QUERY]
+#   POINT_QUERY: extra spec keys of the points (default: the paper's geometry and
+#   sampling, "L_y=72.7&aspect=0.25&sample_interval=20")
+set -euo pipefail
+URL=${1:?usage: plot-paper.sh URL OUT_DIR [POINT_QUERY]}
+OUT=${2:?usage: plot-paper.sh URL OUT_DIR [POINT_QUERY]}
+POINT=${3:-L_y=72.7&aspect=0.25&sample_interval=20}
+mkdir -p "$OUT/data"
+command -v gnuplot >/dev/null || { echo "plot-paper: gnuplot is missing (apt-get install gnuplot-nox)" >&2; exit 1; }
+
+# fetch NAME ROUTE?QUERY: the route's CSV into data/NAME.csv; false when it has no data.
+fetch() {
+  local name=$1 route=$2
+  if curl -sf "$URL$route&format=csv" -o "$OUT/data/$name.csv" && [ "$(wc -l < "$OUT/data/$name.csv")" -gt 1 ]; then
+    echo "plot-paper: $name <- $route"
+  else
+    echo "plot-paper: $name: no data at $route (skipped)"
+    rm -f "$OUT/data/$name.csv"
+    return 1
+  fi
+}
+
+# split CSV COLUMN: one file per value of a column (after the header), named CSV.VALUE.
+split_by() {
+  local csv=$1 column=$2
+  rm -f "$csv".*
+  awk -F, -v c="$column" -v base="$csv" 'NR == 1 { header = $0; next }
+    { file = base "." $c; if (!(file in seen)) { print header > file; seen[file] = 1 } print >> file }' "$csv"
+}
+
+plot() {  # plot FILE GNUPLOT_COMMANDS
+  gnuplot -e "set terminal pngcairo size 900,650 font ',12'; set output '$OUT/$1'; set datafile separator ','; set key outside right; $2" \
+    && echo "plot-paper: wrote $OUT/$1"
+}
+
+series_plot() {  # series_plot PATTERN USING TITLE_PREFIX: 'plot' clause over split files
+  local clause="" file value
+  for file in $1; do
+    value=${file##*.csv.}
+    clause+="${clause:+, }'$file' using $2 with lines lw 2 title '$3$value'"
+  done
+  echo "$clause"
+}
+
+# Fig. 2 and 6: profiles at u = 0.364 at the paper's times.
+if fetch profiles "/api/v1/curves/profiles?phi=0.9&u=0.364&$POINT&times=520,1000,2000,20000"; then
+  split_by "$OUT/data/profiles.csv" 1
+  plot fig2-vx-profiles.png "set xlabel 'y / L_y'; set ylabel '<v_x(y)> / u'; set title 'Fig. 2: phi = 0.90, u = 0.364'; plot $(series_plot "$OUT/data/profiles.csv.*" '3:4' 't = ')"
+  plot fig6-dvy2-profiles.png "set xlabel 'y / L_y'; set ylabel '<{/Symbol d}v_y^2>'; set logscale y; set title 'Fig. 6: phi = 0.90, u = 0.364'; plot $(series_plot "$OUT/data/profiles.csv.*" '3:8' 't = ')"
+fi
+
+# Fig. 3: <Delta(t)>_y for every u, with the 0.05 line.
+if fetch nonlinearity "/api/v1/curves/nonlinearity?phi=0.9&$POINT"; then
+  split_by "$OUT/data/nonlinearity.csv" 1
+  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:*]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:4' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+fi
+
+# Fig. 4: (t_l - t_s)/t_s against u - u_l with the fitted power law.
+if fetch tl "/api/v1/tables/tl?phi=0.9&$POINT"; then
+  fit=$(awk -F, 'NR == 2 { print $8, $9, $11, $6 }' "$OUT/data/tl.csv")
+  read -r A beta u_l t_s <<< "$fit"
+  if [ -n "${beta:-}" ] && [ -n "${t_s:-}" ] && [ "$t_s" != "" ]; then
+    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; plot '$OUT/data/tl.csv' using (\$1 - $u_l):((\$4 - \$6) / \$6) with points pt 7 ps 1.5 title 't_l(u)', f(x) with lines title 'fit'"
+  fi
+fi
+
+# Fig. 5: t_l against phi and against 1/b_n.
+if fetch tl_phi "/api/v1/tables/tl_phi?u=0.364&$POINT"; then
+  plot fig5a-tl-phi.png "set xlabel '{/Symbol f}'; set ylabel 't_l'; set logscale y; set title 'Fig. 5a: u = 0.364'; plot '$OUT/data/tl_phi.csv' using 1:4:5 with yerrorlines pt 7 title 't_l'"
+fi
+if fetch tl_bn "/api/v1/tables/tl_bn?u=0.364&phi=0.9&$POINT"; then
+  plot fig5b-tl-bn.png "set xlabel '1 / b_n'; set ylabel 't_l'; set logscale xy; set title 'Fig. 5b: phi = 0.90, u = 0.364'; plot '$OUT/data/tl_bn.csv' using 2:5:6 with yerrorlines pt 7 title 't_l'"
+fi
+
+# Fig. 10: <sigma_xy>_t against u.
+if fetch stress_u "/api/v1/tables/stress?phi=0.9&vary=u&$POINT"; then
+  plot fig10-stress-u.png "set xlabel 'u'; set ylabel '<{/Symbol s}_{xy}>_t'; set logscale x; set title 'Fig. 10: phi = 0.90'; plot '$OUT/data/stress_u.csv' using 1:2:3 with yerrorlines pt 7 title '<{/Symbol s}_{xy}>_t'"
+fi
+
+# Fig. 1: strain against time under constant stress.
+if fetch strain "/api/v1/curves/strain?phi=0.9&$POINT"; then
+  split_by "$OUT/data/strain.csv" 1
+  plot fig1-yield.png "set xlabel 't'; set ylabel '{/Symbol g} = x / L_y'; set title 'Fig. 1: phi = 0.90'; plot $(series_plot "$OUT/data/strain.csv.*" '4:5' '{/Symbol s}_{xy} = ')"
+fi
+
+# Fig. 7: <Delta(t)>_y of sheared and vibrated systems, one curve per omega.
+if fetch nonlinearity_omega "/api/v1/curves/nonlinearity?phi=0.9&u=0.0727&vary=omega&vibrated_wall=top&$POINT"; then
+  split_by "$OUT/data/nonlinearity_omega.csv" 1
+  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set title 'Fig. 7: u = 0.0727, top wall vibrated'; plot $(series_plot "$OUT/data/nonlinearity_omega.csv.*" '4:5' '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+fi
+
+# t_s from the shear-wave jobs, as a table.
+fetch ts "/api/v1/tables/ts?L_y=72.7" || true
