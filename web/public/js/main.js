@@ -6,6 +6,14 @@ import { Plots } from './plots.js';
 import { StatusView } from './status.js';
 import { SubmitForm } from './submit_form.js';
 
+if (typeof window.uPlot !== 'function') {
+  const banner = document.createElement('p');
+  banner.className = 'banner';
+  banner.textContent = 'The chart library is missing from web/public/vendor/: run scripts/web-setup.sh ' +
+    '(npm ci in web/ copies uPlot there), then reload.';
+  document.querySelector('main').prepend(banner);
+}
+
 const POLL_MS = 2000;
 const PLOT_REFRESH_MS = 4000;
 
