@@ -20,6 +20,7 @@
 #include "status_report.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
+#include "sweep_expansion.hpp"
 
 namespace shearflow {
 namespace {
@@ -49,9 +50,14 @@ void send_error(httplib::Response& res, int status, const std::string& code,
 
 json parse_body(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
-  json body = json::parse(req.body, nullptr, false);
-  if (body.is_discarded()) {
-    throw std::invalid_argument("body: not valid JSON: " + req.body.substr(0, 100));
+  json body;
+  try {
+    body = json::parse(req.body);
+  } catch (const json::exception& error) {
+    // The parser's message names the position and the offending token (e.g. 1e999,
+    // which would be infinite).
+    throw std::invalid_argument("body: not valid JSON (" + std::string(error.what()) +
+                                "): " + req.body.substr(0, 100));
   }
   if (!body.is_object()) {
     throw std::invalid_argument("body: must be a JSON object, got " + body.dump().substr(0, 100));
@@ -150,6 +156,13 @@ struct HttpApi::Impl {
         send_error(res, 404, "not_found", error.what());
       } catch (const ConflictError& error) {
         send_error(res, 409, error.code(), error.what());
+      } catch (const LimitExceededError& error) {
+        send_error(res, 413, "too_large", error.what());
+      } catch (const StorageFullError& error) {
+        std::fprintf(stderr, "shearflow-server: %s %s refused: %s\n", req.method.c_str(),
+                     req.path.c_str(), error.what());
+        res.set_header("Retry-After", "10");
+        send_error(res, 503, "storage_full", error.what());
       } catch (const UnprocessableError& error) {
         send_error(res, 422, error.code(), error.what());
       } catch (const std::invalid_argument& error) {
@@ -183,6 +196,29 @@ struct HttpApi::Impl {
     }
   }
 
+  // Refuses a request whose size exceeds `limit` (413, naming the limit and its flag).
+  static void require_within(std::size_t size, std::size_t limit, const std::string& what,
+                             const std::string& flag) {
+    if (size > limit) {
+      throw LimitExceededError(what + " = " + std::to_string(size) + " exceeds the limit of " +
+                               std::to_string(limit) + " (" + flag + ")");
+    }
+  }
+
+  // With a read token set, every read of the API (not /healthz, not the static web
+  // files) needs a token; checked before routing, so no handler can forget it.
+  bool refuse_unauthorised_read(const httplib::Request& req, httplib::Response& res) {
+    if (!auth.reads_need_token() || (req.method != "GET" && req.method != "HEAD")) return false;
+    if (req.path.rfind("/api/", 0) != 0 && req.path != "/metrics") return false;
+    try {
+      require(req, TokenScope::Read);
+      return false;
+    } catch (const HttpError& error) {
+      send_error(res, error.status, error.code, error.what());
+      return true;
+    }
+  }
+
   void routes() {
     const std::string id = kIdPattern;
     const std::string jobs = "/api/v1/jobs/" + id;
@@ -205,7 +241,10 @@ struct HttpApi::Impl {
 
     server.Post("/api/v1/sweeps", wrap([this](const auto& req, auto& res) {
       require(req, TokenScope::Admin);
-      const SubmitResult result = store.submit_sweep(parse_body(req));
+      const json request = parse_body(req);
+      require_within(requested_job_count(request), options.limits.max_jobs_per_sweep,
+                     "sweep: jobs (grid points x seeds)", "--max-jobs-per-sweep");
+      const SubmitResult result = store.submit_sweep(request);
       send_json(res, result.created > 0 || result.sweep_created ? 201 : 200,
                 json{{"sweep_id", result.sweep_id},
                      {"sweep_created", result.sweep_created},
@@ -312,6 +351,10 @@ struct HttpApi::Impl {
       const json body = parse_body(req);
       const std::int64_t attempt = require_attempt(body);
       if (!body.contains("samples")) throw std::invalid_argument("'samples' is required");
+      if (body.at("samples").is_array()) {
+        require_within(body.at("samples").size(), options.limits.max_samples_per_batch,
+                       "samples: batch size", "--max-samples-per-batch");
+      }
       const SampleUploadResult result = store.store_samples(req.matches[1], attempt, body.at("samples"));
       const json& samples = body.at("samples");
       if (!samples.empty() && samples.back().contains("step") && samples.back().contains("time")) {
@@ -325,6 +368,8 @@ struct HttpApi::Impl {
       if (!req.has_param("attempt")) throw std::invalid_argument("query 'attempt' is required");
       const std::int64_t attempt = query_int(req, "attempt", 0);
       if (attempt < 1) throw std::invalid_argument("query 'attempt' = 0 must be a positive integer");
+      require_within(req.body.size(), options.limits.max_checkpoint_bytes, "checkpoint: bytes",
+                     "--max-checkpoint-bytes");
       const auto* data = reinterpret_cast<const std::uint8_t*>(req.body.data());
       const CheckpointUploadResult result = store.store_checkpoint(
           req.matches[1], attempt, std::span<const std::uint8_t>(data, req.body.size()));
@@ -371,8 +416,18 @@ struct HttpApi::Impl {
       }
     }
     // Unknown routes and httplib's own refusals get the same error shape.
-    server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      return refuse_unauthorised_read(req, res) ? httplib::Server::HandlerResponse::Handled
+                                                : httplib::Server::HandlerResponse::Unhandled;
+    });
+    server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
+      if (res.status == 413) {
+        send_error(res, 413, "too_large",
+                   "request body exceeds the limit of " +
+                       std::to_string(options.limits.max_body_bytes) + " bytes (--max-body-bytes)");
+        return;
+      }
       const std::string code = res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
       send_error(res, res.status, code, "no route " + req.method + " " + req.path);
     });
@@ -380,7 +435,7 @@ struct HttpApi::Impl {
       std::lock_guard lock(responses_mutex);
       ++responses[res.status];
     });
-    server.set_payload_max_length(options.max_body_bytes);
+    server.set_payload_max_length(options.limits.max_body_bytes);
   }
 };
 

@@ -12,9 +12,20 @@ namespace shearflow {
 class Store;
 class ProgressMeter;
 
+// Sizes beyond which a request is refused with 413, naming the limit. A checkpoint
+// takes about 75 bytes per particle: the paper's cell (about 1300 disks) needs 100 kB,
+// and the default 64 MiB holds L_y = 1000 at aspect 1 (about 800000 disks), while one
+// request cannot exhaust the server's memory.
+struct RequestLimits {
+  std::size_t max_body_bytes = 64u << 20;        // any request body (--max-body-bytes)
+  std::size_t max_jobs_per_sweep = 100000;       // grid points x seeds (--max-jobs-per-sweep)
+  std::size_t max_samples_per_batch = 10000;     // samples in one upload (--max-samples-per-batch)
+  std::size_t max_checkpoint_bytes = 64u << 20;  // one checkpoint (--max-checkpoint-bytes)
+};
+
 struct HttpApiOptions {
-  std::optional<std::string> web_root;           // static files served under /
-  std::size_t max_body_bytes = 256u << 20;       // largest request body (checkpoints)
+  std::optional<std::string> web_root;  // static files served under /
+  RequestLimits limits;
 };
 
 // The HTTP API of docs/API.md over cpp-httplib (kept out of this header). Every

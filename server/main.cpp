@@ -6,6 +6,7 @@
 #include <exception>
 #include <iostream>
 #include <optional>
+#include <arpa/inet.h>
 #include <pthread.h>
 #include <unistd.h>
 #include <string>
@@ -15,6 +16,7 @@
 #include "lease_sweeper.hpp"
 #include "progress_meter.hpp"
 #include "store.hpp"
+#include "sweep_expansion.hpp"
 #include "token_auth.hpp"
 
 namespace {
@@ -22,10 +24,18 @@ namespace {
 constexpr const char* kUsage =
     "usage: shearflow-server --db PATH [--listen HOST:PORT] [--lease-seconds S]\n"
     "                        [--max-attempts N] [--admin-token-file FILE]\n"
-    "                        [--worker-token-file FILE] [--web-root DIR]\n"
+    "                        [--worker-token-file FILE] [--read-token-file FILE]\n"
+    "                        [--web-root DIR] [--allow-remote]\n"
+    "                        [--max-body-bytes N] [--max-jobs-per-sweep N]\n"
+    "                        [--max-samples-per-batch N] [--max-checkpoint-bytes N]\n"
     "       shearflow-server --db PATH --rebuild-projections\n"
-    "Tokens come from SHEARFLOW_ADMIN_TOKEN / SHEARFLOW_WORKER_TOKEN or the files.\n"
-    "--listen defaults to 127.0.0.1:8080; port 0 picks a free port.\n";
+    "Tokens come from SHEARFLOW_ADMIN_TOKEN / SHEARFLOW_WORKER_TOKEN or the files. Reads\n"
+    "are open unless a read token is set (SHEARFLOW_READ_TOKEN or --read-token-file);\n"
+    "then every GET of /api and /metrics needs the read, admin or worker token.\n"
+    "--listen defaults to 127.0.0.1:8080; port 0 picks a free port. An address other\n"
+    "than loopback also needs --allow-remote.\n"
+    "Limits (413 beyond): body 64 MiB, 100000 jobs per sweep (at most), 10000 samples\n"
+    "per batch, checkpoint 64 MiB.\n";
 
 struct Flags {
   std::string db;
@@ -35,7 +45,10 @@ struct Flags {
   int max_attempts = 5;
   std::optional<std::string> admin_token_file;
   std::optional<std::string> worker_token_file;
+  std::optional<std::string> read_token_file;
   std::optional<std::string> web_root;
+  bool allow_remote = false;
+  shearflow::RequestLimits limits;
   bool rebuild = false;
 };
 
@@ -64,6 +77,24 @@ int parse_int(const std::string& flag, const std::string& text) {
   usage_error(flag + " = '" + text + "' is not an integer");
 }
 
+// A positive byte or item count, at most `maximum`.
+std::size_t parse_limit(const std::string& flag, const std::string& text, long long maximum) {
+  try {
+    std::size_t used = 0;
+    const long long value = std::stoll(text, &used);
+    if (used == text.size() && value >= 1 && value <= maximum) return static_cast<std::size_t>(value);
+  } catch (const std::exception&) {
+  }
+  usage_error(flag + " = '" + text + "' must be an integer in [1, " + std::to_string(maximum) + "]");
+}
+
+// True for the addresses only this machine can reach: 127.0.0.0/8, ::1, localhost.
+bool is_loopback_host(const std::string& host) {
+  if (host == "localhost" || host == "::1" || host == "[::1]") return true;
+  in_addr address{};
+  return inet_pton(AF_INET, host.c_str(), &address) == 1 && (ntohl(address.s_addr) >> 24) == 127;
+}
+
 Flags parse_flags(int argc, char** argv) {
   Flags flags;
   for (int i = 1; i < argc; ++i) {
@@ -88,8 +119,21 @@ Flags parse_flags(int argc, char** argv) {
       flags.admin_token_file = value();
     } else if (flag == "--worker-token-file") {
       flags.worker_token_file = value();
+    } else if (flag == "--read-token-file") {
+      flags.read_token_file = value();
     } else if (flag == "--web-root") {
       flags.web_root = value();
+    } else if (flag == "--allow-remote") {
+      flags.allow_remote = true;
+    } else if (flag == "--max-body-bytes") {
+      flags.limits.max_body_bytes = parse_limit(flag, value(), 1LL << 40);
+    } else if (flag == "--max-jobs-per-sweep") {
+      flags.limits.max_jobs_per_sweep =
+          parse_limit(flag, value(), static_cast<long long>(shearflow::kMaxJobsPerSweep));
+    } else if (flag == "--max-samples-per-batch") {
+      flags.limits.max_samples_per_batch = parse_limit(flag, value(), 1LL << 30);
+    } else if (flag == "--max-checkpoint-bytes") {
+      flags.limits.max_checkpoint_bytes = parse_limit(flag, value(), 1LL << 40);
     } else if (flag == "--rebuild-projections") {
       flags.rebuild = true;
     } else if (flag == "--help" || flag == "-h") {
@@ -100,6 +144,10 @@ Flags parse_flags(int argc, char** argv) {
     }
   }
   if (flags.db.empty()) usage_error("--db PATH is required");
+  if (!flags.rebuild && !flags.allow_remote && !is_loopback_host(flags.host)) {
+    usage_error("--listen " + flags.host + " is not a loopback address: it would let other " +
+                "machines reach the server; add --allow-remote if that is meant");
+  }
   return flags;
 }
 
@@ -108,6 +156,14 @@ std::string token(const std::optional<std::string>& file, const char* variable, 
   const char* value = std::getenv(variable);
   if (value && *value) return value;
   throw std::runtime_error(std::string("no token: set ") + variable + " or pass " + flag);
+}
+
+std::optional<std::string> optional_token(const std::optional<std::string>& file,
+                                          const char* variable) {
+  if (file) return shearflow::read_token_file(*file);
+  const char* value = std::getenv(variable);
+  if (value && *value) return std::string(value);
+  return std::nullopt;
 }
 
 }  // namespace
@@ -126,7 +182,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     shearflow::TokenAuth auth(token(flags.admin_token_file, "SHEARFLOW_ADMIN_TOKEN", "--admin-token-file"),
-                              token(flags.worker_token_file, "SHEARFLOW_WORKER_TOKEN", "--worker-token-file"));
+                              token(flags.worker_token_file, "SHEARFLOW_WORKER_TOKEN", "--worker-token-file"),
+                              optional_token(flags.read_token_file, "SHEARFLOW_READ_TOKEN"));
 
     // SIGINT/SIGTERM are taken by a waiting thread that stops the server cleanly.
     sigset_t signals;
@@ -136,7 +193,7 @@ int main(int argc, char** argv) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
     shearflow::ProgressMeter meter;
-    shearflow::HttpApi api(store, meter, std::move(auth), {flags.web_root});
+    shearflow::HttpApi api(store, meter, std::move(auth), {flags.web_root, flags.limits});
     const int port = api.bind(flags.host, flags.port);
     shearflow::LeaseSweeper sweeper(store, std::min(1.0, flags.lease_seconds / 4.0));
     std::atomic<bool> signalled{false};

@@ -5,7 +5,18 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "store_errors.hpp"
+
 namespace shearflow {
+namespace {
+
+// A full disk is an outage the client can wait out (503), not a bug (500).
+[[noreturn]] void throw_sqlite_error(int code, const std::string& message) {
+  if ((code & 0xff) == SQLITE_FULL) throw StorageFullError("sqlite: disk full: " + message);
+  throw std::runtime_error("sqlite: " + message);
+}
+
+}  // namespace
 
 SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
   const int code = sqlite3_open_v2(path.c_str(), &db_,
@@ -37,7 +48,7 @@ void SqliteDatabase::exec(std::string_view sql) {
   if (code != SQLITE_OK) {
     const std::string message = error ? error : sqlite3_errstr(code);
     sqlite3_free(error);
-    throw std::runtime_error("sqlite: " + message + " (in: " + text.substr(0, 120) + ")");
+    throw_sqlite_error(code, message + " (in: " + text.substr(0, 120) + ")");
   }
 }
 
@@ -60,8 +71,8 @@ SqliteStatement::~SqliteStatement() { sqlite3_finalize(statement_); }
 
 void SqliteStatement::check(int code, const char* what) const {
   if (code == SQLITE_OK || code == SQLITE_ROW || code == SQLITE_DONE) return;
-  throw std::runtime_error(std::string("sqlite: ") + what + " failed: " +
-                           sqlite3_errmsg(db_.db_) + " (in: " + sql_.substr(0, 120) + ")");
+  throw_sqlite_error(code, std::string(what) + " failed: " + sqlite3_errmsg(db_.db_) +
+                               " (in: " + sql_.substr(0, 120) + ")");
 }
 
 SqliteStatement& SqliteStatement::bind(int index, std::int64_t value) {

@@ -35,4 +35,19 @@ class UnprocessableError : public std::runtime_error {
   std::string code_;
 };
 
+// A request larger than a configured limit (HTTP 413). The message names the limit,
+// its value and the flag that sets it. An invalid_argument, so that code which only
+// knows "bad input" still refuses it.
+class LimitExceededError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// The database cannot take the write: its disk is full (HTTP 503). The transaction was
+// rolled back; what was stored before is intact, and the same request may be retried.
+class StorageFullError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace shearflow

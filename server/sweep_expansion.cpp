@@ -5,6 +5,7 @@
 
 #include "json/spec_json.hpp"
 #include "sha256.hpp"
+#include "store_errors.hpp"
 
 namespace shearflow {
 namespace {
@@ -113,6 +114,33 @@ json read_grid(const json& request) {
 
 }  // namespace
 
+std::size_t requested_job_count(const json& request) {
+  if (!request.is_object()) return 0;
+  std::size_t seeds = 1;
+  if (request.contains("seeds")) {
+    const json& value = request.at("seeds");
+    if (value.is_number_unsigned()) {
+      seeds = value.get<std::uint64_t>() > kMaxSeeds ? kMaxSeeds + 1 : value.get<std::size_t>();
+    } else if (value.is_array()) {
+      seeds = value.size();
+    } else {
+      return 0;
+    }
+  }
+  std::size_t jobs = seeds;
+  if (request.contains("grid") && request.at("grid").is_object()) {
+    for (const auto& item : request.at("grid").items()) {
+      if (!item.value().is_array()) return 0;
+      const std::size_t values = item.value().size();
+      if (values == 0) return 0;
+      // Saturates instead of overflowing: anything past the hard limit is too many.
+      if (jobs > (kMaxJobsPerSweep + 1) / values) return kMaxJobsPerSweep + 1;
+      jobs *= values;
+    }
+  }
+  return jobs;
+}
+
 std::string job_id_for(const std::string& canonical) { return sha256_hex(canonical).substr(0, 16); }
 
 ExpandedSweep expand_sweep(const json& request) {
@@ -142,8 +170,8 @@ ExpandedSweep expand_sweep(const json& request) {
   for (const auto& item : grid.items()) {
     points *= item.value().size();
     if (points * seeds.size() > kMaxJobsPerSweep) {
-      throw std::invalid_argument("sweep: grid times seeds exceeds " +
-                                  std::to_string(kMaxJobsPerSweep) + " jobs");
+      throw LimitExceededError("sweep: grid times seeds exceeds the limit of " +
+                               std::to_string(kMaxJobsPerSweep) + " jobs");
     }
   }
 

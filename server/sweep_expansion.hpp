@@ -24,7 +24,7 @@ struct ExpandedSweep {
   std::vector<SweepJob> jobs;
 };
 
-// Largest number of jobs one sweep may expand into.
+// Largest number of jobs one sweep may expand into (LimitExceededError beyond).
 inline constexpr std::size_t kMaxJobsPerSweep = 100000;
 
 // Parses {"name", "base": {spec}, "grid": {"key": [values]}, "seeds": N | [seeds]}:
@@ -33,6 +33,11 @@ inline constexpr std::size_t kMaxJobsPerSweep = 100000;
 // keys must be spec keys other than seed. Throws std::invalid_argument naming the
 // field and the value.
 ExpandedSweep expand_sweep(const nlohmann::json& request);
+
+// How many jobs `request` asks for (grid points times seeds, before duplicates are
+// removed), read without validating anything else; 0 when that cannot be told, so that
+// expand_sweep() names the fault. For refusing oversized sweeps before expanding them.
+std::size_t requested_job_count(const nlohmann::json& request);
 
 // A job's id: the first 16 hex digits (64 bits) of SHA-256 of its canonical spec.
 std::string job_id_for(const std::string& canonical);

@@ -18,15 +18,22 @@ bool constant_time_equal(std::string_view a, std::string_view b) {
   return difference == 0;
 }
 
-TokenAuth::TokenAuth(std::string admin_token, std::string worker_token)
-    : admin_token_(std::move(admin_token)), worker_token_(std::move(worker_token)) {
+TokenAuth::TokenAuth(std::string admin_token, std::string worker_token,
+                     std::optional<std::string> read_token)
+    : admin_token_(std::move(admin_token)),
+      worker_token_(std::move(worker_token)),
+      read_token_(std::move(read_token)) {
   if (admin_token_.empty() || worker_token_.empty()) {
     throw std::invalid_argument("tokens: both the admin and the worker token must be non-empty");
+  }
+  if (read_token_ && read_token_->empty()) {
+    throw std::invalid_argument("tokens: the read token, when set, must be non-empty");
   }
 }
 
 AuthOutcome TokenAuth::check(std::optional<std::string_view> authorization,
                              TokenScope needed) const {
+  if (needed == TokenScope::Read && !read_token_) return AuthOutcome::Allowed;
   if (!authorization || authorization->empty()) return AuthOutcome::Missing;
   std::string_view header = *authorization;
   constexpr std::string_view prefix = "bearer ";
@@ -39,9 +46,16 @@ AuthOutcome TokenAuth::check(std::optional<std::string_view> authorization,
   const std::string_view token = header.substr(prefix.size());
   const bool is_admin = constant_time_equal(token, admin_token_);
   const bool is_worker = constant_time_equal(token, worker_token_);
-  const bool allowed = needed == TokenScope::Admin ? is_admin : is_worker;
+  // Evaluated whatever the outcome above, so the time taken does not tell which matched.
+  const bool is_reader = read_token_ && constant_time_equal(token, *read_token_);
+  bool allowed = false;
+  switch (needed) {
+    case TokenScope::Admin: allowed = is_admin; break;
+    case TokenScope::Worker: allowed = is_worker; break;
+    case TokenScope::Read: allowed = is_admin || is_worker || is_reader; break;
+  }
   if (allowed) return AuthOutcome::Allowed;
-  return (is_admin || is_worker) ? AuthOutcome::WrongScope : AuthOutcome::Invalid;
+  return (is_admin || is_worker || is_reader) ? AuthOutcome::WrongScope : AuthOutcome::Invalid;
 }
 
 std::string read_token_file(const std::string& path) {

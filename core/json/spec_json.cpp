@@ -157,6 +157,15 @@ json sample_to_json(const Sample& s) {
 Sample sample_from_json(const json& o) {
   try {
     Sample s;
+    // get<std::uint64_t>() would turn -1 into 2^64 - 1.
+    for (const char* key : {"index", "step"}) {
+      const json& value = o.at(key);
+      if (!value.is_number_unsigned() &&
+          !(value.is_number_integer() && value.get<std::int64_t>() >= 0)) {
+        throw std::invalid_argument(std::string("sample: '") + key + "' = " + value.dump() +
+                                    " must be a non-negative integer");
+      }
+    }
     s.index = o.at("index").get<std::uint64_t>();
     s.step = o.at("step").get<std::uint64_t>();
     s.time = o.at("time").get<double>();

@@ -1,0 +1,98 @@
+#include "upload_checks.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "checkpoint.hpp"
+#include "store_errors.hpp"
+
+namespace shearflow {
+namespace {
+
+std::string field_name(std::size_t position, const std::string& field) {
+  return "samples[" + std::to_string(position) + "]." + field;
+}
+
+std::string number_text(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return std::to_string(value);
+}
+
+void require_finite(double value, std::size_t position, const std::string& field) {
+  if (!std::isfinite(value)) {
+    throw UnprocessableError("sample_not_finite", field_name(position, field) + " = " +
+                                                      number_text(value) + " is not finite");
+  }
+}
+
+void require_profile(const std::vector<double>& values, std::size_t bins, std::size_t position,
+                     const std::string& field) {
+  if (values.size() != bins) {
+    throw UnprocessableError("sample_mismatch",
+                             field_name(position, field) + " has " +
+                                 std::to_string(values.size()) + " bins; the job has " +
+                                 std::to_string(bins));
+  }
+  for (std::size_t bin = 0; bin < values.size(); ++bin) {
+    require_finite(values[bin], position, field + "[" + std::to_string(bin) + "]");
+  }
+}
+
+}  // namespace
+
+void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec,
+                           std::size_t position) {
+  const auto bins = static_cast<std::size_t>(spec.bin_count());
+  require_profile(sample.v_x, bins, position, "v_x");
+  require_profile(sample.v_y, bins, position, "v_y");
+  require_profile(sample.dvy2, bins, position, "dvy2");
+  require_profile(sample.phi, bins, position, "phi");
+  const std::uint64_t step = (sample.index + 1) * spec.steps_per_sample();
+  if (sample.step != step) {
+    throw UnprocessableError("sample_mismatch",
+                             field_name(position, "step") + " = " + std::to_string(sample.step) +
+                                 " is not where sample " + std::to_string(sample.index) +
+                                 " of the job ends (step " + std::to_string(step) + ")");
+  }
+  const std::size_t modes =
+      spec.protocol == Protocol::ShearWave ? 2 * static_cast<std::size_t>(kShearWaveModes) : 0;
+  if (sample.transverse_current.size() != modes) {
+    throw UnprocessableError("sample_mismatch",
+                             field_name(position, "transverse_current") + " has " +
+                                 std::to_string(sample.transverse_current.size()) +
+                                 " values; the job's protocol '" + to_string(spec.protocol) +
+                                 "' has " + std::to_string(modes));
+  }
+  for (std::size_t i = 0; i < modes; ++i) {
+    require_finite(sample.transverse_current[i], position,
+                   "transverse_current[" + std::to_string(i) + "]");
+  }
+  const std::pair<const char*, double> scalars[] = {
+      {"time", sample.time},
+      {"bin_height", sample.bin_height},
+      {"shear_stress", sample.shear_stress},
+      {"shear_stress_kinetic", sample.shear_stress_kinetic},
+      {"shear_stress_conservative", sample.shear_stress_conservative},
+      {"shear_stress_damping", sample.shear_stress_damping},
+      {"wall_stress_top", sample.wall_stress_top},
+      {"wall_stress_bottom", sample.wall_stress_bottom},
+      {"top_wall_displacement", sample.top_wall_displacement},
+      {"strain", sample.strain},
+      {"kinetic_energy", sample.kinetic_energy},
+      {"potential_energy", sample.potential_energy},
+      {"contact_number", sample.contact_number},
+      {"shear_modulus", sample.shear_modulus}};
+  for (const auto& [name, value] : scalars) require_finite(value, position, name);
+}
+
+void check_checkpoint_decodes(std::span<const std::uint8_t> bytes) {
+  try {
+    decode_checkpoint(bytes);
+  } catch (const std::exception& error) {
+    throw UnprocessableError("bad_checkpoint", std::string("checkpoint: ") + error.what());
+  }
+}
+
+}  // namespace shearflow
