@@ -1,7 +1,9 @@
 -- shearflow schema v2: aggregate projections over the seeds of each parameter point
 -- (a spec minus seed and t_end), kept up to date in the transaction that stores the
 -- samples and rebuilt with the other projections. Vectors are BLOBs of little-endian
--- IEEE doubles (see server/aggregate_projection.hpp for their layout).
+-- IEEE doubles (see server/aggregate_projection.hpp for their layout). The two per-index
+-- tables are rowid tables: their rows (about 2 KB) stay on one page there, where a
+-- WITHOUT ROWID table would spill each into overflow pages.
 
 -- One row per parameter point that has jobs.
 CREATE TABLE aggregate_points (
@@ -31,7 +33,7 @@ CREATE TABLE aggregate_samples (
   sums         BLOB    NOT NULL,
   squares      BLOB    NOT NULL,
   PRIMARY KEY (point_key, sample_index)
-) WITHOUT ROWID;
+);
 
 -- Per point and sample index: v_x sums per seed group (the jackknife of t_l).
 CREATE TABLE aggregate_vx_groups (
@@ -41,7 +43,7 @@ CREATE TABLE aggregate_vx_groups (
   counts       BLOB    NOT NULL,           -- seeds per group, as doubles
   sums         BLOB    NOT NULL,           -- group-major: groups x bins
   PRIMARY KEY (point_key, sample_index)
-) WITHOUT ROWID;
+);
 
 -- Per job: sums over its steady-state samples (time >= t_end / 2).
 CREATE TABLE job_steady_sums (

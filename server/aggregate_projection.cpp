@@ -154,13 +154,16 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
       "SELECT seeds, bins, sums, squares FROM aggregate_samples "
       "WHERE point_key = ? AND sample_index = ?");
   auto write_total = db.prepare(
-      "INSERT OR REPLACE INTO aggregate_samples "
-      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?)");
+      "INSERT INTO aggregate_samples "
+      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?) "
+      "ON CONFLICT (point_key, sample_index) DO UPDATE SET seeds = excluded.seeds, "
+      "sums = excluded.sums, squares = excluded.squares");
   auto read_group = db.prepare(
       "SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? AND sample_index = ?");
   auto write_group = db.prepare(
-      "INSERT OR REPLACE INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
-      "VALUES (?, ?, ?, ?, ?)");
+      "INSERT INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
+      "VALUES (?, ?, ?, ?, ?) ON CONFLICT (point_key, sample_index) DO UPDATE SET "
+      "counts = excluded.counts, sums = excluded.sums");
   auto write_current = db.prepare(
       "INSERT INTO job_currents (job_id, sample_index, time, current, shear_modulus) "
       "VALUES (?, ?, ?, ?, ?)");

@@ -284,14 +284,16 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   estimate.seeds = seeds_of(rows);
   estimate.t_l = delta_of(vx_series(rows, std::nullopt), options).t_l;
   const std::set<std::size_t> groups = groups_present(rows);
+  if (groups.size() < 2) {  // nothing to leave out
+    estimate.reached_fraction = kNaN;
+    return estimate;
+  }
   std::vector<double> reached;
   for (std::size_t g : groups) {
     estimate.replicates[g] = delta_of(vx_series(rows, g), options).t_l;
     if (estimate.replicates[g]) reached.push_back(*estimate.replicates[g]);
   }
-  if (!groups.empty()) {
-    estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
-  }
+  estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
   estimate.t_l_error = jackknife_error(reached);
   return estimate;
 }
@@ -755,10 +757,10 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
                         {"t_l", number(row.t_l)},
                         {"t_l_error", number(row.t_l_error)},
                         {"t_s", number(t_s)},
-                        {"reached_fraction", row.reached_fraction}};
+                        {"reached_fraction", number(row.reached_fraction)}};
     auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
     answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
-                           entry["t_s"], row.reached_fraction, fitted("A"), fitted("beta"),
+                           entry["t_s"], entry["reached_fraction"], fitted("A"), fitted("beta"),
                            fitted("beta_error"), fitted("u_l"), fitted("u_l_error")});
     answer.body["rows"].push_back(entry);
     seeds.push_back(row.seeds);
