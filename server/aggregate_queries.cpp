@@ -87,6 +87,9 @@ PointQuery parse_point_query(const QueryParams& params, const std::set<std::stri
     query.given[key] = value;
     query.values[key] = value;
   }
+  // How often samples are taken does not make another experiment: unless the query
+  // names it, any sample_interval matches.
+  if (!query.has("sample_interval")) query.values.erase("sample_interval");
   return query;
 }
 

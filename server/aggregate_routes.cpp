@@ -545,7 +545,10 @@ const PointSummary& single_point(const std::vector<PointSummary>& all, const jso
                                  std::vector<PointSummary>& storage) {
   storage = select_points(all, wanted, {});
   if (storage.empty()) no_match(wanted, {});
-  return storage.front();
+  // Points that differ only in what the query leaves open (sample_interval): most seeds.
+  return *std::max_element(storage.begin(), storage.end(), [](const auto& a, const auto& b) {
+    return a.with_samples < b.with_samples;
+  });
 }
 
 Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {

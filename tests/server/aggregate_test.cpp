@@ -289,12 +289,14 @@ TEST(AggregateQuery, UnspecifiedKeysTakeTheSpecDefaults) {
   const PointQuery query = parse_point_query({{"phi", "0.90"}, {"u", "0.364"}}, {"format"});
   EXPECT_EQ(compared_value(query.values.at("b_n")), "0.0375");
   EXPECT_EQ(query.values.at("vibrated_wall"), "none");
+  EXPECT_FALSE(query.values.contains("sample_interval"));  // any, unless named
   EXPECT_EQ(query.given.size(), 2u);
   ExperimentSpec spec;
   spec.phi = 0.9;
   spec.u = 0.364;
   spec.seed = 7;
   spec.t_end = 100.0;
+  spec.sample_interval = 20.0;
   EXPECT_TRUE(point_matches(parameter_point(spec).spec, query.values, {}));
   spec.omega = 0.1;
   spec.vibrated_wall = VibratedWall::Top;
