@@ -57,7 +57,7 @@ TEST(Fault, SlowWorkersKilledAtRandomPointsManyTimesStillFinishBitExactly) {
   // Short leases so a killed worker's job is soon free; attempts without limit here,
   // since every kill costs one.
   cluster.start_server({"--lease-seconds", "1", "--max-attempts", "1000"});
-  const json submitted = cluster.submit(tiny_sweep("random kills", {0.364, 0.727}, 1, 2500.0));
+  const json submitted = cluster.submit(tiny_sweep("random kills", {0.364, 0.727}, 1, 20000.0));
   const std::vector<std::string> worker_flags =
       joined({"--checkpoint-interval", "0.3"}, kFastUploads);
 
@@ -169,7 +169,7 @@ TEST(Fault, SlowServerKilledDuringUploadsManyTimesLosesNothingAcknowledged) {
   ASSERT_EQ(lease.at("job_id"), probe_id);
   AcknowledgedUploader uploader(cluster, probe_id, lease.at("attempt"), spec_from_json(lease.at("spec")));
 
-  const json submitted = cluster.submit(tiny_sweep("server kills", {0.364, 0.727}, 1, 3000.0));
+  const json submitted = cluster.submit(tiny_sweep("server kills", {0.364, 0.727}, 1, 30000.0));
   const auto worker_flags = joined({"--checkpoint-interval", "0.5"}, kFastUploads);
   ChildProcess& a = cluster.start_worker("a", joined({"--once"}, worker_flags));
   ChildProcess& b = cluster.start_worker("b", joined({"--once"}, worker_flags));
@@ -214,16 +214,16 @@ TEST(Fault, SlowServerKilledDuringUploadsManyTimesLosesNothingAcknowledged) {
     EXPECT_EQ(job.at("attempt"), 1) << "the workers kept their leases across the restarts";
     expect_samples_stored_once(cluster, job);
   }
+  expect_bit_identical_to_uninterrupted_run(cluster, submitted.at("job_ids").at(1));
   cluster.server().signal(SIGKILL);
   cluster.server().wait(10.0);
   expect_database_consistent(cluster.db());
-  expect_bit_identical_to_uninterrupted_run(cluster, submitted.at("job_ids").at(1));
 }
 
 TEST(Fault, SlowServerDownForAWhileWorkersSpoolRetryAndCatchUpWithoutDuplicates) {
   Cluster cluster(current_test_name());
   cluster.start_server({"--lease-seconds", "30"});
-  const json submitted = cluster.submit(tiny_sweep("server down", {0.364, 0.727}, 1, 3000.0));
+  const json submitted = cluster.submit(tiny_sweep("server down", {0.364, 0.727}, 1, 10000.0));
   const auto worker_flags = joined({"--once", "--checkpoint-interval", "0.5"}, kFastUploads);
   ChildProcess& a = cluster.start_worker("a", worker_flags);
   ChildProcess& b = cluster.start_worker("b", worker_flags);
@@ -264,7 +264,7 @@ TEST(Fault, SlowServerDownForAWhileWorkersSpoolRetryAndCatchUpWithoutDuplicates)
 
 TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   Cluster cluster(current_test_name());
-  cluster.start_server({"--lease-seconds", "1.5"});
+  cluster.start_server({"--lease-seconds", "3"});  // the heir must keep its lease
   const std::string job_id =
       cluster.submit(tiny_sweep("zombie", {0.364}, 1, 2000.0)).at("job_ids").at(0);
   auto zombie = cluster.worker_client();
@@ -317,7 +317,9 @@ TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   bool expired = false;
   const json events = cluster.get(path + "/events");
   for (const json& event : events.at("events")) {
-    if (expired) EXPECT_NE(event.at("attempt"), 1) << event.dump();
+    if (expired) {
+      EXPECT_NE(event.at("attempt"), 1) << event.dump();
+    }
     if (event.at("type") == "lease_expired") expired = true;
   }
   EXPECT_TRUE(expired);
@@ -373,7 +375,7 @@ TEST(Fault, TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers) {
   const fs::path db = cluster.work() / "disk" / "shearflow.db";
   cluster.start_server({"--db", db.string(), "--lease-seconds", "30"});
   const std::string job_id =
-      cluster.submit(tiny_sweep("disk full", {0.364}, 1, 2500.0)).at("job_ids").at(0);
+      cluster.submit(tiny_sweep("disk full", {0.364}, 1, 10000.0)).at("job_ids").at(0);
   ChildProcess& worker = cluster.start_worker("w", joined({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
   ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 5; }, 60.0))
       << cluster.log_tail(worker);
@@ -413,10 +415,10 @@ TEST(Fault, TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers) {
     ASSERT_EQ(samples[i], samples_while_full[i]) << "sample " << i << " changed";
   }
   expect_samples_stored_once(cluster, job);
+  expect_bit_identical_to_uninterrupted_run(cluster, job_id);
   cluster.server().signal(SIGTERM);
   ASSERT_EQ(cluster.server().wait(15.0), 0);
   expect_database_consistent(db);
-  expect_bit_identical_to_uninterrupted_run(cluster, job_id);
 }
 
 }  // namespace
