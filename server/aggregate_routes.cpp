@@ -195,29 +195,62 @@ double error_of(double sum, double squares, double count) {
   return std::sqrt(variance / count);
 }
 
-// The ensemble-mean v_x over every seed group but `left_out`.
+// The ensemble-mean v_x over every seed group but `left_out`: the sums over all groups
+// minus the left-out group's (one pass over the bins per replicate).
 struct VxSeries {
   std::vector<double> time;
   std::vector<std::vector<double>> mean;
 };
 
-VxSeries vx_series(const std::vector<VxGroupSums>& rows, std::optional<std::size_t> left_out) {
-  VxSeries series;
-  for (const auto& row : rows) {
-    const std::size_t bins = row.sums.size() / kSeedGroups;
-    double count = 0.0;
-    std::vector<double> sum(bins, 0.0);
-    for (std::size_t g = 0; g < kSeedGroups; ++g) {
-      if (g == left_out || row.counts[g] == 0.0) continue;
-      count += row.counts[g];
-      for (std::size_t b = 0; b < bins; ++b) sum[b] += row.sums[g * bins + b];
+struct VxTotals {
+  std::vector<double> count;  // per row
+  std::vector<double> sum;    // per row, bins each
+  std::size_t bins = 0;
+};
+
+VxTotals vx_totals(const std::vector<VxGroupSums>& rows) {
+  VxTotals totals;
+  totals.bins = rows.empty() ? 0 : rows.front().sums.size() / kSeedGroups;
+  totals.count.assign(rows.size(), 0.0);
+  totals.sum.assign(rows.size() * totals.bins, 0.0);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r].sums.size() != kSeedGroups * totals.bins) {
+      throw std::runtime_error("aggregates: v_x group sums of unequal bin counts");
     }
-    if (count == 0.0) continue;
-    for (double& v : sum) v /= count;
-    series.time.push_back(row.time);
-    series.mean.push_back(std::move(sum));
+    for (std::size_t g = 0; g < kSeedGroups; ++g) {
+      if (rows[r].counts[g] == 0.0) continue;
+      totals.count[r] += rows[r].counts[g];
+      for (std::size_t b = 0; b < totals.bins; ++b) {
+        totals.sum[r * totals.bins + b] += rows[r].sums[g * totals.bins + b];
+      }
+    }
+  }
+  return totals;
+}
+
+VxSeries vx_series(const std::vector<VxGroupSums>& rows, const VxTotals& totals,
+                   std::optional<std::size_t> left_out) {
+  VxSeries series;
+  series.time.reserve(rows.size());
+  series.mean.reserve(rows.size());
+  const std::size_t bins = totals.bins;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const double left = left_out ? rows[r].counts[*left_out] : 0.0;
+    const double count = totals.count[r] - left;
+    if (!(count > 0.0)) continue;
+    std::vector<double> mean(totals.sum.begin() + r * bins, totals.sum.begin() + (r + 1) * bins);
+    if (left > 0.0) {
+      for (std::size_t b = 0; b < bins; ++b) mean[b] -= rows[r].sums[*left_out * bins + b];
+    }
+    for (double& v : mean) v /= count;
+    series.time.push_back(rows[r].time);
+    series.mean.push_back(std::move(mean));
   }
   return series;
+}
+
+VxSeries vx_series(const std::vector<VxGroupSums>& rows) {
+  return vx_series(rows, vx_totals(rows), std::nullopt);
 }
 
 std::set<std::size_t> groups_present(const std::vector<VxGroupSums>& rows) {
@@ -282,7 +315,8 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
                                        const DeltaOptions& options) {
   LinearizationEstimate estimate;
   estimate.seeds = seeds_of(rows);
-  estimate.t_l = delta_of(vx_series(rows, std::nullopt), options).t_l;
+  const VxTotals totals = vx_totals(rows);
+  estimate.t_l = delta_of(vx_series(rows, totals, std::nullopt), options).t_l;
   const std::set<std::size_t> groups = groups_present(rows);
   if (groups.size() < 2) {  // nothing to leave out
     estimate.reached_fraction = kNaN;
@@ -290,7 +324,7 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   }
   std::vector<double> reached;
   for (std::size_t g : groups) {
-    estimate.replicates[g] = delta_of(vx_series(rows, g), options).t_l;
+    estimate.replicates[g] = delta_of(vx_series(rows, totals, g), options).t_l;
     if (estimate.replicates[g]) reached.push_back(*estimate.replicates[g]);
   }
   estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
@@ -656,7 +690,7 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
   bool in_progress = false;
   for (const auto& point : points) {
     const auto rows = store.read([&](SqliteDatabase& db) { return read_vx_groups(db, point.key); });
-    const DeltaResult delta = delta_of(vx_series(rows, std::nullopt), options);
+    const DeltaResult delta = delta_of(vx_series(rows), options);
     json series = {{vary, point.spec.at(vary)}};
     if (with_wall) series["vibrated_wall"] = point.spec.at("vibrated_wall");
     series["point"] = point.spec;
