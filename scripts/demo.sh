@@ -103,6 +103,9 @@ while true; do
   echo "$STATUS"
   echo
   tail -n 1 "$DEMO_DIR/worker-1.log" "$DEMO_DIR/worker-2.log" 2>/dev/null | grep -v '^$' || true
+  echo
+  echo "t_l(u) of the demo sweep so far (phi = 0.90, L_y = 20; fills in as seeds finish):"
+  "$BIN/shearflow" table tl --server "$URL" --phi 0.9 --L_y 20 --aspect 1 2>&1 || true
   line=$(echo "$STATUS" | head -n 1)
   queued=$(echo "$line" | sed -n 's/.* \([0-9][0-9]*\) queued.*/\1/p')
   running=$(echo "$line" | sed -n 's/.* \([0-9][0-9]*\) running.*/\1/p')
@@ -114,6 +117,9 @@ trap - INT TERM
 
 echo
 "$BIN/shearflow" jobs --server "$URL"
+echo
+echo "t_l(u), final:"
+"$BIN/shearflow" table tl --server "$URL" --phi 0.9 --L_y 20 --aspect 1 || true
 echo
 echo "demo: done. The server keeps running at $URL (pid $SERVER_PID)."
 echo "  dashboard and API:  $URL/   $URL/api/v1/status"
