@@ -52,7 +52,9 @@ class ByteReader {
                                   " runs past the end of the file");
     }
     std::vector<T> values(count);
-    std::memcpy(values.data(), bytes_.data() + offset_, count * sizeof(T));
+    // An empty vector's data() may be null, and memcpy from or to null is undefined
+    // even for zero bytes.
+    if (count > 0) std::memcpy(values.data(), bytes_.data() + offset_, count * sizeof(T));
     offset_ += count * sizeof(T);
     return values;
   }

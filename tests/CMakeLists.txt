@@ -30,6 +30,16 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+
+# libFuzzer targets (clang only), built by scripts/fuzz.sh.
+option(SHEARFLOW_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(SHEARFLOW_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+# The load generator shearflow-load: a benchmark program, not a test.
+if(TARGET shearflow_worker AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/load/CMakeLists.txt)
+  add_subdirectory(load)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
   add_subdirectory(web)
 endif()
