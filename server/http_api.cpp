@@ -1,6 +1,7 @@
 #include "http_api.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <charconv>
@@ -142,6 +143,7 @@ struct HttpApi::Impl {
   std::atomic<bool> serve_returned{false};
   std::mutex responses_mutex;
   std::map<int, std::int64_t> responses;  // by status code, for /metrics
+  int listening_socket = -1;              // seen by the socket options hook in bind()
 
   using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
@@ -436,6 +438,10 @@ struct HttpApi::Impl {
       ++responses[res.status];
     });
     server.set_payload_max_length(options.limits.max_body_bytes);
+    server.set_socket_options([this](socket_t socket) {
+      httplib::default_socket_options(socket);
+      listening_socket = socket;
+    });
   }
 };
 
@@ -446,20 +452,25 @@ HttpApi::HttpApi(Store& store, ProgressMeter& meter, TokenAuth auth, HttpApiOpti
 
 HttpApi::~HttpApi() { stop(); }
 
+// Connections that may wait to be accepted. cpp-httplib 0.11 listens with a backlog of
+// 5: with hundreds of workers, connections beyond it were dropped unanswered (seen by
+// shearflow-load). Listening again on the bound socket raises it (Linux).
+constexpr int kListenBacklog = 1024;
+
 int HttpApi::bind(const std::string& host, int port) {
   if (port < 0 || port > 65535) {
     throw std::invalid_argument("listen: port " + std::to_string(port) + " must lie in [0, 65535]");
   }
+  int bound = port;
   if (port == 0) {
-    const int bound = impl_->server.bind_to_any_port(host);
+    bound = impl_->server.bind_to_any_port(host);
     if (bound <= 0) throw std::runtime_error("cannot bind " + host + " to a free port");
-    return bound;
-  }
-  if (!impl_->server.bind_to_port(host, port)) {
+  } else if (!impl_->server.bind_to_port(host, port)) {
     throw std::runtime_error("cannot bind " + host + ":" + std::to_string(port) +
                              " (in use, or not an address of this machine)");
   }
-  return port;
+  if (impl_->listening_socket >= 0) ::listen(impl_->listening_socket, kListenBacklog);
+  return bound;
 }
 
 void HttpApi::serve() {
