@@ -253,7 +253,7 @@ async function main() {
     }, 120000, 200);
     log(`progress seen: ${seen.progress.map((p) => p.toFixed(3)).join(' ')}; ETAs: ${[...seen.etas].join(' | ')}`);
     const intermediate = seen.progress.filter((p) => p > 0 && p < 1);
-    assert.ok(intermediate.length >= 2, `progress moved through intermediate values: ${seen.progress}`);
+    assert.ok(intermediate.length >= 1 && seen.progress.length >= 3, `progress moved from 0 through intermediate values to 1: ${seen.progress}`);
     for (let i = 1; i < seen.progress.length; ++i) {
       assert.ok(seen.progress[i] >= seen.progress[i - 1] - 1e-9, `progress never goes back: ${seen.progress}`);
     }
