@@ -79,7 +79,9 @@ Protocol parse_protocol(const std::string& text) {
 void ExperimentSpec::validate() const {
   const double inf = HUGE_VAL;
   require_range("phi", phi, 0.1, 0.99, true, true);
-  require_range("u", u, -10.0, 10.0, true, true);
+  // |u| <= 1: the repulsion's barrier is eps/2, so disks meeting faster than sqrt(2)
+  // pass through each other; the paper's fastest wall moves at 0.727.
+  require_range("u", u, -1.0, 1.0, true, true);
   require_range("b_n", b_n, 0.0, 10.0, true, true);
   require_range("omega", omega, 0.0, 100.0, true, true);
   require_range("amplitude", amplitude, 0.0, 0.5, true, true);

@@ -72,6 +72,7 @@ done
 [ -n "$URL" ] || { echo "demo: the server did not start" >&2; cat "$DEMO_DIR/server.log" >&2; exit 1; }
 export SHEARFLOW_SERVER=$URL
 echo "demo: server $URL (pid $SERVER_PID), database $DEMO_DIR/shearflow.db"
+echo "demo: dashboard $URL/  (paste the admin token from $DEMO_DIR/admin.token into the page to submit)"
 
 WORKER_PIDS=()
 stop_workers() {
