@@ -75,7 +75,7 @@ std::string csv_text(const Answer& answer) {
 // ---------------------------------------------------------------------------------
 // Query helpers
 
-const std::set<std::string> kAnalysisOptions = {"format", "threshold", "reference_fraction",
+const std::set<std::string> kAnalysisOptions = {"format", "threshold", "smoothing", "reference_fraction",
                                                 "excluded_bins"};
 
 std::set<std::string> with(std::set<std::string> options, std::initializer_list<const char*> more) {
@@ -120,11 +120,17 @@ void require_key(const PointQuery& query, const std::string& key) {
 struct DeltaOptions {
   an::NonlinearityOptions nonlinearity;
   double threshold = 0.05;
+  double smoothing = 0.1;  // relative log-time width of the running mean t_l is read from
 };
 
 DeltaOptions delta_options(const PointQuery& query) {
   DeltaOptions options;
   options.threshold = option_number(query, "threshold", 0.05);
+  options.smoothing = option_number(query, "smoothing", 0.1);
+  if (!(options.smoothing >= 0.0 && options.smoothing < 2.0)) {
+    throw std::invalid_argument("query 'smoothing' = " + std::to_string(options.smoothing) +
+                                " must lie in [0, 2)");
+  }
   if (!(options.threshold > 0.0)) {
     throw std::invalid_argument("query 'threshold' = " + std::to_string(options.threshold) +
                                 " must be positive");
@@ -283,7 +289,7 @@ DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options) {
   if (series.time.empty()) return result;
   try {
     result.curve = an::degree_of_nonlinearity(series.time, series.mean, options.nonlinearity);
-    result.t_l = an::linearization_time(*result.curve, options.threshold);
+    result.t_l = an::linearization_time(*result.curve, options.threshold, options.smoothing);
   } catch (const std::invalid_argument&) {
     result = {};  // e.g. a zero reference profile (u = 0): Delta undefined
   }

@@ -132,10 +132,32 @@ std::optional<double> linearization_time(const std::vector<double>& time,
   return t0 + (t1 - t0) * (d0 - threshold) / (d0 - d1);
 }
 
-std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold) {
-  const auto t_l = linearization_time(curve.time, curve.delta, threshold);
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold,
+                                         double smoothing) {
+  const auto t_l = linearization_time(
+      curve.time, smoothing > 0.0 ? smooth_in_log_time(curve.time, curve.delta, smoothing) : curve.delta,
+      threshold);
   if (t_l && *t_l >= curve.reference_window.t_start) return std::nullopt;
   return t_l;
+}
+
+std::vector<double> smooth_in_log_time(const std::vector<double>& time,
+                                       const std::vector<double>& values, double relative_width) {
+  if (time.size() != values.size()) {
+    throw std::invalid_argument("smooth_in_log_time: " + std::to_string(time.size()) +
+                                " times but " + std::to_string(values.size()) + " values");
+  }
+  if (!(relative_width > 0.0)) return values;
+  std::vector<double> smoothed(values.size());
+  std::size_t low = 0, high = 0;  // the window [low, high) of the current sample
+  double sum = 0.0;
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const double half = 0.5 * relative_width * std::abs(time[k]);
+    while (high < values.size() && time[high] <= time[k] + half) sum += values[high++];
+    while (low < k && time[low] < time[k] - half) sum -= values[low++];
+    smoothed[k] = sum / static_cast<double>(high - low);
+  }
+  return smoothed;
 }
 
 }  // namespace shearflow::analysis

@@ -69,6 +69,16 @@ std::optional<double> linearization_time(const std::vector<double>& time,
 // From a curve: also "not reached" when t_l falls inside the reference window, since the
 // reference must lie after the evolution has ended (a run too short for its window,
 // where Delta is small only because the profile is compared with itself).
-std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05);
+// With smoothing > 0, <Delta(t)>_y is first smoothed (smooth_in_log_time with that
+// relative width), so that with few seeds a single noisy sample above threshold late in
+// the run does not push t_l to its end; the plotted curve stays the raw one.
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05,
+                                         double smoothing = 0.0);
+
+// Running mean in log time: each value replaced by the mean of the values whose time lies
+// within t (1 +- relative_width / 2), a window of constant width on a log-t axis (the
+// paper's Fig. 3). relative_width = 0 returns the values unchanged.
+std::vector<double> smooth_in_log_time(const std::vector<double>& time,
+                                       const std::vector<double>& values, double relative_width);
 
 }  // namespace shearflow::analysis

@@ -24,6 +24,7 @@ using nlohmann::json;
 
 const std::vector<double> kU = {0.364, 0.727, 1.454, 2.908};
 constexpr int kSeeds = 3;
+constexpr double kSmoothing = 0.1;  // the server's default smoothing of Delta before t_l
 constexpr double kThreshold = 0.3;  // the tiny cell's profiles are noisy: a reachable threshold
 const std::string kPoint = "phi=0.9&L_y=12&aspect=1";
 
@@ -111,7 +112,7 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     EXPECT_EQ(row.at("seeds"), kSeeds);
     const auto& seeds = seeds_of.at(u);
     const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
-    const auto t_l = analysis::linearization_time(curve, kThreshold);
+    const auto t_l = analysis::linearization_time(curve, kThreshold, kSmoothing);
     expect_same(row.at("t_l"), t_l, 1e-9, "t_l at u = " + std::to_string(u));
 
     const json& series = curves.at("series").at(i);
@@ -130,7 +131,8 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
         if (s != left_out) rest.push_back(seeds[s]);
       }
       const auto replicate = analysis::linearization_time(
-          analysis::degree_of_nonlinearity(analysis::ensemble_average(rest), options), kThreshold);
+          analysis::degree_of_nonlinearity(analysis::ensemble_average(rest), options), kThreshold,
+          kSmoothing);
       if (replicate) replicates.push_back(*replicate);
     }
     expect_same(row.at("t_l_error"), jackknife_error(replicates), 1e-6,

@@ -182,7 +182,7 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
     EXPECT_EQ(row["seeds"], 4);
     const auto seeds = samples_of(us[i]);
     const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds));
-    const auto t_l = analysis::linearization_time(curve);
+    const auto t_l = analysis::linearization_time(curve, 0.05, 0.1);  // the route's defaults
     ASSERT_TRUE(t_l.has_value());
     ASSERT_FALSE(row["t_l"].is_null());
     EXPECT_NEAR(row["t_l"].get<double>(), *t_l, 1e-9 * *t_l);
