@@ -22,7 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-const std::vector<double> kU = {0.364, 0.727, 1.454, 2.908};
+const std::vector<double> kU = {0.182, 0.364, 0.727, 1.0};
 constexpr int kSeeds = 3;
 constexpr double kSmoothing = 0.1;  // the server's default smoothing of Delta before t_l
 constexpr double kThreshold = 0.3;  // the tiny cell's profiles are noisy: a reachable threshold
