@@ -31,6 +31,10 @@ split_by() {
     { file = base "." $c; if (!(file in seen)) { print header > file; seen[file] = 1 } print >> file }' "$csv"
 }
 
+col() {  # col CSV NAME: the 1-based index of the column called NAME in CSV's header
+  awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == name) print i; exit }' "$1"
+}
+
 plot() {  # plot FILE GNUPLOT_COMMANDS
   gnuplot -e "set terminal pngcairo size 900,650 font ',12'; set output '$OUT/$1'; set datafile separator ','; set key outside right; $2" \
     && echo "plot-paper: wrote $OUT/$1"
@@ -55,7 +59,7 @@ fi
 # Fig. 3: <Delta(t)>_y for every u, with the 0.05 line.
 if fetch nonlinearity "/api/v1/curves/nonlinearity?phi=0.9&$POINT"; then
   split_by "$OUT/data/nonlinearity.csv" 1
-  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:*]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:4' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:1.5]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:4' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
 # Fig. 4: (t_l - t_s)/t_s against u - u_l with the fitted power law.
@@ -89,7 +93,8 @@ fi
 # Fig. 7: <Delta(t)>_y of sheared and vibrated systems, one curve per omega.
 if fetch nonlinearity_omega "/api/v1/curves/nonlinearity?phi=0.9&u=0.0727&vary=omega&vibrated_wall=top&$POINT"; then
   split_by "$OUT/data/nonlinearity_omega.csv" 1
-  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set title 'Fig. 7: u = 0.0727, top wall vibrated'; plot $(series_plot "$OUT/data/nonlinearity_omega.csv.*" '4:5' '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  csv=$OUT/data/nonlinearity_omega.csv
+  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" delta)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
 # t_s from the shear-wave jobs, as a table.
