@@ -99,3 +99,4 @@ fi
 
 # t_s from the shear-wave jobs, as a table.
 fetch ts "/api/v1/tables/ts?L_y=72.7" || true
+rm -f "$OUT"/data/*.csv.*  # the per-series files gnuplot read
