@@ -170,8 +170,8 @@ async function main() {
     await page.fill('#base-phi', '0.9');
     await page.fill('#base-L_y', '12');
     await page.fill('#base-aspect', '1');
-    await page.fill('#base-t_end', '1000');
-    await page.fill('#base-sample_interval', '5');
+    await page.fill('#base-t_end', '6000');
+    await page.fill('#base-sample_interval', '10');
     await page.fill('#grid-u', '0.3, 0.5, 0.7');
     await page.fill('#sweep-seeds', '2');
     let refused = await submitAndReadAnswer();
@@ -202,7 +202,7 @@ async function main() {
     log(`validation messages shown beside phi, grid u, t_end and the token`);
 
     // --- A real sweep through the form; its progress must move while it runs.
-    await page.fill('#base-t_end', '1000');
+    await page.fill('#base-t_end', '6000');
     const accepted = await submitAndReadAnswer();
     assert.equal(accepted.status, 201, JSON.stringify(accepted.body));
     const sweepId = accepted.body.sweep_id;
