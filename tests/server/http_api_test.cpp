@@ -1,10 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -12,6 +7,7 @@
 
 #include "http_api.hpp"
 #include "progress_meter.hpp"
+#include "raw_http_client.hpp"
 #include "server_test_support.hpp"
 #include "store.hpp"
 
@@ -20,51 +16,13 @@ namespace {
 
 using nlohmann::json;
 
-struct HttpReply {
-  int status = 0;
-  std::string body;
-  json json_body() const { return json::parse(body); }
-};
+using HttpReply = testing::RawHttpReply;
 
-// A minimal blocking HTTP/1.1 client (one request per connection), so the test does
-// not depend on the server's HTTP library.
+// One request on its own loopback connection (tests/server/raw_http_client.hpp), with
+// the bearer token when one is given.
 HttpReply http(int port, const std::string& method, const std::string& target,
                const std::string& body = "", const std::string& token = "") {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) throw std::runtime_error("socket failed");
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    throw std::runtime_error("connect failed");
-  }
-  std::string request = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
-                        "Connection: close\r\nContent-Type: application/json\r\n" +
-                        "Content-Length: " + std::to_string(body.size()) + "\r\n";
-  if (!token.empty()) request += "Authorization: Bearer " + token + "\r\n";
-  request += "\r\n" + body;
-  for (std::size_t sent = 0; sent < request.size();) {
-    const auto n = ::send(fd, request.data() + sent, request.size() - sent, 0);
-    if (n <= 0) break;
-    sent += static_cast<std::size_t>(n);
-  }
-  std::string response;
-  char buffer[8192];
-  for (;;) {
-    const auto n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    response.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  HttpReply reply;
-  const auto space = response.find(' ');
-  if (space == std::string::npos) throw std::runtime_error("no HTTP status line");
-  reply.status = std::stoi(response.substr(space + 1, 3));
-  const auto end = response.find("\r\n\r\n");
-  reply.body = end == std::string::npos ? "" : response.substr(end + 4);
-  return reply;
+  return testing::raw_http(port, method, target, body, token.empty() ? "" : testing::bearer(token));
 }
 
 class HttpApiTest : public ::testing::Test {
