@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/ensemble.hpp"
 #include "job_records.hpp"
 #include "sample.hpp"
 #include "spec.hpp"
@@ -22,21 +23,9 @@ class SqliteDatabase;
 inline constexpr std::size_t kSeedGroups = 10;
 // The scalars of a sample, in the order they follow the profiles in a sums vector.
 inline constexpr std::size_t kAggregateScalars = 11;
-enum class AggregateScalar : std::size_t {
-  ShearStress,
-  ShearStressKinetic,
-  ShearStressConservative,
-  ShearStressDamping,
-  WallStressTop,
-  WallStressBottom,
-  TopWallDisplacement,
-  Strain,
-  KineticEnergy,
-  PotentialEnergy,
-  ContactNumber,
-};
+using AggregateScalar = analysis::ScalarQuantity;
 // The profiles, in order, each `bins` long.
-enum class AggregateProfile : std::size_t { VelocityX, VelocityY, VelocityFluctuation, PackingFraction };
+using AggregateProfile = analysis::ProfileQuantity;
 
 // Layout of a sums (or squares) vector of a sample with `bins` bins:
 // [v_x | v_y | dvy2 | phi | 11 scalars].
