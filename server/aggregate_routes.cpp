@@ -120,16 +120,16 @@ void require_key(const PointQuery& query, const std::string& key) {
 struct DeltaOptions {
   an::NonlinearityOptions nonlinearity;
   double threshold = 0.05;
-  double smoothing = 0.1;  // relative log-time width of the running mean t_l is read from
 };
 
 DeltaOptions delta_options(const PointQuery& query) {
   DeltaOptions options;
   options.threshold = option_number(query, "threshold", 0.05);
-  options.smoothing = option_number(query, "smoothing", 0.1);
-  if (!(options.smoothing >= 0.0 && options.smoothing < 2.0)) {
-    throw std::invalid_argument("query 'smoothing' = " + std::to_string(options.smoothing) +
-                                " must lie in [0, 2)");
+  // the relative log-time width of the running mean of the profiles t_l is read from
+  options.nonlinearity.smoothing = option_number(query, "smoothing", 0.1);
+  if (!(options.nonlinearity.smoothing >= 0.0 && options.nonlinearity.smoothing < 2.0)) {
+    throw std::invalid_argument("query 'smoothing' = " +
+                                std::to_string(options.nonlinearity.smoothing) + " must lie in [0, 2)");
   }
   if (!(options.threshold > 0.0)) {
     throw std::invalid_argument("query 'threshold' = " + std::to_string(options.threshold) +
@@ -289,7 +289,7 @@ DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options) {
   if (series.time.empty()) return result;
   try {
     result.curve = an::degree_of_nonlinearity(series.time, series.mean, options.nonlinearity);
-    result.t_l = an::linearization_time(*result.curve, options.threshold, options.smoothing);
+    result.t_l = an::linearization_time(*result.curve, options.threshold);
   } catch (const std::invalid_argument&) {
     result = {};  // e.g. a zero reference profile (u = 0): Delta undefined
   }
@@ -463,31 +463,44 @@ std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummar
 struct SteadyEstimate {
   std::size_t seeds = 0;
   an::Estimate stress;
-  an::ProfileEstimate dvy2;
+  an::ProfileEstimate v_x, phi, dvy2;
 };
+
+// Mean over jobs of each job's time-averaged profile, with its standard error over jobs.
+an::ProfileEstimate steady_profile(const std::vector<SteadySums>& jobs, AggregateProfile which) {
+  std::vector<an::RunningMean> bins;
+  for (const auto& job : jobs) {
+    if (job.samples == 0) continue;
+    if (bins.empty()) bins.resize(job.bins);
+    if (bins.size() != job.bins) continue;
+    const std::size_t first = AggregateLayout{job.bins}.profile(which);
+    for (std::size_t b = 0; b < job.bins; ++b) {
+      bins[b].add(job.sums[first + b] / static_cast<double>(job.samples));
+    }
+  }
+  an::ProfileEstimate estimate;
+  for (const auto& bin : bins) {
+    estimate.mean.push_back(bin.mean());
+    estimate.standard_error.push_back(bin.standard_error());
+    estimate.count = bin.count();
+  }
+  return estimate;
+}
 
 SteadyEstimate steady_of(const std::vector<SteadySums>& jobs) {
   SteadyEstimate estimate;
   an::RunningMean stress;
-  std::vector<an::RunningMean> dvy2;
   for (const auto& job : jobs) {
     if (job.samples == 0) continue;
     const AggregateLayout layout{job.bins};
-    const double n = static_cast<double>(job.samples);
-    stress.add(job.sums[layout.scalar(AggregateScalar::ShearStress)] / n);
-    if (dvy2.empty()) dvy2.resize(job.bins);
-    if (dvy2.size() != job.bins) continue;
-    const std::size_t first = layout.profile(AggregateProfile::VelocityFluctuation);
-    for (std::size_t b = 0; b < job.bins; ++b) dvy2[b].add(job.sums[first + b] / n);
+    stress.add(job.sums[layout.scalar(AggregateScalar::ShearStress)] / static_cast<double>(job.samples));
   }
   estimate.seeds = stress.count();
   estimate.stress = stress.estimate();
   if (stress.count() == 0) estimate.stress.mean = kNaN;
-  for (const auto& bin : dvy2) {
-    estimate.dvy2.mean.push_back(bin.mean());
-    estimate.dvy2.standard_error.push_back(bin.standard_error());
-  }
-  estimate.dvy2.count = estimate.seeds;
+  estimate.v_x = steady_profile(jobs, AggregateProfile::VelocityX);
+  estimate.phi = steady_profile(jobs, AggregateProfile::PackingFraction);
+  estimate.dvy2 = steady_profile(jobs, AggregateProfile::VelocityFluctuation);
   return estimate;
 }
 
@@ -691,7 +704,9 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
   answer.body["series"] = json::array();
   answer.header = {vary};
   if (with_wall) answer.header.push_back("vibrated_wall");
-  for (const char* column : {"seeds", "time", "delta", "t_l"}) answer.header.push_back(column);
+  for (const char* column : {"seeds", "time", "delta", "delta_smoothed", "t_l"}) {
+    answer.header.push_back(column);
+  }
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
@@ -704,11 +719,13 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
     series["seeds"] = seeds_of(rows);
     series["in_progress"] = point.in_progress;
     series["time"] = delta.curve ? json(delta.curve->time) : json::array();
-    json values = json::array();
+    json values = json::array(), smoothed = json::array();
     if (delta.curve) {
       for (double d : delta.curve->delta) values.push_back(number(d));
+      for (double d : delta.curve->smoothed_delta) smoothed.push_back(number(d));
     }
     series["delta"] = values;
+    series["smoothed_delta"] = smoothed;
     series["t_l"] = number(delta.t_l);
     series["reference_window"] =
         delta.curve ? json::array({delta.curve->reference_window.t_start,
@@ -719,7 +736,8 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
       for (std::size_t i = 0; i < delta.curve->time.size(); ++i) {
         std::vector<json> row = {point.spec.at(vary)};
         if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
-        row.insert(row.end(), {series["seeds"], delta.curve->time[i], values[i], series["t_l"]});
+        row.insert(row.end(),
+                   {series["seeds"], delta.curve->time[i], values[i], smoothed[i], series["t_l"]});
         answer.rows.push_back(std::move(row));
       }
     }
@@ -988,6 +1006,75 @@ Answer delta_t_route(Store& store, const QueryParams& params, bool& csv) {
   return answer;
 }
 
+// Time-averaged (t >= t_end / 2 of each seed) ensemble profiles, one per value of the
+// varied key (Figs. 8, 9 and 12).
+Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv) {
+  const PointQuery query = parse_point_query(params, {"format", "vary"});
+  csv = wants_csv(query);
+  require_key(query, "phi");
+  const std::string vary = option_word(query, "vary", "omega", {"u", "omega"});
+  const std::set<std::string> varied = varied_keys(query, vary);
+  const auto points = select_points(all_points(store), query.values, varied, vary);
+  if (points.empty()) no_match(query.values, varied);
+  const bool with_wall = varied.contains("vibrated_wall");
+
+  Answer answer;
+  answer.body["vary"] = vary;
+  answer.body["curves"] = json::array();
+  answer.header = {vary};
+  if (with_wall) answer.header.push_back("vibrated_wall");
+  if (vary != "u") answer.header.push_back("u");
+  for (const char* column : {"seeds", "y_over_L_y", "v_x_over_u", "v_x_over_u_error", "phi",
+                             "phi_error", "dvy2", "dvy2_error"}) {
+    answer.header.push_back(column);
+  }
+  std::vector<std::int64_t> seeds;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const SteadyEstimate steady =
+        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    const double u = point.spec.at("u").get<double>();
+    const double scale = u != 0.0 ? u : 1.0;
+    json curve = {{vary, point.spec.at(vary)}, {"u", u}, {"point", point.spec}, {"key", point.key},
+                  {"seeds", steady.seeds}, {"in_progress", point.in_progress}};
+    if (with_wall) curve["vibrated_wall"] = point.spec.at("vibrated_wall");
+    const std::size_t bins = steady.v_x.mean.size();
+    json centres = json::array();
+    for (std::size_t b = 0; b < bins; ++b) {
+      centres.push_back((static_cast<double>(b) + 0.5) / static_cast<double>(bins));
+    }
+    curve["y_over_L_y"] = centres;
+    auto put = [&](const an::ProfileEstimate& profile, double divide, const std::string& name) {
+      json mean = json::array(), error = json::array();
+      for (std::size_t b = 0; b < bins; ++b) {
+        mean.push_back(number(profile.mean[b] / divide));
+        error.push_back(number(profile.standard_error[b] / divide));
+      }
+      curve[name] = mean;
+      curve[name + "_error"] = error;
+    };
+    put(steady.v_x, scale, "v_x_over_u");
+    put(steady.phi, 1.0, "phi");
+    put(steady.dvy2, 1.0, "dvy2");
+    for (std::size_t b = 0; b < bins; ++b) {
+      std::vector<json> row = {point.spec.at(vary)};
+      if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
+      if (vary != "u") row.push_back(u);
+      row.insert(row.end(), {steady.seeds, centres[b]});
+      for (const char* name : {"v_x_over_u", "v_x_over_u_error", "phi", "phi_error", "dvy2",
+                               "dvy2_error"}) {
+        row.push_back(curve[name][b]);
+      }
+      answer.rows.push_back(std::move(row));
+    }
+    seeds.push_back(static_cast<std::int64_t>(steady.seeds));
+    in_progress = in_progress || point.in_progress;
+    answer.body["curves"].push_back(std::move(curve));
+  }
+  summarise(answer.body, seeds, in_progress);
+  return answer;
+}
+
 Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
   const PointQuery query = parse_point_query(params, {"format"});
   csv = wants_csv(query);
@@ -1033,6 +1120,7 @@ AggregateResponse answer_aggregate(Store& store, const std::string& route, const
       {"curves/profiles", profiles_route},
       {"curves/nonlinearity", nonlinearity_route},
       {"curves/strain", strain_route},
+      {"curves/steady_profiles", steady_profiles_route},
       {"tables/tl", tl_route},
       {"tables/tl_phi",
        [](Store& s, const QueryParams& p, bool& c) { return tl_vary_route(s, p, c, "phi"); }},

@@ -103,6 +103,15 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
   for (const auto& profile : mean_v_x) {
     curve.delta.push_back(mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
   }
+  if (options.smoothing > 0.0) {
+    curve.smoothed_delta.reserve(time.size());
+    for (const auto& profile : smooth_in_log_time(time, mean_v_x, options.smoothing)) {
+      curve.smoothed_delta.push_back(
+          mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
+    }
+  } else {
+    curve.smoothed_delta = curve.delta;
+  }
   return curve;
 }
 
@@ -132,31 +141,53 @@ std::optional<double> linearization_time(const std::vector<double>& time,
   return t0 + (t1 - t0) * (d0 - threshold) / (d0 - d1);
 }
 
-std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold,
-                                         double smoothing) {
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold) {
   const auto t_l = linearization_time(
-      curve.time, smoothing > 0.0 ? smooth_in_log_time(curve.time, curve.delta, smoothing) : curve.delta,
-      threshold);
+      curve.time, curve.smoothed_delta.empty() ? curve.delta : curve.smoothed_delta, threshold);
   if (t_l && *t_l >= curve.reference_window.t_start) return std::nullopt;
   return t_l;
 }
 
+std::vector<std::vector<double>> smooth_in_log_time(const std::vector<double>& time,
+                                                    const std::vector<std::vector<double>>& profiles,
+                                                    double relative_width) {
+  if (time.size() != profiles.size()) {
+    throw std::invalid_argument("smooth_in_log_time: " + std::to_string(time.size()) +
+                                " times but " + std::to_string(profiles.size()) + " values");
+  }
+  if (!(relative_width > 0.0) || profiles.empty()) return profiles;
+  const std::size_t bins = profiles.front().size();
+  for (const auto& profile : profiles) {
+    if (profile.size() != bins) {
+      throw std::invalid_argument("smooth_in_log_time: profiles of " + std::to_string(bins) +
+                                  " and " + std::to_string(profile.size()) + " bins");
+    }
+  }
+  std::vector<std::vector<double>> smoothed(profiles.size());
+  std::vector<double> sum(bins, 0.0);
+  std::size_t low = 0, high = 0;  // the window [low, high) of the current sample
+  for (std::size_t k = 0; k < profiles.size(); ++k) {
+    const double half = 0.5 * relative_width * std::abs(time[k]);
+    for (; high < profiles.size() && time[high] <= time[k] + half; ++high) {
+      for (std::size_t b = 0; b < bins; ++b) sum[b] += profiles[high][b];
+    }
+    for (; low < k && time[low] < time[k] - half; ++low) {
+      for (std::size_t b = 0; b < bins; ++b) sum[b] -= profiles[low][b];
+    }
+    smoothed[k] = sum;
+    for (double& v : smoothed[k]) v /= static_cast<double>(high - low);
+  }
+  return smoothed;
+}
+
 std::vector<double> smooth_in_log_time(const std::vector<double>& time,
                                        const std::vector<double>& values, double relative_width) {
-  if (time.size() != values.size()) {
-    throw std::invalid_argument("smooth_in_log_time: " + std::to_string(time.size()) +
-                                " times but " + std::to_string(values.size()) + " values");
-  }
-  if (!(relative_width > 0.0)) return values;
-  std::vector<double> smoothed(values.size());
-  std::size_t low = 0, high = 0;  // the window [low, high) of the current sample
-  double sum = 0.0;
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    const double half = 0.5 * relative_width * std::abs(time[k]);
-    while (high < values.size() && time[high] <= time[k] + half) sum += values[high++];
-    while (low < k && time[low] < time[k] - half) sum -= values[low++];
-    smoothed[k] = sum / static_cast<double>(high - low);
-  }
+  std::vector<std::vector<double>> profiles;
+  profiles.reserve(values.size());
+  for (double v : values) profiles.push_back({v});
+  std::vector<double> smoothed;
+  smoothed.reserve(values.size());
+  for (const auto& one : smooth_in_log_time(time, profiles, relative_width)) smoothed.push_back(one[0]);
   return smoothed;
 }
 

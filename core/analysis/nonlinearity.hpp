@@ -23,16 +23,23 @@ namespace shearflow::analysis {
 //   when it knows the run is long compared with t_l (the paper's runs go to >= 10 t_l).
 // - Bins whose reference |<v_x(y)>_t| is below 1e-12 of the largest one are skipped
 //   (the ratio is undefined there).
+// - smoothing: relative width w of a running mean in log time (t (1 +- w/2)) applied to
+//   the ensemble profiles before t_l is read (smoothed_delta). The profile is averaged
+//   first and the absolute value taken after, so the noise floor of <Delta>_y falls as
+//   the window holds more independent samples; a running mean of Delta itself would keep
+//   the floor at the mean |noise|. Default 0 (no smoothing).
 struct NonlinearityOptions {
   std::size_t excluded_bins = 1;
   std::optional<TimeWindow> reference_window;
   double reference_fraction = 0.25;
+  double smoothing = 0.0;
 };
 
 // <Delta(t)>_y against t, with what it was measured against.
 struct NonlinearityCurve {
   std::vector<double> time;
   std::vector<double> delta;       // <Delta(t)>_y
+  std::vector<double> smoothed_delta;  // <Delta>_y of the profiles smoothed in log time
   std::vector<std::size_t> seeds;  // seeds behind <v_x(y,t)> at each time
   TimeWindow reference_window;
   std::vector<double> reference_v_x;  // <v_x(y)>_t per bin
@@ -66,19 +73,22 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<EnsembleSample>& ense
 // "Stays below" can only be judged over the samples so far: a live run may still cross.
 std::optional<double> linearization_time(const std::vector<double>& time,
                                          const std::vector<double>& delta, double threshold = 0.05);
-// From a curve: also "not reached" when t_l falls inside the reference window, since the
-// reference must lie after the evolution has ended (a run too short for its window,
-// where Delta is small only because the profile is compared with itself).
-// With smoothing > 0, <Delta(t)>_y is first smoothed (smooth_in_log_time with that
-// relative width), so that with few seeds a single noisy sample above threshold late in
-// the run does not push t_l to its end; the plotted curve stays the raw one.
-std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05,
-                                         double smoothing = 0.0);
+// From a curve, read from its smoothed_delta (see NonlinearityOptions::smoothing; with
+// few seeds the raw curve's noise floor sits above the threshold at small u, and one
+// noisy late sample would push t_l to the end of the run). Also "not reached" when t_l
+// falls inside the reference window, since the reference must lie after the evolution
+// has ended (a run too short for its window, where Delta is small only because the
+// profile is compared with itself).
+std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05);
 
 // Running mean in log time: each value replaced by the mean of the values whose time lies
 // within t (1 +- relative_width / 2), a window of constant width on a log-t axis (the
 // paper's Fig. 3). relative_width = 0 returns the values unchanged.
 std::vector<double> smooth_in_log_time(const std::vector<double>& time,
                                        const std::vector<double>& values, double relative_width);
+// The same for profiles, bin by bin (every profile of one length).
+std::vector<std::vector<double>> smooth_in_log_time(const std::vector<double>& time,
+                                                    const std::vector<std::vector<double>>& profiles,
+                                                    double relative_width);
 
 }  // namespace shearflow::analysis

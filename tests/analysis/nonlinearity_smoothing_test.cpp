@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "analysis/nonlinearity.hpp"
@@ -31,23 +33,67 @@ TEST(SmoothInLogTime, WindowGrowsWithTime) {
   EXPECT_NEAR(smoothed[0], 10.0, 1e-9);     // early samples: a window of one
 }
 
-// A relaxing Delta with one late noisy spike above threshold: raw, t_l jumps to after
-// the spike; smoothed over a 10 % log-time window, t_l stays where Delta crossed.
-TEST(LinearizationTime, SmoothingIgnoresALateSingleSpike) {
-  NonlinearityCurve curve;
+// Profiles v(y, t) = ref(y) (1 - d(t)) on a linear reference, so that <Delta(t)>_y = d(t).
+struct RelaxingProfiles {
+  std::vector<double> time;
+  std::vector<std::vector<double>> v_x;
+};
+
+RelaxingProfiles relaxing_profiles(double tau, double d0) {
+  RelaxingProfiles run;
   for (int k = 1; k <= 2000; ++k) {
     const double t = 20.0 * k;
-    curve.time.push_back(t);
-    curve.delta.push_back(0.5 * std::exp(-t / 4000.0) + 0.01);
+    run.time.push_back(t);
+    std::vector<double> profile;
+    for (int b = 0; b < 26; ++b) profile.push_back((b + 0.5) / 26.0 * (1.0 - d0 * std::exp(-t / tau)));
+    run.v_x.push_back(std::move(profile));
   }
-  curve.delta[1500] = 0.08;  // t = 30020
-  curve.reference_window = {30000.0, 40000.0};
+  return run;
+}
+
+// A relaxing profile with one late noisy profile far from linear: raw, t_l jumps to after
+// it; with the profiles smoothed over a 10 % log-time window, t_l stays where Delta crossed.
+TEST(LinearizationTime, SmoothingIgnoresALateSingleSpike) {
+  RelaxingProfiles run = relaxing_profiles(4000.0, 0.5);
+  for (int b = 0; b < 26; ++b) run.v_x[1500][b] *= 0.92;  // t = 30020: Delta = 0.08
+  NonlinearityOptions options;
+  options.reference_window = TimeWindow{30000.0, 40000.0};
   // Raw: the spike sits inside the reference window, so t_l counts as not reached.
-  EXPECT_FALSE(linearization_time(curve, 0.05).has_value());
-  const auto smoothed = linearization_time(curve, 0.05, 0.1);
+  EXPECT_FALSE(linearization_time(degree_of_nonlinearity(run.time, run.v_x, options), 0.05));
+  options.smoothing = 0.1;
+  const auto smoothed = linearization_time(degree_of_nonlinearity(run.time, run.v_x, options), 0.05);
   ASSERT_TRUE(smoothed.has_value());
-  const double exact = 4000.0 * std::log(0.5 / 0.04);  // 10103
+  const double exact = 4000.0 * std::log(0.5 / 0.05);  // 9210
   EXPECT_NEAR(*smoothed, exact, 0.02 * exact);
+}
+
+// Noise on a linear profile: <Delta>_y has a floor at the mean |noise| / ref. Averaging the
+// profiles over the window lowers the floor by about sqrt(samples in the window); a running
+// mean of Delta itself does not.
+TEST(LinearizationTime, SmoothingTheProfilesLowersTheNoiseFloor) {
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<double> time;
+  std::vector<std::vector<double>> v_x;
+  for (int k = 1; k <= 2000; ++k) {
+    time.push_back(20.0 * k);
+    std::vector<double> profile;
+    for (int b = 0; b < 26; ++b) profile.push_back((b + 0.5) / 26.0 * (1.0 + noise(random)));
+    v_x.push_back(std::move(profile));
+  }
+  NonlinearityOptions options;
+  options.smoothing = 0.1;  // at t = 20000: 100 samples in the window
+  const NonlinearityCurve curve = degree_of_nonlinearity(time, v_x, options);
+  const std::size_t late = 999;
+  EXPECT_GT(curve.delta[late], 0.15);  // sqrt(2 / pi) 0.3 = 0.24 expected
+  EXPECT_GT(smooth_in_log_time(curve.time, curve.delta, 0.1)[late], 0.15);
+  EXPECT_LT(curve.smoothed_delta[late], 0.05);  // 0.024 expected
+  EXPECT_EQ(curve.smoothed_delta.size(), curve.delta.size());
+}
+
+TEST(SmoothInLogTime, ProfilesOfDifferentLengthsAreRefused) {
+  EXPECT_THROW(smooth_in_log_time({1.0, 2.0}, std::vector<std::vector<double>>{{1.0, 2.0}, {1.0}}, 0.1),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ using nlohmann::json;
 
 const std::vector<double> kU = {0.182, 0.364, 0.727, 1.0};
 constexpr int kSeeds = 3;
-constexpr double kSmoothing = 0.1;  // the server's default smoothing of Delta before t_l
+constexpr double kSmoothing = 0.1;  // the server's default smoothing of the profiles before t_l
 constexpr double kThreshold = 0.3;  // the tiny cell's profiles are noisy: a reachable threshold
 const std::string kPoint = "phi=0.9&L_y=12&aspect=1";
 
@@ -32,10 +32,6 @@ bool all_completed(const Cluster& cluster) {
   const auto jobs = cluster.jobs();
   return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(),
                                       [](const json& job) { return job.at("state") == "completed"; });
-}
-
-std::optional<double> optional_number(const json& value) {
-  return value.is_null() ? std::nullopt : std::optional(value.get<double>());
 }
 
 double jackknife_error(const std::vector<double>& x) {
@@ -103,6 +99,7 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
   ASSERT_EQ(curves.at("series").size(), kU.size());
 
   analysis::NonlinearityOptions options;  // the documented defaults
+  options.smoothing = kSmoothing;
   std::vector<double> fit_u, fit_t_l;
   std::size_t reached = 0;
   for (std::size_t i = 0; i < kU.size(); ++i) {
@@ -112,7 +109,7 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     EXPECT_EQ(row.at("seeds"), kSeeds);
     const auto& seeds = seeds_of.at(u);
     const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
-    const auto t_l = analysis::linearization_time(curve, kThreshold, kSmoothing);
+    const auto t_l = analysis::linearization_time(curve, kThreshold);
     expect_same(row.at("t_l"), t_l, 1e-9, "t_l at u = " + std::to_string(u));
 
     const json& series = curves.at("series").at(i);
@@ -120,6 +117,9 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     for (std::size_t k = 0; k < curve.delta.size(); ++k) {
       EXPECT_NEAR(series.at("delta").at(k).get<double>(), curve.delta[k], 1e-9 * curve.delta[k])
           << "Delta at u = " << u << ", t = " << curve.time[k];
+      EXPECT_NEAR(series.at("smoothed_delta").at(k).get<double>(), curve.smoothed_delta[k],
+                  1e-9 * curve.smoothed_delta[k])
+          << "smoothed Delta at u = " << u << ", t = " << curve.time[k];
     }
     expect_same(series.at("t_l"), t_l, 1e-9, "curve t_l at u = " + std::to_string(u));
 
@@ -131,8 +131,7 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
         if (s != left_out) rest.push_back(seeds[s]);
       }
       const auto replicate = analysis::linearization_time(
-          analysis::degree_of_nonlinearity(analysis::ensemble_average(rest), options), kThreshold,
-          kSmoothing);
+          analysis::degree_of_nonlinearity(analysis::ensemble_average(rest), options), kThreshold);
       if (replicate) replicates.push_back(*replicate);
     }
     expect_same(row.at("t_l_error"), jackknife_error(replicates), 1e-6,

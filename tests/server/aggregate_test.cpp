@@ -181,8 +181,10 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
     EXPECT_DOUBLE_EQ(row["u"].get<double>(), us[i]);
     EXPECT_EQ(row["seeds"], 4);
     const auto seeds = samples_of(us[i]);
-    const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds));
-    const auto t_l = analysis::linearization_time(curve, 0.05, 0.1);  // the route's defaults
+    analysis::NonlinearityOptions options;
+    options.smoothing = 0.1;  // the route's defaults
+    const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
+    const auto t_l = analysis::linearization_time(curve, 0.05);
     ASSERT_TRUE(t_l.has_value());
     ASSERT_FALSE(row["t_l"].is_null());
     EXPECT_NEAR(row["t_l"].get<double>(), *t_l, 1e-9 * *t_l);
@@ -238,6 +240,37 @@ TEST_F(AggregateTest, SteadyStressIsThePerSeedTimeAverageOverTheSecondHalf) {
   // 4 bins cannot leave 1 out and average 2 at each wall: no Delta T, but a row.
   ASSERT_EQ(delta["rows"].size(), 1u);
   EXPECT_TRUE(delta["rows"][0]["delta_T"].is_null());
+}
+
+TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) {
+  store->submit_sweep(relaxation_sweep({0.2, 0.4}, 3));
+  run_jobs();
+  const json curves = get("curves/steady_profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
+                                                    {"bin_height", "2"}, {"sample_interval", "1"},
+                                                    {"vary", "u"}});
+  ASSERT_EQ(curves["curves"].size(), 2u);
+  const json& curve = curves["curves"][1];
+  EXPECT_DOUBLE_EQ(curve["u"].get<double>(), 0.4);
+  EXPECT_EQ(curve["seeds"], 3);
+  // Offline: each seed's time average over t in [50, 100], then the mean over seeds.
+  const auto seeds = samples_of(0.4);
+  const analysis::TimeWindow second_half{50.0, 100.0};
+  const auto v_x = analysis::time_average_profile(seeds, analysis::ProfileQuantity::VelocityX, second_half);
+  const auto dvy2 =
+      analysis::time_average_profile(seeds, analysis::ProfileQuantity::VelocityFluctuation, second_half);
+  ASSERT_EQ(curve["v_x_over_u"].size(), v_x.mean.size());
+  for (std::size_t b = 0; b < v_x.mean.size(); ++b) {
+    EXPECT_NEAR(curve["v_x_over_u"][b].get<double>(), v_x.mean[b] / 0.4, 1e-12) << "bin " << b;
+    EXPECT_NEAR(curve["v_x_over_u_error"][b].get<double>(), v_x.standard_error[b] / 0.4, 1e-9)
+        << "bin " << b;
+    EXPECT_NEAR(curve["dvy2"][b].get<double>(), dvy2.mean[b], 1e-12 * dvy2.mean[b]) << "bin " << b;
+  }
+  const AggregateResponse csv = answer_aggregate(
+      *store, "curves/steady_profiles",
+      {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}, {"sample_interval", "1"},
+       {"vary", "u"}, {"format", "csv"}});
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "u,seeds,y_over_L_y,v_x_over_u,v_x_over_u_error,phi,phi_error,dvy2,dvy2_error");
 }
 
 TEST_F(AggregateTest, QueriesThatMatchNothingAre404AndBadKeysAre400) {
