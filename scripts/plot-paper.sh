@@ -59,7 +59,7 @@ fi
 # Fig. 3: <Delta(t)>_y for every u, with the 0.05 line.
 if fetch nonlinearity "/api/v1/curves/nonlinearity?phi=0.9&$POINT"; then
   split_by "$OUT/data/nonlinearity.csv" 1
-  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:1.5]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:4' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:1.5]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375 (profiles averaged over t +- 5 %)'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:5' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
 # Fig. 4: (t_l - t_s)/t_s against u - u_l with the fitted power law.
@@ -94,7 +94,72 @@ fi
 if fetch nonlinearity_omega "/api/v1/curves/nonlinearity?phi=0.9&u=0.0727&vary=omega&vibrated_wall=top&$POINT"; then
   split_by "$OUT/data/nonlinearity_omega.csv" 1
   csv=$OUT/data/nonlinearity_omega.csv
-  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" delta)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" delta_smoothed)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+fi
+
+# Figs. 8 and 9: time-averaged <dv_y^2>, phi and v_x/u profiles, u = 0.0727, one curve
+# per omega, with the top (Fig. 8) or the bottom (Fig. 9) wall vibrated.
+profile_panels() {  # profile_panels PNG CSV TITLE
+  local csv=$2 y v p d
+  y=$(col "$csv" y_over_L_y); v=$(col "$csv" v_x_over_u); p=$(col "$csv" phi); d=$(col "$csv" dvy2)
+  gnuplot -e "set terminal pngcairo size 1500,520 font ',11'; set output '$OUT/$1'; set datafile separator ',';
+    set multiplot layout 1,3 title '$3'; set key top left; set xlabel 'y / L_y';
+    set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = '), 1e-3 with lines dt 2 lc 'black' title 'T = 10^{-3}';
+    unset logscale y; set ylabel '<{/Symbol f}>_t'; set title '(b)'; plot $(series_plot "$csv.*" "$y:$p" '{/Symbol w} = ');
+    set ylabel '<v_x>_t / u'; set title '(c)'; plot $(series_plot "$csv.*" "$y:$v" '{/Symbol w} = '); unset multiplot" \
+    && echo "plot-paper: wrote $OUT/$1"
+}
+for wall in top bottom; do
+  figure=$([ "$wall" = top ] && echo 8 || echo 9)
+  if fetch "steady_profiles_$wall" "/api/v1/curves/steady_profiles?phi=0.9&u=0.0727&vibrated_wall=$wall&$POINT"; then
+    split_by "$OUT/data/steady_profiles_$wall.csv" 1
+    profile_panels "fig$figure-profiles-$wall.png" "$OUT/data/steady_profiles_$wall.csv" \
+      "Fig. $figure: u = 0.0727, $wall wall vibrated, time averages over t >= t_end / 2"
+  fi
+done
+
+# Fig. 11: <sigma_xy>_t against omega for three u (top wall vibrated), with sigma_0; and
+# Fig. 12: the time-averaged v_x/u profiles at those u (shear bands), with their widths.
+stress_clause="" band_clause=""
+for u in 0.00727 0.0727 0.727; do
+  if fetch "stress_omega_$u" "/api/v1/tables/stress?phi=0.9&u=$u&vary=omega&vibrated_wall=top&$POINT"; then
+    csv=$OUT/data/stress_omega_$u.csv
+    e=$(col "$csv" stress_error)  # empty with one seed: no bar
+    stress_clause+="${stress_clause:+, }'$csv' using 1:$(col "$csv" stress):(valid($e) ? column($e) : 0) with yerrorlines pt 7 lw 2 title 'u = $u'"
+    sigma_0=$(awk -F, -v c="$(col "$csv" sigma_0)" 'NR == 2 { print $c }' "$csv")
+  fi
+  fetch "delta_t_$u" "/api/v1/tables/delta_t?phi=0.9&u=$u&$POINT" || true
+  if fetch "steady_profiles_u$u" "/api/v1/curves/steady_profiles?phi=0.9&u=$u&vibrated_wall=top&$POINT"; then
+    split_by "$OUT/data/steady_profiles_u$u.csv" 1
+    csv=$OUT/data/steady_profiles_u$u.csv
+    band_clause+="set title 'u = $u'; plot $(series_plot "$csv.*" "$(col "$csv" y_over_L_y):$(col "$csv" v_x_over_u)" '{/Symbol w} = ');"
+  fi
+done
+if [ -n "$stress_clause" ]; then
+  sigma_line=""
+  [ -n "${sigma_0:-}" ] && sigma_line=", $sigma_0 with lines dt 2 lc 'black' title '{/Symbol s}_0'"
+  plot fig11-stress-omega.png "set xlabel '{/Symbol w}'; set ylabel '<{/Symbol s}_{xy}>_t'; set logscale y; set title 'Fig. 11: phi = 0.90, top wall vibrated'; plot $stress_clause$sigma_line"
+fi
+if [ -n "$band_clause" ]; then
+  gnuplot -e "set terminal pngcairo size 1500,520 font ',11'; set output '$OUT/fig12-shear-bands.png'; set datafile separator ',';
+    set multiplot layout 1,3 title 'Fig. 12: <v_x>_t / u, top wall vibrated'; set key top left; set xlabel 'y / L_y'; set ylabel '<v_x>_t / u'; set yrange [-0.1:1.1];
+    $band_clause unset multiplot" && echo "plot-paper: wrote $OUT/fig12-shear-bands.png"
+  # Where the flow is: the heights at which <v_x>_t / u first passes 0.1 and 0.9 (a
+  # linear profile: about 0.1 and 0.9; a shear band at the top wall: both near 1).
+  { echo "u,omega,y_at_0.1,y_at_0.9,width"
+    for csv in "$OUT"/data/steady_profiles_u*.csv; do
+      u=${csv##*_u}; u=${u%.csv}
+      awk -F, -v u="$u" -v o="$(col "$csv" omega)" -v y="$(col "$csv" y_over_L_y)" \
+          -v v="$(col "$csv" v_x_over_u)" '
+        function emit() { if (lo == "") lo = 1; if (hi == "") hi = 1
+                          printf "%s,%s,%.3f,%.3f,%.3f\n", u, last, lo, hi, hi - lo }
+        NR == 1 { next }
+        { if ($o != last) { if (last != "") emit(); last = $o; lo = ""; hi = ""; py = 0; pv = 0 }
+          if (lo == "" && $v >= 0.1) lo = ($v == pv) ? $y : py + ($y - py) * (0.1 - pv) / ($v - pv)
+          if (hi == "" && $v >= 0.9) hi = ($v == pv) ? $y : py + ($y - py) * (0.9 - pv) / ($v - pv)
+          py = $y; pv = $v }
+        END { if (last != "") emit() }' "$csv"
+    done; } > "$OUT/data/shear_bands.csv" && echo "plot-paper: wrote $OUT/data/shear_bands.csv"
 fi
 
 # t_s from the shear-wave jobs, as a table.

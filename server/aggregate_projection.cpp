@@ -24,6 +24,7 @@ std::string quantised(double value) {
 // What the projection needs to know of a job.
 struct PointJob {
   std::string point_key;
+  std::int64_t seed = 0;
   std::uint64_t seed_group = 0;
   double t_end = 0.0;
   bool shear_wave = false;
@@ -31,7 +32,7 @@ struct PointJob {
 
 PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
   auto row = db.prepare(
-      "SELECT pj.point_key, pj.seed_group, pj.t_end, p.spec FROM point_jobs pj "
+      "SELECT pj.point_key, pj.seed_group, pj.t_end, p.spec, pj.seed FROM point_jobs pj "
       "JOIN aggregate_points p ON p.point_key = pj.point_key WHERE pj.job_id = ?");
   row.bind_all(job_id);
   if (!row.step()) throw std::runtime_error("aggregates: job " + job_id + " has no point");
@@ -40,6 +41,7 @@ PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
   job.seed_group = static_cast<std::uint64_t>(row.column_int(1));
   job.t_end = row.column_double(2);
   job.shear_wave = json::parse(row.column_text(3)).value("protocol", "shear") == "shear_wave";
+  job.seed = row.column_int(4);
   return job;
 }
 
@@ -112,9 +114,9 @@ std::vector<double> from_blob(const std::vector<std::uint8_t>& bytes) {
 }
 
 const std::vector<std::string>& AggregateProjection::tables() {
-  static const std::vector<std::string> tables = {"aggregate_points",    "point_jobs",
-                                                  "aggregate_samples",   "aggregate_vx_groups",
-                                                  "job_steady_sums",     "job_currents"};
+  static const std::vector<std::string> tables = {
+      "aggregate_points", "point_jobs",      "aggregate_seed_samples", "aggregate_samples",
+      "aggregate_vx_groups", "job_steady_sums", "job_currents"};
   return tables;
 }
 
@@ -122,6 +124,7 @@ const std::vector<std::pair<std::string, std::string>>& AggregateProjection::dum
   static const std::vector<std::pair<std::string, std::string>> order = {
       {"aggregate_points", "point_key"},
       {"point_jobs", "job_id"},
+      {"aggregate_seed_samples", "point_key, seed, sample_index"},
       {"aggregate_samples", "point_key, sample_index"},
       {"aggregate_vx_groups", "point_key, sample_index"},
       {"job_steady_sums", "job_id"},
@@ -141,29 +144,81 @@ void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& eve
       .run();
 }
 
-// Folds the new samples of one job into the sums of its point (every index), of its
-// seed group (v_x), of its steady state (time >= t_end / 2) and, for shear-wave jobs,
-// keeps their transverse currents.
+// Adds samples of seeds not yet counted at their index to the point's sums and their
+// seed group's v_x sums (the statements prepared once per batch).
+class PointSumsWriter {
+ public:
+  explicit PointSumsWriter(SqliteDatabase& db)
+      : read_total(db.prepare(
+      "SELECT seeds, bins, sums, squares FROM aggregate_samples "
+      "WHERE point_key = ? AND sample_index = ?")),
+        write_total(db.prepare(
+      "INSERT INTO aggregate_samples "
+      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?) "
+      "ON CONFLICT (point_key, sample_index) DO UPDATE SET seeds = excluded.seeds, "
+      "sums = excluded.sums, squares = excluded.squares")),
+        read_group(db.prepare(
+            "SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? AND sample_index = ?")),
+        write_group(db.prepare(
+            "INSERT INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
+            "VALUES (?, ?, ?, ?, ?) ON CONFLICT (point_key, sample_index) DO UPDATE SET "
+            "counts = excluded.counts, sums = excluded.sums")) {}
+
+  void add(const PointJob& job, const Sample& sample, const std::vector<double>& values);
+
+ private:
+  SqliteStatement read_total, write_total, read_group, write_group;
+};
+
+void PointSumsWriter::add(const PointJob& job, const Sample& sample, const std::vector<double>& values) {
+  const std::size_t bins = sample.v_x.size();
+  const auto index = static_cast<std::int64_t>(sample.index);
+  std::vector<double> sums(values.size(), 0.0), squares(values.size(), 0.0);
+  std::int64_t seeds = 0;
+  read_total.bind_all(job.point_key, index);
+  if (read_total.step()) {
+    seeds = read_total.column_int(0);
+    sums = from_blob(read_total.column_blob(2));
+    squares = from_blob(read_total.column_blob(3));
+  }
+  read_total.reset();
+  add_into(sums, values, "aggregate_samples.sums");
+  for (std::size_t i = 0; i < values.size(); ++i) squares[i] += values[i] * values[i];
+  write_total.bind_all(job.point_key, index, sample.time, seeds + 1,
+                       static_cast<std::int64_t>(bins));
+  write_total.bind_blob(6, to_blob(sums)).bind_blob(7, to_blob(squares)).run();
+  write_total.reset();
+
+  std::vector<double> counts(kSeedGroups, 0.0), group_sums(kSeedGroups * bins, 0.0);
+  read_group.bind_all(job.point_key, index);
+  if (read_group.step()) {
+    counts = from_blob(read_group.column_blob(0));
+    group_sums = from_blob(read_group.column_blob(1));
+  }
+  read_group.reset();
+  if (group_sums.size() != kSeedGroups * bins) {
+    throw std::runtime_error("aggregates: v_x group sums of point " + job.point_key +
+                             " do not hold " + std::to_string(bins) + " bins");
+  }
+  counts[job.seed_group] += 1.0;
+  for (std::size_t b = 0; b < bins; ++b) group_sums[job.seed_group * bins + b] += sample.v_x[b];
+  write_group.bind_all(job.point_key, index, sample.time);
+  write_group.bind_blob(4, to_blob(counts)).bind_blob(5, to_blob(group_sums)).run();
+  write_group.reset();
+}
+
+// Folds the new samples of one job into the sums of its point (every index, once per
+// seed: see schema/0003), of its seed group (v_x), of its steady state (time >= t_end / 2)
+// and, for shear-wave jobs, keeps their transverse currents.
 void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& event) {
   const json& samples = event.payload.at("samples");
   if (samples.empty()) return;
   const std::string& job_id = *event.job_id;
   const PointJob job = point_job(db, job_id);
 
-  auto read_total = db.prepare(
-      "SELECT seeds, bins, sums, squares FROM aggregate_samples "
-      "WHERE point_key = ? AND sample_index = ?");
-  auto write_total = db.prepare(
-      "INSERT INTO aggregate_samples "
-      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?) "
-      "ON CONFLICT (point_key, sample_index) DO UPDATE SET seeds = excluded.seeds, "
-      "sums = excluded.sums, squares = excluded.squares");
-  auto read_group = db.prepare(
-      "SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? AND sample_index = ?");
-  auto write_group = db.prepare(
-      "INSERT INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
-      "VALUES (?, ?, ?, ?, ?) ON CONFLICT (point_key, sample_index) DO UPDATE SET "
-      "counts = excluded.counts, sums = excluded.sums");
+  PointSumsWriter point_sums(db);
+  auto claim_seed_sample = db.prepare(
+      "INSERT OR IGNORE INTO aggregate_seed_samples (point_key, seed, sample_index) VALUES (?, ?, ?)");
   auto write_current = db.prepare(
       "INSERT INTO job_currents (job_id, sample_index, time, current, shear_modulus) "
       "VALUES (?, ?, ?, ?, ?)");
@@ -187,39 +242,9 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
     const std::size_t bins = sample.v_x.size();
     const auto index = static_cast<std::int64_t>(sample.index);
 
-    std::vector<double> sums(values.size(), 0.0), squares(values.size(), 0.0);
-    std::int64_t seeds = 0;
-    read_total.bind_all(job.point_key, index);
-    if (read_total.step()) {
-      seeds = read_total.column_int(0);
-      sums = from_blob(read_total.column_blob(2));
-      squares = from_blob(read_total.column_blob(3));
-    }
-    read_total.reset();
-    add_into(sums, values, "aggregate_samples.sums");
-    for (std::size_t i = 0; i < values.size(); ++i) squares[i] += values[i] * values[i];
-    write_total.bind_all(job.point_key, index, sample.time, seeds + 1,
-                         static_cast<std::int64_t>(bins));
-    write_total.bind_blob(6, to_blob(sums)).bind_blob(7, to_blob(squares)).run();
-    write_total.reset();
-
-    std::vector<double> counts(kSeedGroups, 0.0), group_sums(kSeedGroups * bins, 0.0);
-    read_group.bind_all(job.point_key, index);
-    if (read_group.step()) {
-      counts = from_blob(read_group.column_blob(0));
-      group_sums = from_blob(read_group.column_blob(1));
-    }
-    read_group.reset();
-    if (group_sums.size() != kSeedGroups * bins) {
-      throw std::runtime_error("aggregates: v_x group sums of point " + job.point_key +
-                               " do not hold " + std::to_string(bins) + " bins");
-    }
-    counts[job.seed_group] += 1.0;
-    for (std::size_t b = 0; b < bins; ++b) group_sums[job.seed_group * bins + b] += sample.v_x[b];
-    write_group.bind_all(job.point_key, index, sample.time);
-    write_group.bind_blob(4, to_blob(counts)).bind_blob(5, to_blob(group_sums)).run();
-    write_group.reset();
-
+    claim_seed_sample.bind_all(job.point_key, job.seed, index).run();
+    claim_seed_sample.reset();
+    if (db.changes() > 0) point_sums.add(job, sample, values);  // else another job of the seed has it
     if (sample.time >= 0.5 * job.t_end) {
       if (!steady) {
         steady.emplace(values.size(), 0.0);

@@ -169,8 +169,15 @@ std::vector<VxGroupSums> read_vx_groups(SqliteDatabase& db, const std::string& p
 }
 
 std::vector<SteadySums> read_steady(SqliteDatabase& db, const std::string& point_key) {
+  // One job a seed: the longest that has reached its steady state (schema/0003).
   auto rows = db.prepare(
-      "SELECT job_id, samples, bins, sums FROM job_steady_sums WHERE point_key = ? ORDER BY job_id");
+      "SELECT s.job_id, s.samples, s.bins, s.sums FROM job_steady_sums s "
+      "JOIN point_jobs pj ON pj.job_id = s.job_id WHERE s.point_key = ?1 "
+      "AND s.job_id = (SELECT s2.job_id FROM job_steady_sums s2 "
+      "                JOIN point_jobs pj2 ON pj2.job_id = s2.job_id "
+      "                WHERE s2.point_key = ?1 AND pj2.seed = pj.seed "
+      "                ORDER BY pj2.t_end DESC, s2.job_id LIMIT 1) "
+      "ORDER BY s.job_id");
   rows.bind_all(point_key);
   std::vector<SteadySums> result;
   while (rows.step()) {

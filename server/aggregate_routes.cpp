@@ -519,8 +519,12 @@ struct YieldData {
   an::YieldStressEstimate estimate;
 };
 
+// The yield runs of a query: the static system at the same phi, damping and geometry,
+// unvibrated (Fig. 11 compares vibrated systems with the static system's sigma_0).
 json yield_wanted(const PointQuery& query) {
   json wanted = query.values;
+  static const json unvibrated = parameter_point(ExperimentSpec{}).spec;
+  for (const char* key : {"vibrated_wall", "omega", "amplitude"}) wanted[key] = unvibrated.at(key);
   wanted["mode"] = "stress";
   wanted["u"] = 0.0;
   return wanted;

@@ -273,6 +273,75 @@ TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) 
             "u,seeds,y_over_L_y,v_x_over_u,v_x_over_u_error,phi,phi_error,dvy2,dvy2_error");
 }
 
+// A quick look (t_end 50, seeds 1..3) and the full run (t_end 100, seeds 1..2) of one
+// point: the same seed's trajectory is the same in both, so each seed counts once at
+// each index, and a seed's steady state is its longest run's.
+TEST_F(AggregateTest, ASeedRunTwiceCountsOnce) {
+  json quick = relaxation_sweep({0.4}, 3);
+  quick["base"]["t_end"] = 50.0;
+  store->submit_sweep(quick);
+  store->submit_sweep(relaxation_sweep({0.4}, 2));
+  std::map<std::uint64_t, std::vector<Sample>> distinct;  // the longest run of each seed
+  while (const auto lease = store->lease("test:1")) {
+    const ExperimentSpec spec = spec_from_json(lease->spec);
+    const auto samples = static_cast<std::uint64_t>(spec.t_end);  // sample_interval 1
+    json batch = json::array();
+    std::vector<Sample> run;
+    for (std::uint64_t i = 0; i < samples; ++i) {
+      run.push_back(relaxing_sample(spec.u, spec.seed, i));
+      batch.push_back(sample_to_json(run.back()));
+    }
+    store->store_samples(lease->job_id, lease->attempt, batch);
+    store->complete(lease->job_id, lease->attempt);
+    if (run.size() > distinct[spec.seed].size()) distinct[spec.seed] = run;
+  }
+  ASSERT_EQ(distinct.size(), 3u);
+  std::vector<std::vector<Sample>> seeds;
+  for (const auto& [seed, run] : distinct) seeds.push_back(run);
+  const auto ensemble = analysis::ensemble_average(seeds);
+
+  const QueryParams point = {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"},
+                             {"sample_interval", "1"}, {"u", "0.4"}};
+  QueryParams at = point;
+  at.emplace("times", "10,80");
+  const json profiles = get("curves/profiles", at);
+  ASSERT_EQ(profiles["curves"].size(), 2u);
+  for (const auto& curve : profiles["curves"]) {
+    const auto& e = ensemble.at(curve["index"].get<std::size_t>());
+    EXPECT_EQ(curve["seeds"], e.seeds) << "t = " << curve["time"];
+    for (std::size_t b = 0; b < 4; ++b) {
+      EXPECT_NEAR(curve["v_x_over_u"][b].get<double>() * 0.4, e.v_x.mean[b], 1e-12) << "bin " << b;
+    }
+  }
+  EXPECT_EQ(profiles["curves"][0]["seeds"], 3);  // t = 10: seeds 1, 2 and 3
+  EXPECT_EQ(profiles["curves"][1]["seeds"], 2);  // t = 80: only the full runs
+
+  // Steady state: seeds 1 and 2 over t >= 50 of their t_end = 100 runs, seed 3 over
+  // t >= 25 of its only run.
+  QueryParams stress_query = point;
+  stress_query.erase("u");
+  const json stress = get("tables/stress", stress_query);
+  ASSERT_EQ(stress["rows"].size(), 1u);
+  EXPECT_EQ(stress["rows"][0]["seeds"], 3);
+  double expected = 0.0;
+  for (const auto& [seed, run] : distinct) {
+    double sum = 0.0;
+    int count = 0;
+    for (const auto& sample : run) {
+      if (sample.time >= 0.5 * static_cast<double>(run.size())) {
+        sum += sample.shear_stress;
+        ++count;
+      }
+    }
+    expected += sum / count / 3.0;
+  }
+  EXPECT_NEAR(stress["rows"][0]["stress"].get<double>(), expected, 1e-12 * expected);
+
+  const std::string live = store->projection_dump();
+  store->rebuild_projections();
+  EXPECT_EQ(store->projection_dump(), live);
+}
+
 TEST_F(AggregateTest, QueriesThatMatchNothingAre404AndBadKeysAre400) {
   store->submit_sweep(relaxation_sweep({0.2}, 1));
   run_jobs(10);
