@@ -314,27 +314,75 @@ struct LinearizationEstimate {
   std::optional<double> t_l;
   double t_l_error = kNaN;
   double reached_fraction = 0.0;
+  // Expected <Delta>_y of a linear profile with this ensemble's errors, at t_l (or the
+  // last sample): near the threshold, t_l was set by the noise (an upper bound).
+  double noise_floor = kNaN;
   std::map<std::size_t, std::optional<double>> replicates;  // by left-out group
 };
+
+// The ensemble profile averaged over the smoothing window around t (the sample nearest
+// t without smoothing); empty when the series has no sample there.
+std::vector<double> window_mean(const VxSeries& series, double t, double smoothing) {
+  std::vector<double> mean;
+  std::size_t count = 0;
+  const double half = 0.5 * smoothing * std::abs(t);
+  for (std::size_t k = 0; k < series.time.size(); ++k) {
+    if (series.time[k] < t - half || series.time[k] > t + half) continue;
+    if (mean.empty()) mean.assign(series.mean[k].size(), 0.0);
+    for (std::size_t b = 0; b < mean.size(); ++b) mean[b] += series.mean[k][b];
+    ++count;
+  }
+  if (count == 0 && !series.time.empty()) {
+    const auto nearest = std::min_element(series.time.begin(), series.time.end(), [t](double a, double b) {
+      return std::abs(a - t) < std::abs(b - t);
+    });
+    return series.mean[static_cast<std::size_t>(nearest - series.time.begin())];
+  }
+  for (double& v : mean) v /= static_cast<double>(count);
+  return mean;
+}
 
 LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
                                        const DeltaOptions& options) {
   LinearizationEstimate estimate;
   estimate.seeds = seeds_of(rows);
   const VxTotals totals = vx_totals(rows);
-  estimate.t_l = delta_of(vx_series(rows, totals, std::nullopt), options).t_l;
+  const VxSeries all = vx_series(rows, totals, std::nullopt);
+  const DeltaResult full = delta_of(all, options);
+  estimate.t_l = full.t_l;
   const std::set<std::size_t> groups = groups_present(rows);
   if (groups.size() < 2) {  // nothing to leave out
     estimate.reached_fraction = kNaN;
     return estimate;
   }
+  // The noise floor is read where t_l is decided: at t_l, or at the last sample.
+  const double t_floor = full.curve ? estimate.t_l.value_or(all.time.back()) : kNaN;
+  std::vector<std::vector<double>> windows;  // per replicate, the smoothed profile at t_floor
   std::vector<double> reached;
   for (std::size_t g : groups) {
-    estimate.replicates[g] = delta_of(vx_series(rows, totals, g), options).t_l;
+    const VxSeries replicate = vx_series(rows, totals, g);
+    estimate.replicates[g] = delta_of(replicate, options).t_l;
     if (estimate.replicates[g]) reached.push_back(*estimate.replicates[g]);
+    if (full.curve) {
+      std::vector<double> window = window_mean(replicate, t_floor, options.nonlinearity.smoothing);
+      if (window.size() == full.curve->reference_v_x.size()) windows.push_back(std::move(window));
+    }
   }
   estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
   estimate.t_l_error = jackknife_error(reached);
+  if (windows.size() >= 2) {
+    std::vector<double> error(windows.front().size());
+    for (std::size_t b = 0; b < error.size(); ++b) {
+      std::vector<double> values;
+      for (const auto& window : windows) values.push_back(window[b]);
+      error[b] = jackknife_error(values);
+    }
+    try {
+      estimate.noise_floor = an::nonlinearity_noise_floor(full.curve->reference_v_x, error,
+                                                          options.nonlinearity.excluded_bins);
+    } catch (const std::invalid_argument&) {
+    }
+  }
   return estimate;
 }
 
@@ -811,7 +859,7 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   }
   answer.body["fit"] = fit_json;
   answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
-                   "A", "beta", "beta_error", "u_l", "u_l_error"};
+                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor"};
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -822,11 +870,13 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
                         {"t_l", number(row.t_l)},
                         {"t_l_error", number(row.t_l_error)},
                         {"t_s", number(t_s)},
-                        {"reached_fraction", number(row.reached_fraction)}};
+                        {"reached_fraction", number(row.reached_fraction)},
+                        {"noise_floor", number(row.noise_floor)}};
     auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
     answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
                            entry["t_s"], entry["reached_fraction"], fitted("A"), fitted("beta"),
-                           fitted("beta_error"), fitted("u_l"), fitted("u_l_error")});
+                           fitted("beta_error"), fitted("u_l"), fitted("u_l_error"),
+                           entry["noise_floor"]});
     answer.body["rows"].push_back(entry);
     seeds.push_back(row.seeds);
     in_progress = in_progress || table.points[i].in_progress;
@@ -846,7 +896,9 @@ Answer tl_vary_route(Store& store, const QueryParams& params, bool& csv, const s
   answer.body["rows"] = json::array();
   answer.header = {vary};
   if (vary == "b_n") answer.header.push_back("inverse_b_n");
-  for (const char* column : {"seeds", "in_progress", "t_l", "t_l_error"}) answer.header.push_back(column);
+  for (const char* column : {"seeds", "in_progress", "t_l", "t_l_error", "noise_floor"}) {
+    answer.header.push_back(column);
+  }
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   std::vector<double> x, y;
@@ -859,6 +911,7 @@ Answer tl_vary_route(Store& store, const QueryParams& params, bool& csv, const s
     entry["in_progress"] = table.points[i].in_progress;
     entry["t_l"] = number(row.t_l);
     entry["t_l_error"] = number(row.t_l_error);
+    entry["noise_floor"] = number(row.noise_floor);
     std::vector<json> csv_row;
     for (const auto& column : answer.header) csv_row.push_back(entry.at(column));
     answer.rows.push_back(std::move(csv_row));

@@ -44,6 +44,29 @@ double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<doubl
   return sum / static_cast<double>(used);
 }
 
+double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
+                                std::size_t excluded_bins) {
+  if (reference.size() != error.size()) {
+    throw std::invalid_argument("nonlinearity_noise_floor: reference has " +
+                                std::to_string(reference.size()) + " bins, errors " +
+                                std::to_string(error.size()));
+  }
+  std::size_t first = 0, last = 0;
+  central_bins(reference.size(), excluded_bins, first, last);
+  double largest = 0.0;
+  for (std::size_t b = first; b < last; ++b) largest = std::max(largest, std::abs(reference[b]));
+  const double folded = std::sqrt(2.0 / std::acos(-1.0));
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (std::size_t b = first; b < last; ++b) {
+    if (!(std::abs(reference[b]) > 1e-12 * largest)) continue;
+    sum += folded * error[b] / std::abs(reference[b]);
+    ++used;
+  }
+  if (used == 0) throw std::invalid_argument("nonlinearity_noise_floor: reference profile is zero");
+  return sum / static_cast<double>(used);
+}
+
 NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
                                          const std::vector<std::vector<double>>& mean_v_x,
                                          const NonlinearityOptions& options) {

@@ -56,6 +56,14 @@ struct NonlinearityCurve {
 double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<double>& reference,
                          std::size_t excluded_bins);
 
+// The noise floor of <Delta>_y: its expected value for a linear profile measured with
+// per-bin standard errors `error` against `reference`, mean over the central bins of
+// sqrt(2 / pi) error / |reference| (the mean of a folded normal). A t_l whose floor is
+// comparable to the threshold was set by the noise, not by the profile: an upper bound.
+// Bins skipped as in mean_nonlinearity; NaN errors give NaN.
+double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
+                                std::size_t excluded_bins);
+
 // <Delta(t)>_y from ensemble-mean v_x profiles at ascending times (one per time).
 // Throws std::invalid_argument on empty or inconsistent input or an empty window.
 NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,

@@ -91,6 +91,27 @@ TEST(LinearizationTime, SmoothingTheProfilesLowersTheNoiseFloor) {
   EXPECT_EQ(curve.smoothed_delta.size(), curve.delta.size());
 }
 
+// The floor formula against the measured floor of pure noise: Delta of a linear
+// profile plus Gaussian noise of known standard error averages sqrt(2 / pi) sigma / ref.
+TEST(NoiseFloor, MatchesTheMeanDeltaOfANoisyLinearProfile) {
+  std::mt19937_64 random(11);
+  std::vector<double> reference, error;
+  for (int b = 0; b < 26; ++b) {
+    reference.push_back((b + 0.5) / 26.0);
+    error.push_back(0.02);
+  }
+  const double floor = nonlinearity_noise_floor(reference, error, 1);
+  double mean = 0.0;
+  const int trials = 4000;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> profile = reference;
+    for (int b = 0; b < 26; ++b) profile[b] += std::normal_distribution<double>(0.0, 0.02)(random);
+    mean += mean_nonlinearity(profile, reference, 1) / trials;
+  }
+  EXPECT_NEAR(mean, floor, 0.02 * floor);
+  EXPECT_THROW(nonlinearity_noise_floor(reference, {0.1}, 1), std::invalid_argument);
+}
+
 TEST(SmoothInLogTime, ProfilesOfDifferentLengthsAreRefused) {
   EXPECT_THROW(smooth_in_log_time({1.0, 2.0}, std::vector<std::vector<double>>{{1.0, 2.0}, {1.0}}, 0.1),
                std::invalid_argument);

@@ -211,6 +211,14 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
   EXPECT_DOUBLE_EQ(with_t_s["t_s"].get<double>(), 2.0);
   EXPECT_EQ(with_t_s["fit"]["t_s_source"], "query");
 
+  // The noise floor: seeds scatter v_x by 2e-3 U(-1, 1) relative, so the floor of 4
+  // seeds is about sqrt(2 / pi) 1.2e-3 / sqrt(4) = 4.6e-4 (less with a window of samples).
+  for (const auto& row : table["rows"]) {
+    ASSERT_TRUE(row["noise_floor"].is_number()) << row.dump();
+    EXPECT_GT(row["noise_floor"].get<double>(), 0.0);
+    EXPECT_LT(row["noise_floor"].get<double>(), 2e-3);
+  }
+
   // The nonlinearity curves carry the same t_l.
   const json curves = get("curves/nonlinearity", query);
   ASSERT_EQ(curves["series"].size(), us.size());
@@ -381,7 +389,8 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
        {"sample_interval", "1"}, {"format", "csv"}});
   EXPECT_EQ(csv.content_type, "text/csv");
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
-            "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error");
+            "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
+            "noise_floor");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   const AggregateResponse points = answer_aggregate(*store, "points", {{"format", "csv"}});
   EXPECT_EQ(points.body.substr(0, 31), "key,seeds,completed,in_progress");
