@@ -231,7 +231,8 @@ class LinearizationPanel extends Panel {
       [{ label: 'u', format: (r) => String(r.u) }, { label: 'seeds', format: (r) => String(r.seeds) },
         { label: 't_l', format: (r) => withError(r.t_l, r.t_l_error) },
         { label: 't_s', format: (r) => formatNumber(r.t_s, 4) },
-        { label: 'reached', format: (r) => formatNumber(r.reached_fraction, 2) }],
+        { label: 'reached', format: (r) => formatNumber(r.reached_fraction, 2) },
+        { label: 'noise floor', format: (r) => formatNumber(r.noise_floor, 2) }],
       answer.rows || []);
     return !!answer.in_progress;
   }
