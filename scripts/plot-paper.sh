@@ -146,13 +146,17 @@ if [ -n "$band_clause" ]; then
     $band_clause unset multiplot" && echo "plot-paper: wrote $OUT/fig12-shear-bands.png"
   # Where the flow is: the heights at which <v_x>_t / u first passes 0.1 and 0.9 (a
   # linear profile: about 0.1 and 0.9; a shear band at the top wall: both near 1).
-  { echo "u,omega,y_at_0.1,y_at_0.9,width"
-    for csv in "$OUT"/data/steady_profiles_u*.csv; do
-      u=${csv##*_u}; u=${u%.csv}
-      awk -F, -v u="$u" -v o="$(col "$csv" omega)" -v y="$(col "$csv" y_over_L_y)" \
+  { echo "u,vibrated_wall,omega,y_at_0.1,y_at_0.9,width"
+    for csv in "$OUT"/data/steady_profiles_u*.csv "$OUT"/data/steady_profiles_bottom.csv; do
+      [ -f "$csv" ] || continue
+      case $csv in
+        *_bottom.csv) u=0.0727; wall=bottom ;;
+        *) u=${csv##*_u}; u=${u%.csv}; wall=top ;;
+      esac
+      awk -F, -v u="$u" -v wall="$wall" -v o="$(col "$csv" omega)" -v y="$(col "$csv" y_over_L_y)" \
           -v v="$(col "$csv" v_x_over_u)" '
         function emit() { if (lo == "") lo = 1; if (hi == "") hi = 1
-                          printf "%s,%s,%.3f,%.3f,%.3f\n", u, last, lo, hi, hi - lo }
+                          printf "%s,%s,%s,%.3f,%.3f,%.3f\n", u, wall, last, lo, hi, hi - lo }
         NR == 1 { next }
         { if ($o != last) { if (last != "") emit(); last = $o; lo = ""; hi = ""; py = 0; pv = 0 }
           if (lo == "" && $v >= 0.1) lo = ($v == pv) ? $y : py + ($y - py) * (0.1 - pv) / ($v - pv)
