@@ -59,7 +59,7 @@ fi
 # Fig. 3: <Delta(t)>_y for every u, with the 0.05 line.
 if fetch nonlinearity "/api/v1/curves/nonlinearity?phi=0.9&$POINT"; then
   split_by "$OUT/data/nonlinearity.csv" 1
-  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:1.5]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375 (profiles averaged over t +- 5 %)'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:5' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  plot fig3-nonlinearity.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:1.5]; set title 'Fig. 3: phi = 0.90, b_n = 0.0375 (profiles averaged over t +- 15 %)'; plot $(series_plot "$OUT/data/nonlinearity.csv.*" '3:5' 'u = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
 # Fig. 4: (t_l - t_s)/t_s against u - u_l with the fitted power law.
@@ -67,7 +67,8 @@ if fetch tl "/api/v1/tables/tl?phi=0.9&$POINT"; then
   fit=$(awk -F, 'NR == 2 { print $8, $9, $11, $6 }' "$OUT/data/tl.csv")
   read -r A beta u_l t_s <<< "$fit"
   if [ -n "${beta:-}" ] && [ -n "${t_s:-}" ] && [ "$t_s" != "" ]; then
-    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; plot '$OUT/data/tl.csv' using (\$1 - $u_l):((\$4 - \$6) / \$6) with points pt 7 ps 1.5 title 't_l(u)', f(x) with lines title 'fit'"
+    r=$(col "$OUT/data/tl.csv" resolved)
+    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; plot '$OUT/data/tl.csv' using (\$1 - $u_l):(strcol($r) eq 'true' ? (\$4 - \$6) / \$6 : NaN) with points pt 7 ps 1.5 title 't_l(u), in the fit', '' using (\$1 - $u_l):(strcol($r) eq 'true' ? NaN : (\$4 - \$6) / \$6) with points pt 6 ps 1.5 title 'noise-limited (upper bound)', f(x) with lines title 'fit'"
   fi
 fi
 

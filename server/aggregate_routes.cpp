@@ -117,6 +117,12 @@ void require_key(const PointQuery& query, const std::string& key) {
   if (!query.has(key)) throw std::invalid_argument("query '" + key + "' is required");
 }
 
+// The default relative width of the log-time window the profiles are averaged over
+// before t_l is read (t +- 15 %, 0.13 decades): wide enough that, with a dozen seeds, the
+// noise floor of <Delta>_y lies well below the threshold for u >= 0.07; t_l at the
+// largest u moves by under 2 % against a window of +- 5 %.
+constexpr double kDefaultSmoothing = 0.3;
+
 struct DeltaOptions {
   an::NonlinearityOptions nonlinearity;
   double threshold = 0.05;
@@ -126,7 +132,7 @@ DeltaOptions delta_options(const PointQuery& query) {
   DeltaOptions options;
   options.threshold = option_number(query, "threshold", 0.05);
   // the relative log-time width of the running mean of the profiles t_l is read from
-  options.nonlinearity.smoothing = option_number(query, "smoothing", 0.1);
+  options.nonlinearity.smoothing = option_number(query, "smoothing", kDefaultSmoothing);
   if (!(options.nonlinearity.smoothing >= 0.0 && options.nonlinearity.smoothing < 2.0)) {
     throw std::invalid_argument("query 'smoothing' = " +
                                 std::to_string(options.nonlinearity.smoothing) + " must lie in [0, 2)");
@@ -386,12 +392,13 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   return estimate;
 }
 
-// Eq. (6) fit over the rows with t_l > t_s; nullopt with fewer than 3.
+// Eq. (6) fit over the usable rows with t_l > t_s; nullopt with fewer than 3.
 std::optional<an::PowerLawFit> try_fit(const std::vector<double>& u,
-                                       const std::vector<std::optional<double>>& t_l, double t_s) {
+                                       const std::vector<std::optional<double>>& t_l,
+                                       const std::vector<bool>& usable, double t_s) {
   std::vector<double> u_used, t_used;
   for (std::size_t i = 0; i < u.size(); ++i) {
-    if (!t_l[i] || !(*t_l[i] > t_s)) continue;
+    if (!usable[i] || !t_l[i] || !(*t_l[i] > t_s)) continue;
     u_used.push_back(u[i]);
     t_used.push_back(*t_l[i]);
   }
@@ -403,17 +410,26 @@ std::optional<an::PowerLawFit> try_fit(const std::vector<double>& u,
   }
 }
 
-// The fit of all seeds and its jackknife errors: replicate g leaves group g out of every u.
+// A row's t_l enters the fit when its noise floor lies below half the threshold: nearer
+// the threshold, t_l is set by the noise (an upper bound), not by the profile.
+bool resolved(const LinearizationEstimate& row, double threshold) {
+  return !std::isnan(row.noise_floor) ? row.noise_floor < 0.5 * threshold : true;
+}
+
+// The fit of all seeds and its jackknife errors: replicate g leaves group g out of every
+// u (the same rows in every replicate).
 std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
                                                const std::vector<LinearizationEstimate>& rows,
-                                               double t_s) {
+                                               double t_s, double threshold) {
   std::vector<std::optional<double>> t_l;
+  std::vector<bool> usable;
   std::set<std::size_t> groups;
   for (const auto& row : rows) {
     t_l.push_back(row.t_l);
+    usable.push_back(resolved(row, threshold));
     for (const auto& [g, value] : row.replicates) groups.insert(g);
   }
-  auto fit = try_fit(u, t_l, t_s);
+  auto fit = try_fit(u, t_l, usable, t_s);
   if (!fit) return fit;
   std::vector<double> A, u_l, beta;
   for (std::size_t g : groups) {
@@ -422,7 +438,7 @@ std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
       const auto it = row.replicates.find(g);
       replicate.push_back(it == row.replicates.end() ? row.t_l : it->second);
     }
-    if (const auto refit = try_fit(u, replicate, t_s)) {
+    if (const auto refit = try_fit(u, replicate, usable, t_s)) {
       A.push_back(refit->A);
       u_l.push_back(refit->u_l);
       beta.push_back(refit->beta);
@@ -843,7 +859,7 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   const double t_s_fit = t_s.value_or(0.0);
   std::vector<double> u;
   for (const auto& point : table.points) u.push_back(point.spec.at("u").get<double>());
-  const auto fit = fit_with_errors(u, table.rows, t_s_fit);
+  const auto fit = fit_with_errors(u, table.rows, t_s_fit, options.threshold);
 
   Answer answer;
   answer.body["t_s"] = number(t_s);
@@ -859,7 +875,7 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   }
   answer.body["fit"] = fit_json;
   answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
-                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor"};
+                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved"};
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -871,12 +887,13 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
                         {"t_l_error", number(row.t_l_error)},
                         {"t_s", number(t_s)},
                         {"reached_fraction", number(row.reached_fraction)},
-                        {"noise_floor", number(row.noise_floor)}};
+                        {"noise_floor", number(row.noise_floor)},
+                        {"resolved", resolved(row, options.threshold)}};
     auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
     answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
                            entry["t_s"], entry["reached_fraction"], fitted("A"), fitted("beta"),
                            fitted("beta_error"), fitted("u_l"), fitted("u_l_error"),
-                           entry["noise_floor"]});
+                           entry["noise_floor"], entry["resolved"]});
     answer.body["rows"].push_back(entry);
     seeds.push_back(row.seeds);
     in_progress = in_progress || table.points[i].in_progress;

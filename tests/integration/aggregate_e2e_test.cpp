@@ -24,7 +24,7 @@ using nlohmann::json;
 
 const std::vector<double> kU = {0.182, 0.364, 0.727, 1.0};
 constexpr int kSeeds = 3;
-constexpr double kSmoothing = 0.1;  // the server's default smoothing of the profiles before t_l
+constexpr double kSmoothing = 0.3;  // the server's default smoothing of the profiles before t_l
 constexpr double kThreshold = 0.3;  // the tiny cell's profiles are noisy: a reachable threshold
 const std::string kPoint = "phi=0.9&L_y=12&aspect=1";
 
@@ -32,6 +32,21 @@ bool all_completed(const Cluster& cluster) {
   const auto jobs = cluster.jobs();
   return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(),
                                       [](const json& job) { return job.at("state") == "completed"; });
+}
+
+// The ensemble v_x profile averaged over the samples with time in t (1 +- width / 2).
+std::vector<double> window_mean(const std::vector<analysis::EnsembleSample>& ensemble, double t,
+                                double width) {
+  std::vector<double> mean;
+  int count = 0;
+  for (const auto& e : ensemble) {
+    if (e.time < t - 0.5 * width * t || e.time > t + 0.5 * width * t) continue;
+    if (mean.empty()) mean.assign(e.v_x.mean.size(), 0.0);
+    for (std::size_t b = 0; b < mean.size(); ++b) mean[b] += e.v_x.mean[b];
+    ++count;
+  }
+  for (double& v : mean) v /= count;
+  return mean;
 }
 
 double jackknife_error(const std::vector<double>& x) {
@@ -118,29 +133,44 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
       EXPECT_NEAR(series.at("delta").at(k).get<double>(), curve.delta[k], 1e-9 * curve.delta[k])
           << "Delta at u = " << u << ", t = " << curve.time[k];
       EXPECT_NEAR(series.at("smoothed_delta").at(k).get<double>(), curve.smoothed_delta[k],
-                  1e-9 * curve.smoothed_delta[k])
+                  1e-9 * curve.smoothed_delta[k] + 1e-12)
           << "smoothed Delta at u = " << u << ", t = " << curve.time[k];
     }
     expect_same(series.at("t_l"), t_l, 1e-9, "curve t_l at u = " + std::to_string(u));
 
-    // Delete-one-group jackknife: seeds 1..3 are groups 1..3.
+    // Delete-one-group jackknife: seeds 1..3 are groups 1..3. The noise floor: the
+    // jackknife error of the profile averaged over the window at t_l (or the last time).
+    const double t_floor = t_l.value_or(curve.time.back());
     std::vector<double> replicates;
+    std::vector<std::vector<double>> windows;
     for (std::size_t left_out = 0; left_out < seeds.size(); ++left_out) {
       std::vector<std::vector<Sample>> rest;
       for (std::size_t s = 0; s < seeds.size(); ++s) {
         if (s != left_out) rest.push_back(seeds[s]);
       }
+      const auto ensemble = analysis::ensemble_average(rest);
       const auto replicate = analysis::linearization_time(
-          analysis::degree_of_nonlinearity(analysis::ensemble_average(rest), options), kThreshold);
+          analysis::degree_of_nonlinearity(ensemble, options), kThreshold);
       if (replicate) replicates.push_back(*replicate);
+      windows.push_back(window_mean(ensemble, t_floor, kSmoothing));
     }
+    std::vector<double> error;
+    for (std::size_t b = 0; b < windows.front().size(); ++b) {
+      std::vector<double> values;
+      for (const auto& window : windows) values.push_back(window[b]);
+      error.push_back(jackknife_error(values));
+    }
+    const double floor = analysis::nonlinearity_noise_floor(curve.reference_v_x, error, 1);
+    expect_same(row.at("noise_floor"), floor, 1e-6, "noise floor at u = " + std::to_string(u));
+    const bool resolved = floor < 0.5 * kThreshold;
+    EXPECT_EQ(row.at("resolved").get<bool>(), resolved) << "u = " << u;
     expect_same(row.at("t_l_error"), jackknife_error(replicates), 1e-6,
                 "t_l_error at u = " + std::to_string(u));
     EXPECT_NEAR(row.at("reached_fraction").get<double>(),
                 static_cast<double>(replicates.size()) / static_cast<double>(seeds.size()), 1e-12);
     if (t_l) {
       ++reached;
-      if (*t_l > 0.0) {
+      if (*t_l > 0.0 && resolved) {
         fit_u.push_back(u);
         fit_t_l.push_back(*t_l);
       }

@@ -182,7 +182,7 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
     EXPECT_EQ(row["seeds"], 4);
     const auto seeds = samples_of(us[i]);
     analysis::NonlinearityOptions options;
-    options.smoothing = 0.1;  // the route's defaults
+    options.smoothing = 0.3;  // the route's defaults
     const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
     const auto t_l = analysis::linearization_time(curve, 0.05);
     ASSERT_TRUE(t_l.has_value());
@@ -217,6 +217,7 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
     ASSERT_TRUE(row["noise_floor"].is_number()) << row.dump();
     EXPECT_GT(row["noise_floor"].get<double>(), 0.0);
     EXPECT_LT(row["noise_floor"].get<double>(), 2e-3);
+    EXPECT_TRUE(row["resolved"].get<bool>());
   }
 
   // The nonlinearity curves carry the same t_l.
@@ -390,7 +391,7 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
   EXPECT_EQ(csv.content_type, "text/csv");
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
             "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-            "noise_floor");
+            "noise_floor,resolved");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   const AggregateResponse points = answer_aggregate(*store, "points", {{"format", "csv"}});
   EXPECT_EQ(points.body.substr(0, 31), "key,seeds,completed,in_progress");
