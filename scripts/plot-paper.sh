@@ -105,9 +105,9 @@ profile_panels() {  # profile_panels PNG CSV TITLE
   y=$(col "$csv" y_over_L_y); v=$(col "$csv" v_x_over_u); p=$(col "$csv" phi); d=$(col "$csv" dvy2)
   gnuplot -e "set terminal pngcairo size 1500,520 font ',11'; set output '$OUT/$1'; set datafile separator ',';
     set multiplot layout 1,3 title '$3'; set key top left; set xlabel 'y / L_y';
-    set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; set key bottom right; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = '), 1e-3 with lines dt 2 lc 'black' title '{/Symbol D}T_0 ~ 10^{-3}';
-    unset logscale y; set key top left; set ylabel '<{/Symbol f}>_t'; set title '(b)'; plot $(series_plot "$csv.*" "$y:$p" '{/Symbol w} = ');
-    set ylabel '<v_x>_t / u'; set title '(c)'; plot $(series_plot "$csv.*" "$y:$v" '{/Symbol w} = '); unset multiplot" \
+    set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; set key bottom right; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = '), 1e-3 with lines dt 2 lc 'black' title '{/Symbol D}T_0 = 10^{-3}';
+    unset logscale y; set key bottom center; set ylabel '<{/Symbol f}>_t'; set title '(b)'; plot $(series_plot "$csv.*" "$y:$p" '{/Symbol w} = ');
+    set key top left; set ylabel '<v_x>_t / u'; set title '(c)'; plot $(series_plot "$csv.*" "$y:$v" '{/Symbol w} = '); unset multiplot" \
     && echo "plot-paper: wrote $OUT/$1"
 }
 for wall in top bottom; do
