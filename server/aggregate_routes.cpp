@@ -323,6 +323,9 @@ struct LinearizationEstimate {
   // Expected <Delta>_y of a linear profile with this ensemble's errors, at t_l (or the
   // last sample): near the threshold, t_l was set by the noise (an upper bound).
   double noise_floor = kNaN;
+  // <Delta>_y of the reference window's second half against its first (see
+  // NonlinearityCurve): near the threshold the "linear" reference itself still moves.
+  double reference_drift = kNaN;
   std::map<std::size_t, std::optional<double>> replicates;  // by left-out group
 };
 
@@ -356,6 +359,7 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   const VxSeries all = vx_series(rows, totals, std::nullopt);
   const DeltaResult full = delta_of(all, options);
   estimate.t_l = full.t_l;
+  if (full.curve) estimate.reference_drift = full.curve->reference_drift;
   const std::set<std::size_t> groups = groups_present(rows);
   if (groups.size() < 2) {  // nothing to leave out
     estimate.reached_fraction = kNaN;
@@ -410,10 +414,12 @@ std::optional<an::PowerLawFit> try_fit(const std::vector<double>& u,
   }
 }
 
-// A row's t_l enters the fit when its noise floor lies below half the threshold: nearer
-// the threshold, t_l is set by the noise (an upper bound), not by the profile.
+// A row's t_l enters the fit when its noise floor and its reference drift both lie
+// below half the threshold: nearer the threshold, t_l is set by the noise (an upper
+// bound) or by a reference profile that still moves, not by the decay of the profile.
 bool resolved(const LinearizationEstimate& row, double threshold) {
-  return !std::isnan(row.noise_floor) ? row.noise_floor < 0.5 * threshold : true;
+  const auto below = [&](double x) { return std::isnan(x) || x < 0.5 * threshold; };
+  return below(row.noise_floor) && below(row.reference_drift);
 }
 
 // The fit of all seeds and its jackknife errors: replicate g leaves group g out of every
@@ -875,7 +881,8 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   }
   answer.body["fit"] = fit_json;
   answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
-                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved"};
+                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved",
+                   "reference_drift"};
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -888,12 +895,13 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
                         {"t_s", number(t_s)},
                         {"reached_fraction", number(row.reached_fraction)},
                         {"noise_floor", number(row.noise_floor)},
+                        {"reference_drift", number(row.reference_drift)},
                         {"resolved", resolved(row, options.threshold)}};
     auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
     answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
                            entry["t_s"], entry["reached_fraction"], fitted("A"), fitted("beta"),
                            fitted("beta_error"), fitted("u_l"), fitted("u_l_error"),
-                           entry["noise_floor"], entry["resolved"]});
+                           entry["noise_floor"], entry["resolved"], entry["reference_drift"]});
     answer.body["rows"].push_back(entry);
     seeds.push_back(row.seeds);
     in_progress = in_progress || table.points[i].in_progress;

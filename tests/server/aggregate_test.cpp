@@ -391,7 +391,7 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
   EXPECT_EQ(csv.content_type, "text/csv");
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
             "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-            "noise_floor,resolved");
+            "noise_floor,resolved,reference_drift");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   const AggregateResponse points = answer_aggregate(*store, "points", {{"format", "csv"}});
   EXPECT_EQ(points.body.substr(0, 31), "key,seeds,completed,in_progress");
