@@ -76,7 +76,7 @@ std::string csv_text(const Answer& answer) {
 // Query helpers
 
 const std::set<std::string> kAnalysisOptions = {"format", "threshold", "smoothing", "reference_fraction",
-                                                "excluded_bins"};
+                                                "excluded_bins", "reference"};
 
 std::set<std::string> with(std::set<std::string> options, std::initializer_list<const char*> more) {
   for (const char* key : more) options.insert(key);
@@ -126,6 +126,7 @@ constexpr double kDefaultSmoothing = 0.3;
 struct DeltaOptions {
   an::NonlinearityOptions nonlinearity;
   double threshold = 0.05;
+  bool linear_reference = false;  // query reference=linear: u y / L_y at the bin centres
 };
 
 DeltaOptions delta_options(const PointQuery& query) {
@@ -153,6 +154,7 @@ DeltaOptions delta_options(const PointQuery& query) {
                                 " must be a non-negative integer");
   }
   options.nonlinearity.excluded_bins = static_cast<std::size_t>(excluded);
+  options.linear_reference = option_word(query, "reference", "late", {"late", "linear"}) == "linear";
   return options;
 }
 
@@ -290,11 +292,20 @@ struct DeltaResult {
   std::optional<double> t_l;
 };
 
-DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options) {
+DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options, double u) {
   DeltaResult result;
   if (series.time.empty()) return result;
   try {
-    result.curve = an::degree_of_nonlinearity(series.time, series.mean, options.nonlinearity);
+    an::NonlinearityOptions nonlinearity = options.nonlinearity;
+    if (options.linear_reference) {
+      const std::size_t bins = series.mean.front().size();
+      std::vector<double> linear;
+      for (std::size_t b = 0; b < bins; ++b) {
+        linear.push_back(u * (static_cast<double>(b) + 0.5) / static_cast<double>(bins));
+      }
+      nonlinearity.reference_profile = std::move(linear);
+    }
+    result.curve = an::degree_of_nonlinearity(series.time, series.mean, nonlinearity);
     result.t_l = an::linearization_time(*result.curve, options.threshold);
   } catch (const std::invalid_argument&) {
     result = {};  // e.g. a zero reference profile (u = 0): Delta undefined
@@ -352,12 +363,12 @@ std::vector<double> window_mean(const VxSeries& series, double t, double smoothi
 }
 
 LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
-                                       const DeltaOptions& options) {
+                                       const DeltaOptions& options, double u) {
   LinearizationEstimate estimate;
   estimate.seeds = seeds_of(rows);
   const VxTotals totals = vx_totals(rows);
   const VxSeries all = vx_series(rows, totals, std::nullopt);
-  const DeltaResult full = delta_of(all, options);
+  const DeltaResult full = delta_of(all, options, u);
   estimate.t_l = full.t_l;
   if (full.curve) estimate.reference_drift = full.curve->reference_drift;
   const std::set<std::size_t> groups = groups_present(rows);
@@ -371,7 +382,7 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   std::vector<double> reached;
   for (std::size_t g : groups) {
     const VxSeries replicate = vx_series(rows, totals, g);
-    estimate.replicates[g] = delta_of(replicate, options).t_l;
+    estimate.replicates[g] = delta_of(replicate, options, u).t_l;
     if (estimate.replicates[g]) reached.push_back(*estimate.replicates[g]);
     if (full.curve) {
       std::vector<double> window = window_mean(replicate, t_floor, options.nonlinearity.smoothing);
@@ -785,7 +796,7 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
   bool in_progress = false;
   for (const auto& point : points) {
     const auto rows = store.read([&](SqliteDatabase& db) { return read_vx_groups(db, point.key); });
-    const DeltaResult delta = delta_of(vx_series(rows), options);
+    const DeltaResult delta = delta_of(vx_series(rows), options, point.spec.at("u").get<double>());
     json series = {{vary, point.spec.at(vary)}};
     if (with_wall) series["vibrated_wall"] = point.spec.at("vibrated_wall");
     series["point"] = point.spec;
@@ -842,7 +853,10 @@ TlTable tl_table(Store& store, const std::vector<PointSummary>& all, const Point
     for (const auto& point : table.points) all_rows.push_back(read_vx_groups(db, point.key));
     return all_rows;
   });
-  for (const auto& rows : groups) table.rows.push_back(linearization_of(rows, options));
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    table.rows.push_back(
+        linearization_of(groups[i], options, table.points[i].spec.at("u").get<double>()));
+  }
   return table;
 }
 

@@ -101,6 +101,14 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
                                 std::to_string(curve.reference_window.t_end) + "]");
   }
   for (double& v : curve.reference_v_x) v /= static_cast<double>(in_window);
+  if (options.reference_profile) {
+    if (options.reference_profile->size() != bins) {
+      throw std::invalid_argument("degree_of_nonlinearity: reference profile has " +
+                                  std::to_string(options.reference_profile->size()) +
+                                  " bins, profiles " + std::to_string(bins));
+    }
+    curve.reference_v_x = *options.reference_profile;
+  }
 
   curve.reference_drift = std::numeric_limits<double>::quiet_NaN();
   if (in_window >= 2) {

@@ -28,9 +28,13 @@ namespace shearflow::analysis {
 //   first and the absolute value taken after, so the noise floor of <Delta>_y falls as
 //   the window holds more independent samples; a running mean of Delta itself would keep
 //   the floor at the mean |noise|. Default 0 (no smoothing).
+// - reference_profile: a fixed reference instead of the late-window average, e.g. the
+//   linear profile u y / L_y, against which a vibrated system's steady nonlinear profile
+//   keeps a nonzero <Delta>_y (the paper's Fig. 7). The window still gives the drift.
 struct NonlinearityOptions {
   std::size_t excluded_bins = 1;
   std::optional<TimeWindow> reference_window;
+  std::optional<std::vector<double>> reference_profile;
   double reference_fraction = 0.25;
   double smoothing = 0.0;
 };

@@ -112,6 +112,30 @@ TEST(NoiseFloor, MatchesTheMeanDeltaOfANoisyLinearProfile) {
   EXPECT_THROW(nonlinearity_noise_floor(reference, {0.1}, 1), std::invalid_argument);
 }
 
+// A steady nonlinear profile: against its own late average <Delta>_y is 0; against the
+// linear profile it keeps the profile's mean relative deviation from linear.
+TEST(Nonlinearity, AFixedLinearReferenceKeepsASteadyNonlinearProfileNonlinear) {
+  std::vector<double> time, linear, bent;
+  std::vector<std::vector<double>> v_x;
+  for (int b = 0; b < 26; ++b) {
+    const double y = (b + 0.5) / 26.0;
+    linear.push_back(y);
+    bent.push_back(y * y);  // |1 - y^2 / y| = 1 - y
+  }
+  for (int k = 1; k <= 100; ++k) {
+    time.push_back(k);
+    v_x.push_back(bent);
+  }
+  NonlinearityOptions options;
+  EXPECT_NEAR(degree_of_nonlinearity(time, v_x, options).delta.back(), 0.0, 1e-15);
+  options.reference_profile = linear;
+  double expected = 0.0;
+  for (int b = 1; b < 25; ++b) expected += (1.0 - linear[b]) / 24.0;
+  EXPECT_NEAR(degree_of_nonlinearity(time, v_x, options).delta.back(), expected, 1e-12);
+  options.reference_profile = std::vector<double>(3, 1.0);
+  EXPECT_THROW(degree_of_nonlinearity(time, v_x, options), std::invalid_argument);
+}
+
 TEST(SmoothInLogTime, ProfilesOfDifferentLengthsAreRefused) {
   EXPECT_THROW(smooth_in_log_time({1.0, 2.0}, std::vector<std::vector<double>>{{1.0, 2.0}, {1.0}}, 0.1),
                std::invalid_argument);

@@ -376,6 +376,7 @@ TEST_F(AggregateTest, QueriesThatMatchNothingAre404AndBadKeysAre400) {
   bad("tables/tl", {{"phi", "0.85"}, {"format", "xml"}}, "format");
   bad("tables/tl", {{"b_n", "0.0375"}}, "phi");
   bad("curves/nonlinearity", {{"phi", "0.85"}, {"vary", "b_n"}}, "vary");
+  bad("curves/nonlinearity", {{"phi", "0.85"}, {"reference", "own"}}, "reference");
   bad("tables/stress", {{"phi", "0.85"}, {"vibrated_wall", "left"}}, "vibrated_wall");
   bad("curves/profiles", {{"phi", "0.85"}, {"times", "1,x"}}, "times");
   EXPECT_THROW(answer_aggregate(*store, "tables/nothing", {}), NotFoundError);
