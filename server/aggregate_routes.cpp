@@ -585,6 +585,10 @@ SteadyEstimate steady_of(const std::vector<SteadySums>& jobs) {
   return estimate;
 }
 
+SteadyEstimate steady_of(Store& store, const PointSummary& point) {
+  return steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+}
+
 // ---------------------------------------------------------------------------------
 // Yield runs
 
@@ -1002,8 +1006,7 @@ Answer stress_route(Store& store, const QueryParams& params, bool& csv) {
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
-    const SteadyEstimate steady =
-        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    const SteadyEstimate steady = steady_of(store, point);
     json entry = {{vary, point.spec.at(vary)}};
     if (with_wall) entry["vibrated_wall"] = point.spec.at("vibrated_wall");
     entry["stress"] = number(steady.stress.mean);
@@ -1074,8 +1077,7 @@ Answer delta_t_route(Store& store, const QueryParams& params, bool& csv) {
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
-    const SteadyEstimate steady =
-        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    const SteadyEstimate steady = steady_of(store, point);
     an::Estimate delta{kNaN, kNaN, steady.seeds};
     if (steady.seeds > 0) {
       try {
@@ -1127,8 +1129,7 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
-    const SteadyEstimate steady =
-        steady_of(store.read([&](SqliteDatabase& db) { return read_steady(db, point.key); }));
+    const SteadyEstimate steady = steady_of(store, point);
     const double u = point.spec.at("u").get<double>();
     const double scale = u != 0.0 ? u : 1.0;
     json curve = {{vary, point.spec.at(vary)}, {"u", u}, {"point", point.spec}, {"key", point.key},
