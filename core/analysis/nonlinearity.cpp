@@ -20,6 +20,27 @@ void central_bins(std::size_t bins, std::size_t excluded, std::size_t& first, st
   last = bins - excluded;
 }
 
+// Mean of term(b) over the central bins whose reference is usable (|reference| above
+// 1e-12 of the largest); `what` names the caller in the error for a zero reference.
+template <typename Term>
+double mean_over_central_bins(const std::vector<double>& reference, std::size_t excluded,
+                              const char* what, Term term) {
+  std::size_t first = 0, last = 0;
+  central_bins(reference.size(), excluded, first, last);
+  double largest = 0.0;
+  for (std::size_t b = first; b < last; ++b) largest = std::max(largest, std::abs(reference[b]));
+  const double smallest_usable = 1e-12 * largest;
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (std::size_t b = first; b < last; ++b) {
+    if (!(std::abs(reference[b]) > smallest_usable)) continue;
+    sum += term(b);
+    ++used;
+  }
+  if (used == 0) throw std::invalid_argument(std::string(what) + ": reference profile is zero");
+  return sum / static_cast<double>(used);
+}
+
 }  // namespace
 
 double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<double>& reference,
@@ -28,20 +49,9 @@ double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<doubl
     throw std::invalid_argument("mean_nonlinearity: profile has " + std::to_string(v_x.size()) +
                                 " bins, reference " + std::to_string(reference.size()));
   }
-  std::size_t first = 0, last = 0;
-  central_bins(v_x.size(), excluded_bins, first, last);
-  double largest = 0.0;
-  for (std::size_t b = first; b < last; ++b) largest = std::max(largest, std::abs(reference[b]));
-  const double smallest_usable = 1e-12 * largest;
-  double sum = 0.0;
-  std::size_t used = 0;
-  for (std::size_t b = first; b < last; ++b) {
-    if (!(std::abs(reference[b]) > smallest_usable)) continue;
-    sum += std::abs(1.0 - v_x[b] / reference[b]);
-    ++used;
-  }
-  if (used == 0) throw std::invalid_argument("mean_nonlinearity: reference profile is zero");
-  return sum / static_cast<double>(used);
+  return mean_over_central_bins(reference, excluded_bins, "mean_nonlinearity", [&](std::size_t b) {
+    return std::abs(1.0 - v_x[b] / reference[b]);
+  });
 }
 
 double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
@@ -51,20 +61,9 @@ double nonlinearity_noise_floor(const std::vector<double>& reference, const std:
                                 std::to_string(reference.size()) + " bins, errors " +
                                 std::to_string(error.size()));
   }
-  std::size_t first = 0, last = 0;
-  central_bins(reference.size(), excluded_bins, first, last);
-  double largest = 0.0;
-  for (std::size_t b = first; b < last; ++b) largest = std::max(largest, std::abs(reference[b]));
-  const double folded = std::sqrt(2.0 / std::acos(-1.0));
-  double sum = 0.0;
-  std::size_t used = 0;
-  for (std::size_t b = first; b < last; ++b) {
-    if (!(std::abs(reference[b]) > 1e-12 * largest)) continue;
-    sum += folded * error[b] / std::abs(reference[b]);
-    ++used;
-  }
-  if (used == 0) throw std::invalid_argument("nonlinearity_noise_floor: reference profile is zero");
-  return sum / static_cast<double>(used);
+  const double folded = std::sqrt(2.0 / std::acos(-1.0));  // mean |x| / sigma of a normal
+  return mean_over_central_bins(reference, excluded_bins, "nonlinearity_noise_floor",
+                                [&](std::size_t b) { return folded * error[b] / std::abs(reference[b]); });
 }
 
 NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
