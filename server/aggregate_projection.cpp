@@ -272,4 +272,36 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
   }
 }
 
+void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& event) {
+  const std::string& job_id = *event.job_id;
+  const double t_end = event.payload.at("t_end").get<double>();
+  db.prepare("UPDATE point_jobs SET t_end = ? WHERE job_id = ?").bind_all(t_end, job_id).run();
+  const PointJob job = point_job(db, job_id);
+  db.prepare("DELETE FROM job_steady_sums WHERE job_id = ?").bind_all(job_id).run();
+
+  auto rows = db.prepare("SELECT data FROM samples WHERE job_id = ? ORDER BY sample_index");
+  rows.bind_all(job_id);
+  std::optional<std::vector<double>> steady;
+  std::int64_t steady_samples = 0;
+  std::size_t steady_bins = 0;
+  while (rows.step()) {
+    const Sample sample = sample_from_json(json::parse(rows.column_text(0)));
+    if (sample.time < 0.5 * t_end) continue;
+    const std::vector<double> values = aggregate_values(sample);
+    if (!steady) {
+      steady.emplace(values.size(), 0.0);
+      steady_bins = sample.v_x.size();
+    }
+    add_into(*steady, values, "job_steady_sums.sums");
+    ++steady_samples;
+  }
+  if (!steady) return;
+  db.prepare(
+        "INSERT INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
+        "VALUES (?, ?, ?, ?, ?)")
+      .bind_all(job_id, job.point_key, steady_samples, static_cast<std::int64_t>(steady_bins))
+      .bind_blob(5, to_blob(*steady))
+      .run();
+}
+
 }  // namespace shearflow

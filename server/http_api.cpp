@@ -252,6 +252,7 @@ struct HttpApi::Impl {
                      {"sweep_created", result.sweep_created},
                      {"created", result.created},
                      {"existing", result.existing},
+                     {"extended", result.extended},
                      {"jobs", result.job_ids.size()},
                      {"job_ids", result.job_ids}});
     }));

@@ -91,6 +91,7 @@ struct SubmitResult {
   bool sweep_created = false;
   std::int64_t created = 0;   // jobs new to the store
   std::int64_t existing = 0;  // jobs that were already there (from this or another sweep)
+  std::int64_t extended = 0;  // of those, jobs whose t_end this submission made later
   std::vector<std::string> job_ids;
 };
 

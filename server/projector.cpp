@@ -52,6 +52,20 @@ void apply_job_created(SqliteDatabase& db, const Event& event) {
       .run();
 }
 
+// A later t_end for the same trajectory: a completed job runs on from where it stopped.
+void apply_job_extended(SqliteDatabase& db, const Event& event) {
+  const json& payload = event.payload;
+  db.prepare(
+        "UPDATE jobs SET spec = ?, canonical = ?, t_end = ?, total_steps = ?, "
+        "samples_expected = ?, updated_at = ?, finished_at = CASE WHEN state = 'completed' "
+        "THEN NULL ELSE finished_at END, state = CASE WHEN state = 'completed' THEN 'queued' "
+        "ELSE state END WHERE job_id = ?")
+      .bind_all(payload.at("spec").dump(), payload.at("canonical").get<std::string>(),
+                payload.at("t_end").get<double>(), payload.at("total_steps").get<std::uint64_t>(),
+                payload.at("samples_expected").get<std::uint64_t>(), event.time, job_of(event))
+      .run();
+}
+
 void apply_job_leased(SqliteDatabase& db, const Event& event) {
   db.prepare(
         "UPDATE jobs SET state = 'running', attempt = ?, worker = ?, lease_expires_at = ?, "
@@ -163,6 +177,10 @@ void Projector::apply(SqliteDatabase& db, const Event& event) {
   if (type == "job_created") {
     apply_job_created(db, event);
     return AggregateProjection::apply_job_created(db, event);
+  }
+  if (type == "job_extended") {
+    apply_job_extended(db, event);
+    return AggregateProjection::apply_job_extended(db, event);
   }
   if (type == "job_leased") return apply_job_leased(db, event);
   if (type == "heartbeat") return apply_heartbeat(db, event);

@@ -238,15 +238,19 @@ SubmitResult Store::submit_sweep(const json& request) {
   SqliteTransaction transaction(db_);
   SubmitResult result;
   result.sweep_id = sweep.id;
-  auto existing = db_.prepare("SELECT canonical FROM jobs WHERE job_id = ?");
+  auto existing = db_.prepare("SELECT spec, t_end FROM jobs WHERE job_id = ?");
   std::vector<const SweepJob*> new_jobs;
+  std::vector<const SweepJob*> extended_jobs;
   for (const SweepJob& job : sweep.jobs) {
     result.job_ids.push_back(job.id);
     existing.bind_all(job.id);
     if (existing.step()) {
-      if (existing.column_text(0) != job.canonical) {
+      const ExperimentSpec stored = spec_from_json(json::parse(existing.column_text(0)));
+      if (canonical_trajectory(stored) != job.trajectory) {
         throw std::runtime_error("job id collision: " + job.id + " names two different specs");
       }
+      // A later t_end continues the stored trajectory; an earlier one is already covered.
+      if (job.spec.t_end > existing.column_double(1)) extended_jobs.push_back(&job);
       ++result.existing;
     } else {
       new_jobs.push_back(&job);
@@ -254,6 +258,7 @@ SubmitResult Store::submit_sweep(const json& request) {
     existing.reset();
   }
   result.created = static_cast<std::int64_t>(new_jobs.size());
+  result.extended = static_cast<std::int64_t>(extended_jobs.size());
 
   auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
   known.bind_all(sweep.id);
@@ -268,6 +273,15 @@ SubmitResult Store::submit_sweep(const json& request) {
             json{{"spec", spec_to_json(job->spec)},
                  {"canonical", job->canonical},
                  {"seed", job->spec.seed},
+                 {"t_end", job->spec.t_end},
+                 {"total_steps", job->spec.total_steps()},
+                 {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+           now);
+  }
+  for (const SweepJob* job : extended_jobs) {
+    append({"job_extended", sweep.id, job->id, std::nullopt,
+            json{{"spec", spec_to_json(job->spec)},
+                 {"canonical", job->canonical},
                  {"t_end", job->spec.t_end},
                  {"total_steps", job->spec.total_steps()},
                  {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
@@ -475,6 +489,13 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
   const double now = clock_();
   SqliteTransaction transaction(db_);
   const JobRecord job = require_current_lease(job_id, attempt, now);
+  if (job.samples_stored < job.samples_expected && extended_during_lease(job_id)) {
+    // The worker reached the t_end of its lease, but the job now runs to a later one:
+    // it goes back to the queue and continues from its latest checkpoint.
+    append({"lease_released", std::nullopt, job_id, attempt, json{{"extended", true}}}, now);
+    transaction.commit();
+    return;
+  }
   if (job.samples_stored != job.samples_expected) {
     throw ConflictError("samples_missing",
                         "job " + job_id + " has " + std::to_string(job.samples_stored) + " of " +
@@ -483,6 +504,14 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
   }
   append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
   transaction.commit();
+}
+
+bool Store::extended_during_lease(const std::string& job_id) {
+  auto row = db_.prepare(
+      "SELECT MAX(CASE WHEN type = 'job_extended' THEN seq END) > "
+      "MAX(CASE WHEN type = 'job_leased' THEN seq END) FROM events WHERE job_id = ?");
+  row.bind_all(job_id);
+  return row.step() && row.column_int(0) == 1;
 }
 
 void Store::fail(const std::string& job_id, std::int64_t attempt, const std::string& reason) {

@@ -104,6 +104,8 @@ class Store {
   JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
   std::int64_t expire_leases_locked(double now);
   void give_up_if_exhausted(const JobRecord& job, const std::string& last_reason, double now);
+  // Whether the job's t_end was extended after its current lease was granted.
+  bool extended_during_lease(const std::string& job_id);
   void drop_unreferenced_blobs();
 
   StoreOptions options_;

@@ -1,5 +1,6 @@
 #include "sweep_expansion.hpp"
 
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -141,7 +142,9 @@ std::size_t requested_job_count(const json& request) {
   return jobs;
 }
 
-std::string job_id_for(const std::string& canonical) { return sha256_hex(canonical).substr(0, 16); }
+std::string job_id_for(const std::string& trajectory) {
+  return sha256_hex(trajectory).substr(0, 16);
+}
 
 ExpandedSweep expand_sweep(const json& request) {
   if (!request.is_object()) {
@@ -182,7 +185,7 @@ ExpandedSweep expand_sweep(const json& request) {
 
   std::vector<std::string> keys;
   for (const auto& item : grid.items()) keys.push_back(item.key());
-  std::set<std::string> seen_ids;
+  std::map<std::string, std::size_t> position_of_id;
   for (std::uint64_t seed : seeds) {
     for (std::size_t point = 0; point < points; ++point) {
       json spec_json = base_without_seed;
@@ -208,8 +211,14 @@ ExpandedSweep expand_sweep(const json& request) {
                                     std::to_string(seed) + ": " + error.what());
       }
       job.canonical = canonical_spec(job.spec);
-      job.id = job_id_for(job.canonical);
-      if (seen_ids.insert(job.id).second) sweep.jobs.push_back(std::move(job));
+      job.trajectory = canonical_trajectory(job.spec);
+      job.id = job_id_for(job.trajectory);
+      const auto [seen, is_new] = position_of_id.try_emplace(job.id, sweep.jobs.size());
+      if (is_new) {
+        sweep.jobs.push_back(std::move(job));
+      } else if (job.spec.t_end > sweep.jobs[seen->second].spec.t_end) {
+        sweep.jobs[seen->second] = std::move(job);
+      }
     }
   }
   return sweep;

@@ -110,6 +110,8 @@ JobOutcome JobRunner::run() {
     if (stop_requested()) return stop();
     if (simulation_->finished()) {
       spool_samples();
+      // The final state too, so that an extension to a later t_end continues from here.
+      spool_checkpoint();
       spool_->append("complete", "POST", job_path(lease_.job_id, "complete"),
                      attempt_body(lease_.attempt));
       progress_.update(simulation_->step(), simulation_->total_steps(), simulation_->time(),

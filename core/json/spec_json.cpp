@@ -119,7 +119,9 @@ json spec_to_json(const ExperimentSpec& spec) {
               {"protocol", to_string(spec.protocol)}};
 }
 
-std::string canonical_spec(const ExperimentSpec& spec) {
+namespace {
+
+json canonical_fields(const ExperimentSpec& spec) {
   json canonical = json::object();
   const json fields = spec_to_json(spec);
   for (const auto& item : fields.items()) {
@@ -127,7 +129,19 @@ std::string canonical_spec(const ExperimentSpec& spec) {
         item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
   }
   canonical["engine"] = kEngineVersion;
-  return canonical.dump();  // nlohmann::json objects keep keys sorted
+  return canonical;  // nlohmann::json objects keep keys sorted
+}
+
+}  // namespace
+
+std::string canonical_spec(const ExperimentSpec& spec) {
+  return canonical_fields(spec).dump();
+}
+
+std::string canonical_trajectory(const ExperimentSpec& spec) {
+  json canonical = canonical_fields(spec);
+  canonical.erase("t_end");
+  return canonical.dump();
 }
 
 json sample_to_json(const Sample& s) {

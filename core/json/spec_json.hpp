@@ -13,9 +13,13 @@ namespace shearflow {
 ExperimentSpec spec_from_json(const nlohmann::json& object);
 nlohmann::json spec_to_json(const ExperimentSpec& spec);
 
-// The canonical form that identifies a job: every key, sorted, floats quantised to
-// 12 significant digits, plus the engine version.
+// The canonical form of a spec: every key, sorted, floats quantised to 12 significant
+// digits, plus the engine version.
 std::string canonical_spec(const ExperimentSpec& spec);
+
+// The canonical form of the trajectory a spec names: canonical_spec without t_end, so
+// that a run and its extension to a later t_end are one trajectory (one job).
+std::string canonical_trajectory(const ExperimentSpec& spec);
 
 nlohmann::json sample_to_json(const Sample& sample);
 Sample sample_from_json(const nlohmann::json& object);  // throws std::invalid_argument

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "spec.hpp"
 #include "test_systems.hpp"
@@ -61,6 +62,26 @@ TEST(BinaryCollision, StrongDampingStillMatches) {
 TEST(BinaryCollision, UndampedCollisionIsElastic) {
   // Only the discrete contact onset and release (O(dt v)) differ from e = 1.
   EXPECT_NEAR(measured_restitution(1.0, 1.4, 0.0, kDefaultDt), 1.0, 1e-4);
+}
+
+// The timestep study (docs/REPRODUCTION.md, "Time step"): at every dt of the study the
+// restitution of each pair type stays within 0.005 of the damped oscillator's, and
+// within 0.002 of the smallest dt's, so dt up to 0.05 leaves the binary collision as
+// the paper's model has it. A small-small collision lasts pi / omega_d = 2.22.
+TEST(BinaryCollision, RestitutionOfEveryPairTypeHoldsAcrossTheTimestepStudy) {
+  const double diameters[3][2] = {{1.0, 1.0}, {1.0, 1.4}, {1.4, 1.4}};
+  for (const auto& pair : diameters) {
+    const double reference = measured_restitution(pair[0], pair[1], kDefaultDamping, 0.005);
+    for (double dt : {0.005, 0.01, 0.02, 0.04, 0.05}) {
+      const double e = measured_restitution(pair[0], pair[1], kDefaultDamping, dt);
+      EXPECT_NEAR(e, analytic_restitution(pair[0], pair[1], kDefaultDamping), 0.005)
+          << "diameters " << pair[0] << ", " << pair[1] << " dt " << dt;
+      EXPECT_NEAR(e, reference, 0.002)
+          << "diameters " << pair[0] << ", " << pair[1] << " dt " << dt;
+      std::printf("restitution d = %.1f/%.1f dt = %.3f: e = %.5f (analytic %.5f)\n", pair[0],
+                  pair[1], dt, e, analytic_restitution(pair[0], pair[1], kDefaultDamping));
+    }
+  }
 }
 
 }  // namespace

@@ -164,6 +164,70 @@ TEST(Service, SignalledWorkerCheckpointsReleasesAndTheJobFinishesBitExactly) {
   expect_bit_identical_to_uninterrupted_run(cluster, job_id);
 }
 
+TEST(Service, ResubmittedWithLaterTEndTheJobContinuesBitExactlyFromWhereItStopped) {
+  Cluster cluster(test_name());
+  cluster.start_server();
+  const json first = cluster.submit(tiny_sweep("extend", {0.364}, 1, 400.0));
+  const std::string job_id = first.at("job_ids").at(0);
+  ChildProcess& worker = cluster.start_worker("w", kFastUploads);
+  ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("state") == "completed"; }, 60.0))
+      << cluster.log_tail(worker);
+  const json short_run = cluster.job(job_id);
+  ASSERT_EQ(short_run.at("checkpoint").at("time"), 400.0) << "the final state is checkpointed";
+  const auto first_samples = cluster.samples(job_id);
+
+  // The same trajectory to t_end 800: one job, extended, not a second one from t = 0.
+  const json longer = cluster.submit(tiny_sweep("extend", {0.364}, 1, 800.0));
+  EXPECT_EQ(longer.at("created"), 0);
+  EXPECT_EQ(longer.at("existing"), 1);
+  EXPECT_EQ(longer.at("extended"), 1);
+  EXPECT_EQ(longer.at("job_ids").at(0), job_id);
+  EXPECT_EQ(cluster.jobs().size(), 1u);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return cluster.job(job_id).at("state") == "completed" &&
+               cluster.job(job_id).at("progress").at("t_end") == 800.0;
+      },
+      60.0))
+      << cluster.log_tail(worker);
+  EXPECT_NE(worker.log().find("resumed from checkpoint"), std::string::npos) << worker.log();
+  expect_samples_stored_once(cluster, cluster.job(job_id));
+  const auto samples = cluster.samples(job_id);
+  for (std::size_t i = 0; i < first_samples.size(); ++i) EXPECT_EQ(samples[i], first_samples[i]);
+  expect_bit_identical_to_uninterrupted_run(cluster, job_id);
+
+  // A shorter t_end is covered already: nothing changes.
+  const json shorter = cluster.submit(tiny_sweep("extend", {0.364}, 1, 200.0));
+  EXPECT_EQ(shorter.at("extended"), 0);
+  EXPECT_EQ(cluster.job(job_id).at("progress").at("t_end"), 800.0);
+  EXPECT_EQ(cluster.job(job_id).at("state"), "completed");
+}
+
+TEST(Service, ExtendedWhileRunningTheJobRunsOnToTheLaterTEndBitExactly) {
+  Cluster cluster(test_name());
+  cluster.start_server();
+  const json first = cluster.submit(tiny_sweep("extend running", {0.727}, 1, 20000.0));
+  const std::string job_id = first.at("job_ids").at(0);
+  ChildProcess& worker = cluster.start_worker("w", kFastUploads);
+  ASSERT_TRUE(
+      wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 5; }, 60.0))
+      << cluster.log_tail(worker);
+  EXPECT_EQ(cluster.submit(tiny_sweep("extend running", {0.727}, 1, 24000.0)).at("extended"), 1);
+  ASSERT_EQ(cluster.job(job_id).at("state"), "running") << "extended while the worker runs it";
+  ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("state") == "completed"; }, 120.0))
+      << cluster.log_tail(worker);
+  EXPECT_EQ(cluster.job(job_id).at("progress").at("t_end"), 24000.0);
+  // The worker's complete at the old t_end handed the job back instead; the next lease
+  // ran it on from the final checkpoint.
+  const auto events = cluster.event_types(job_id);
+  EXPECT_EQ(count(events, "lease_released"), 1u);
+  EXPECT_EQ(count(events, "job_leased"), 2u);
+  EXPECT_EQ(count(events, "job_completed"), 1u);
+  EXPECT_EQ(cluster.job(job_id).at("failed_attempts"), 0);
+  expect_samples_stored_once(cluster, cluster.job(job_id));
+  expect_bit_identical_to_uninterrupted_run(cluster, job_id);
+}
+
 TEST(Service, KilledServerLosesNothingAcknowledgedAndWorkersCarryOn) {
   Cluster cluster(test_name());
   cluster.start_server();
