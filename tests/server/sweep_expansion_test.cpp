@@ -79,12 +79,28 @@ TEST(SweepExpansion, SeedsNMeansOneToN) {
   EXPECT_EQ(sweep.jobs[2].spec.seed, 3u);
 }
 
-TEST(SweepExpansion, JobIdIsTheHashOfTheCanonicalSpec) {
+TEST(SweepExpansion, JobIdIsTheHashOfTheCanonicalTrajectory) {
   const ExpandedSweep sweep = expand_sweep(testing::small_sweep());
   for (const SweepJob& job : sweep.jobs) {
     EXPECT_EQ(job.canonical, canonical_spec(job.spec));
-    EXPECT_EQ(job.id, sha256_hex(job.canonical).substr(0, 16));
+    EXPECT_EQ(job.trajectory, canonical_trajectory(job.spec));
+    EXPECT_EQ(job.trajectory.find("t_end"), std::string::npos);
+    EXPECT_EQ(job.id, sha256_hex(job.trajectory).substr(0, 16));
   }
+}
+
+TEST(SweepExpansion, ALaterTEndIsTheSameJobAndGridPointsOfOneTrajectoryKeepTheLongest) {
+  json sweep = testing::small_sweep();
+  const ExpandedSweep first = expand_sweep(sweep);
+  sweep["base"]["t_end"] = 2 * sweep["base"]["t_end"].get<double>();
+  const ExpandedSweep longer = expand_sweep(sweep);
+  ASSERT_EQ(first.jobs.size(), longer.jobs.size());
+  for (std::size_t i = 0; i < first.jobs.size(); ++i) EXPECT_EQ(first.jobs[i].id, longer.jobs[i].id);
+
+  sweep["grid"]["t_end"] = json::array({100.0, 300.0, 200.0});
+  const ExpandedSweep gridded = expand_sweep(sweep);
+  ASSERT_EQ(gridded.jobs.size(), first.jobs.size());
+  for (const SweepJob& job : gridded.jobs) EXPECT_EQ(job.spec.t_end, 300.0);
 }
 
 TEST(SweepExpansion, TheSameSweepGivesTheSameIds) {
