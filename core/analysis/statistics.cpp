@@ -1,5 +1,6 @@
 #include "analysis/statistics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -84,6 +85,42 @@ Estimate time_average(const std::vector<double>& time, const std::vector<double>
   result.mean = sum / static_cast<double>(inside.size());
   result.standard_error = batch_means_standard_error(inside, batch_count);
   return result;
+}
+
+void RunningLine::add(double x, double y) {
+  ++count;
+  const double n = static_cast<double>(count);
+  const double dx = x - mean_x;
+  const double dy = y - mean_y;
+  mean_x += dx / n;
+  mean_y += dy / n;
+  m_xx += dx * (x - mean_x);
+  m_xy += dx * (y - mean_y);
+  m_yy += dy * (y - mean_y);
+}
+
+LinearFit RunningLine::fit() const {
+  if (count < 2) {
+    throw std::invalid_argument("RunningLine: needs at least 2 points, got " +
+                                std::to_string(count));
+  }
+  if (!(m_xx > 0.0)) throw std::invalid_argument("RunningLine: all x values are equal");
+  LinearFit fit;
+  fit.points = count;
+  fit.slope = m_xy / m_xx;
+  fit.intercept = mean_y - fit.slope * mean_x;
+  // sum of squared residuals of the least-squares line = m_yy - m_xy^2 / m_xx
+  fit.residual_sum_of_squares = std::max(0.0, m_yy - m_xy * fit.slope);
+  if (count > 2) {
+    const double s2 = fit.residual_sum_of_squares / static_cast<double>(count - 2);
+    fit.slope_error = std::sqrt(s2 / m_xx);
+    fit.intercept_error =
+        std::sqrt(s2 * (1.0 / static_cast<double>(count) + mean_x * mean_x / m_xx));
+  } else {
+    fit.slope_error = kNaN;
+    fit.intercept_error = kNaN;
+  }
+  return fit;
 }
 
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,

@@ -80,6 +80,21 @@ struct LinearFit {
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
                    const std::vector<double>& weights = {});
 
+// The least-squares line through (x, y) pairs folded in one at a time (Welford-style
+// co-moments about the running means), so a projection can keep it as samples arrive;
+// fit() gives what fit_line gives for the same pairs (unweighted).
+struct RunningLine {
+  std::size_t count = 0;
+  double mean_x = 0.0;
+  double mean_y = 0.0;
+  double m_xx = 0.0;  // sum (x - mean_x)^2
+  double m_xy = 0.0;  // sum (x - mean_x)(y - mean_y)
+  double m_yy = 0.0;  // sum (y - mean_y)^2
+  void add(double x, double y);
+  // Throws std::invalid_argument for fewer than 2 points or all x equal.
+  LinearFit fit() const;
+};
+
 // Fit y = slope x through the origin, with the slope's standard error (NaN when n = 1).
 // Throws std::invalid_argument on empty or mismatched input or all x zero.
 LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y);

@@ -76,6 +76,31 @@ TEST(FitLine, RecoversSlopeAndInterceptWithTextbookErrors) {
   EXPECT_NEAR(fit.intercept_error, std::sqrt(0.016 * (0.25 + 2.25 / 5.0)), 1e-12);
 }
 
+TEST(RunningLine, FoldedOneAtATimeGivesTheFitLineAnswer) {
+  // Late times of a creeping strain: large t, small slope, noise; the co-moments keep
+  // the digits that sums of t^2 would lose.
+  std::vector<double> t, y;
+  RunningLine line;
+  for (int i = 0; i < 250; ++i) {
+    t.push_back(15000.0 + 20.0 * i);
+    y.push_back(7.0 + 4.5e-4 * (t.back() - 15000.0) + 1e-3 * std::sin(0.7 * i));
+    line.add(t.back(), y.back());
+  }
+  const LinearFit batch = fit_line(t, y);
+  const LinearFit running = line.fit();
+  EXPECT_EQ(running.points, 250u);
+  EXPECT_NEAR(running.slope, batch.slope, 1e-12 * std::abs(batch.slope));
+  EXPECT_NEAR(running.intercept, batch.intercept, 1e-9 * std::abs(batch.intercept));
+  EXPECT_NEAR(running.slope_error, batch.slope_error, 1e-6 * batch.slope_error);
+  EXPECT_NEAR(running.residual_sum_of_squares, batch.residual_sum_of_squares,
+              1e-6 * batch.residual_sum_of_squares);
+  RunningLine one;
+  one.add(1.0, 2.0);
+  EXPECT_THROW(one.fit(), std::invalid_argument);
+  one.add(1.0, 3.0);
+  EXPECT_THROW(one.fit(), std::invalid_argument);  // all x equal
+}
+
 TEST(FitLine, ThroughOriginGivesTheSlope) {
   const LinearFit fit = fit_line_through_origin({1.0, 2.0, 3.0}, {2.0, 4.0, 6.0});
   EXPECT_NEAR(fit.slope, 2.0, 1e-14);
