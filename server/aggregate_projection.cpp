@@ -28,6 +28,7 @@ struct PointJob {
   std::uint64_t seed_group = 0;
   double t_end = 0.0;
   bool shear_wave = false;
+  bool stress_mode = false;  // a yield run: its strain is kept per job
 };
 
 PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
@@ -40,7 +41,9 @@ PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
   job.point_key = row.column_text(0);
   job.seed_group = static_cast<std::uint64_t>(row.column_int(1));
   job.t_end = row.column_double(2);
-  job.shear_wave = json::parse(row.column_text(3)).value("protocol", "shear") == "shear_wave";
+  const json spec = json::parse(row.column_text(3));
+  job.shear_wave = spec.value("protocol", "shear") == "shear_wave";
+  job.stress_mode = spec.value("mode", "velocity") == "stress";
   job.seed = row.column_int(4);
   return job;
 }
@@ -54,7 +57,45 @@ void add_into(std::vector<double>& sums, const std::vector<double>& values, cons
   for (std::size_t i = 0; i < values.size(); ++i) sums[i] += values[i];
 }
 
+// A yield run's strain so far (schema/0004), empty before its first samples.
+analysis::YieldRun read_job_strain(SqliteDatabase& db, const std::string& job_id, double t_end) {
+  analysis::YieldRun run;
+  run.late_start = (1.0 - analysis::kYieldLateFraction) * t_end;
+  auto row = db.prepare(
+      "SELECT samples, last_time, last_strain, max_abs_strain, late_count, late_mean_time, "
+      "late_mean_strain, late_m_tt, late_m_ts, late_m_ss FROM job_strains WHERE job_id = ?");
+  row.bind_all(job_id);
+  if (row.step()) job_strain_from_row(row, 0, run);
+  return run;
+}
+
+void write_job_strain(SqliteDatabase& db, const std::string& job_id, const PointJob& job,
+                      const analysis::YieldRun& run) {
+  db.prepare(
+        "INSERT OR REPLACE INTO job_strains (job_id, point_key, samples, last_time, last_strain, "
+        "max_abs_strain, late_start, late_count, late_mean_time, late_mean_strain, late_m_tt, "
+        "late_m_ts, late_m_ss) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+      .bind_all(job_id, job.point_key, static_cast<std::int64_t>(run.samples), run.last_time,
+                run.last_strain, run.max_abs_strain, run.late_start,
+                static_cast<std::int64_t>(run.late.count), run.late.mean_x, run.late.mean_y,
+                run.late.m_xx, run.late.m_xy, run.late.m_yy)
+      .run();
+}
+
 }  // namespace
+
+void job_strain_from_row(SqliteStatement& row, int first, analysis::YieldRun& run) {
+  run.samples = static_cast<std::size_t>(row.column_int(first));
+  run.last_time = row.column_double(first + 1);
+  run.last_strain = row.column_double(first + 2);
+  run.max_abs_strain = row.column_double(first + 3);
+  run.late.count = static_cast<std::size_t>(row.column_int(first + 4));
+  run.late.mean_x = row.column_double(first + 5);
+  run.late.mean_y = row.column_double(first + 6);
+  run.late.m_xx = row.column_double(first + 7);
+  run.late.m_xy = row.column_double(first + 8);
+  run.late.m_yy = row.column_double(first + 9);
+}
 
 std::vector<double> aggregate_values(const Sample& sample) {
   const std::size_t bins = sample.v_x.size();
@@ -115,8 +156,8 @@ std::vector<double> from_blob(const std::vector<std::uint8_t>& bytes) {
 
 const std::vector<std::string>& AggregateProjection::tables() {
   static const std::vector<std::string> tables = {
-      "aggregate_points", "point_jobs",      "aggregate_seed_samples", "aggregate_samples",
-      "aggregate_vx_groups", "job_steady_sums", "job_currents"};
+      "aggregate_points",    "point_jobs",      "aggregate_seed_samples", "aggregate_samples",
+      "aggregate_vx_groups", "job_steady_sums", "job_currents",           "job_strains"};
   return tables;
 }
 
@@ -128,7 +169,8 @@ const std::vector<std::pair<std::string, std::string>>& AggregateProjection::dum
       {"aggregate_samples", "point_key, sample_index"},
       {"aggregate_vx_groups", "point_key, sample_index"},
       {"job_steady_sums", "job_id"},
-      {"job_currents", "job_id, sample_index"}};
+      {"job_currents", "job_id, sample_index"},
+      {"job_strains", "job_id"}};
   return order;
 }
 
@@ -209,7 +251,7 @@ void PointSumsWriter::add(const PointJob& job, const Sample& sample, const std::
 
 // Folds the new samples of one job into the sums of its point (every index, once per
 // seed: see schema/0003), of its seed group (v_x), of its steady state (time >= t_end / 2)
-// and, for shear-wave jobs, keeps their transverse currents.
+// and, for shear-wave jobs, keeps their transverse currents; for yield runs, their strain.
 void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& event) {
   const json& samples = event.payload.at("samples");
   if (samples.empty()) return;
@@ -236,8 +278,12 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
     }
   }
 
+  std::optional<analysis::YieldRun> strain;
+  if (job.stress_mode) strain = read_job_strain(db, job_id, job.t_end);
+
   for (const json& sample_json : samples) {
     const Sample sample = sample_from_json(sample_json);
+    if (strain) strain->add(sample.time, sample.strain);
     const std::vector<double> values = aggregate_values(sample);
     const std::size_t bins = sample.v_x.size();
     const auto index = static_cast<std::int64_t>(sample.index);
@@ -262,6 +308,7 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
     }
   }
 
+  if (strain) write_job_strain(db, job_id, job, *strain);
   if (steady) {
     db.prepare(
           "INSERT OR REPLACE INTO job_steady_sums (job_id, point_key, samples, bins, sums) "

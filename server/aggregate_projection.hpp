@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/ensemble.hpp"
+#include "analysis/yield_stress.hpp"
 #include "job_records.hpp"
 #include "sample.hpp"
 #include "spec.hpp"
@@ -18,6 +19,7 @@
 namespace shearflow {
 
 class SqliteDatabase;
+class SqliteStatement;
 
 // Jackknife groups of seeds: seed mod kSeedGroups.
 inline constexpr std::size_t kSeedGroups = 10;
@@ -52,6 +54,11 @@ std::string canonical_point(const nlohmann::json& point_spec);
 // Doubles <-> BLOB bytes (host order; the server and its database live on one machine).
 std::vector<std::uint8_t> to_blob(std::span<const double> values);
 std::vector<double> from_blob(const std::vector<std::uint8_t>& bytes);
+
+// The strain of a yield run from the 10 columns of job_strains (schema/0004) that follow
+// `first` in a row: samples, last_time, last_strain, max_abs_strain, late_count, late_mean_time,
+// late_mean_strain, late_m_tt, late_m_ts, late_m_ss. Leaves the run's other fields.
+void job_strain_from_row(SqliteStatement& row, int first, analysis::YieldRun& run);
 
 // Applies the events that change aggregates; called by Projector::apply in the same
 // transaction as the other projections, reading only the event and projections.

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "analysis/yield_stress.hpp"
+
 // Reads of the aggregate projections (aggregate_projection.hpp) and the selection of
 // parameter points by the spec values of a query (docs/API.md, "Aggregates").
 namespace shearflow {
@@ -60,12 +62,24 @@ struct CurrentSeries {
   double shear_modulus = 0.0;
 };
 
+// A yield run's job: its seed, t_end, state and strain so far (schema/0004; `run` holds
+// no samples before the job has stored any, and no stress: the point's).
+struct JobStrain {
+  std::string job_id;
+  std::int64_t seed = 0;
+  double t_end = 0.0;
+  std::string state;  // to_string(JobState)
+  analysis::YieldRun run;
+};
+
 // Every point (of one sweep when given; NotFoundError for an unknown sweep), by key.
 std::vector<PointSummary> read_points(SqliteDatabase& db, const std::optional<std::string>& sweep);
 std::vector<EnsembleSums> read_ensemble(SqliteDatabase& db, const std::string& point_key);
 std::vector<VxGroupSums> read_vx_groups(SqliteDatabase& db, const std::string& point_key);
 std::vector<SteadySums> read_steady(SqliteDatabase& db, const std::string& point_key);
 std::vector<CurrentSeries> read_currents(SqliteDatabase& db, const std::string& point_key);
+// Every job of the point, by seed, the longest (t_end) of a seed first.
+std::vector<JobStrain> read_job_strains(SqliteDatabase& db, const std::string& point_key);
 
 // A query's spec values and route options.
 struct PointQuery {

@@ -543,7 +543,8 @@ std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummar
 
 struct SteadyEstimate {
   std::size_t seeds = 0;
-  an::Estimate stress;
+  an::Estimate stress;       // virial, Eq. (4)
+  an::Estimate wall_stress;  // |F_x| / L_x on the walls: mean of the top's and the bottom's
   an::ProfileEstimate v_x, phi, dvy2;
 };
 
@@ -570,15 +571,22 @@ an::ProfileEstimate steady_profile(const std::vector<SteadySums>& jobs, Aggregat
 
 SteadyEstimate steady_of(const std::vector<SteadySums>& jobs) {
   SteadyEstimate estimate;
-  an::RunningMean stress;
+  an::RunningMean stress, wall_stress;
   for (const auto& job : jobs) {
     if (job.samples == 0) continue;
     const AggregateLayout layout{job.bins};
-    stress.add(job.sums[layout.scalar(AggregateScalar::ShearStress)] / static_cast<double>(job.samples));
+    const double samples = static_cast<double>(job.samples);
+    stress.add(job.sums[layout.scalar(AggregateScalar::ShearStress)] / samples);
+    // The wall stress a yield run applies, F / L_x: each wall's time average, in magnitude.
+    wall_stress.add(0.5 *
+                    (std::abs(job.sums[layout.scalar(AggregateScalar::WallStressTop)]) +
+                     std::abs(job.sums[layout.scalar(AggregateScalar::WallStressBottom)])) /
+                    samples);
   }
   estimate.seeds = stress.count();
   estimate.stress = stress.estimate();
-  if (stress.count() == 0) estimate.stress.mean = kNaN;
+  estimate.wall_stress = wall_stress.estimate();
+  if (stress.count() == 0) estimate.stress.mean = estimate.wall_stress.mean = kNaN;
   estimate.v_x = steady_profile(jobs, AggregateProfile::VelocityX);
   estimate.phi = steady_profile(jobs, AggregateProfile::PackingFraction);
   estimate.dvy2 = steady_profile(jobs, AggregateProfile::VelocityFluctuation);
@@ -594,9 +602,10 @@ SteadyEstimate steady_of(Store& store, const PointSummary& point) {
 
 struct YieldSeries {
   PointSummary point;
-  an::YieldRun run;
+  double stress = 0.0;
+  std::vector<double> time, strain;  // ensemble mean strain against time
   std::int64_t seeds = 0;
-  an::YieldOutcome outcome = an::YieldOutcome::Undecided;
+  an::StressOutcome outcome;  // from each seed's own strain
 };
 
 struct YieldData {
@@ -615,37 +624,55 @@ json yield_wanted(const PointQuery& query) {
   return wanted;
 }
 
+// One run per seed of the point: its longest job (finished when that job completed),
+// and the largest |strain| over all its jobs (they share one trajectory).
+std::vector<an::YieldRun> seed_runs(const std::vector<JobStrain>& jobs, double stress) {
+  std::vector<an::YieldRun> runs;
+  for (const auto& job : jobs) {  // by seed, the longest first
+    if (!runs.empty() && runs.back().seed == job.seed) {
+      runs.back().max_abs_strain = std::max(runs.back().max_abs_strain, job.run.max_abs_strain);
+      continue;
+    }
+    an::YieldRun run = job.run;
+    run.stress = stress;
+    run.finished = job.state == to_string(JobState::Completed);
+    runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
 YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const json& wanted) {
   YieldData data;
-  std::vector<an::YieldRun> runs;
+  std::vector<an::StressOutcome> outcomes;
   for (const auto& point : select_points(all, wanted, {"stress"}, "stress")) {
     YieldSeries series;
     series.point = point;
-    series.run.stress = point.spec.at("stress").get<double>();
-    series.run.finished = point.jobs > 0 && point.completed == point.jobs;
+    series.stress = point.spec.at("stress").get<double>();
     const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
     for (const auto& row : rows) {
       const AggregateLayout layout{row.bins};
-      series.run.time.push_back(row.time);
-      series.run.strain.push_back(
-          mean_of(row.sums[layout.scalar(AggregateScalar::Strain)], static_cast<double>(row.seeds)));
+      series.time.push_back(row.time);
+      series.strain.push_back(mean_of(row.sums[layout.scalar(AggregateScalar::Strain)],
+                                      static_cast<double>(row.seeds)));
       series.seeds = std::max(series.seeds, row.seeds);
     }
-    series.outcome = an::yield_outcome(series.run);
-    runs.push_back(series.run);
+    const auto jobs =
+        store.read([&](SqliteDatabase& db) { return read_job_strains(db, point.key); });
+    series.outcome = an::classify_stress(series.stress, seed_runs(jobs, series.stress));
+    outcomes.push_back(series.outcome);
     data.series.push_back(std::move(series));
   }
-  data.estimate = an::yield_stress(runs);
+  data.estimate = an::yield_stress(outcomes);
   return data;
 }
 
-const char* outcome_name(an::YieldOutcome outcome) {
-  switch (outcome) {
-    case an::YieldOutcome::Flowed: return "flowed";
-    case an::YieldOutcome::Stopped: return "stopped";
-    case an::YieldOutcome::Undecided: return "undecided";
-  }
-  return "undecided";
+// sigma_0, its bracket and the stresses left open, as every route that serves sigma_0 shows them.
+void put_yield_estimate(json& body, const an::YieldStressEstimate& estimate) {
+  body["sigma_0"] = number(estimate.sigma_0);
+  body["largest_stopped"] = number(estimate.largest_stopped);
+  body["smallest_flowed"] = number(estimate.smallest_flowed);
+  body["open_stresses"] = estimate.open_stresses;
+  body["consistent"] = estimate.consistent;
 }
 
 // Top-level seeds (smallest row's) and in_progress (any row's).
@@ -996,11 +1023,12 @@ Answer stress_route(Store& store, const QueryParams& params, bool& csv) {
 
   Answer answer;
   answer.body["vary"] = vary;
-  answer.body["sigma_0"] = number(yield.estimate.sigma_0);
+  put_yield_estimate(answer.body, yield.estimate);
   answer.body["rows"] = json::array();
   answer.header = {vary};
   if (with_wall) answer.header.push_back("vibrated_wall");
-  for (const char* column : {"stress", "stress_error", "seeds", "in_progress", "sigma_0"}) {
+  for (const char* column : {"stress", "stress_error", "seeds", "in_progress", "sigma_0",
+                             "wall_stress", "wall_stress_error"}) {
     answer.header.push_back(column);
   }
   std::vector<std::int64_t> seeds;
@@ -1011,6 +1039,8 @@ Answer stress_route(Store& store, const QueryParams& params, bool& csv) {
     if (with_wall) entry["vibrated_wall"] = point.spec.at("vibrated_wall");
     entry["stress"] = number(steady.stress.mean);
     entry["stress_error"] = number(steady.stress.standard_error);
+    entry["wall_stress"] = number(steady.wall_stress.mean);
+    entry["wall_stress_error"] = number(steady.wall_stress.standard_error);
     entry["seeds"] = steady.seeds;
     entry["in_progress"] = point.in_progress;
     std::vector<json> row;
@@ -1035,27 +1065,44 @@ Answer strain_route(Store& store, const QueryParams& params, bool& csv) {
   const YieldData yield = yield_data(store, all_points(store), wanted);
   if (yield.series.empty()) no_match(wanted, {"stress"});
   Answer answer;
-  answer.body["sigma_0"] = number(yield.estimate.sigma_0);
-  answer.body["largest_stopped"] = number(yield.estimate.largest_stopped);
-  answer.body["smallest_flowed"] = number(yield.estimate.smallest_flowed);
-  answer.body["consistent"] = yield.estimate.consistent;
+  put_yield_estimate(answer.body, yield.estimate);
+  const an::YieldCriterion criterion;
+  answer.body["criterion"] = {{"strain_threshold", criterion.strain_threshold},
+                              {"late_fraction", an::kYieldLateFraction},
+                              {"horizon", criterion.horizon},
+                              {"min_late_samples", criterion.min_late_samples}};
   answer.body["series"] = json::array();
-  answer.header = {"stress", "seeds", "outcome", "time", "strain"};
+  answer.header = {"stress", "seeds",       "outcome",       "time",
+                   "strain", "flows_seeds", "stopped_seeds", "undecided_seeds"};
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& series : yield.series) {
+    const an::StressOutcome& outcome = series.outcome;
+    const std::string word = an::to_string(outcome.outcome);
     json strain = json::array();
-    for (double s : series.run.strain) strain.push_back(number(s));
-    answer.body["series"].push_back({{"stress", series.run.stress},
+    for (double s : series.strain) strain.push_back(number(s));
+    json seed_outcomes = json::array();
+    for (const auto& seed : outcome.seeds) {
+      seed_outcomes.push_back({{"seed", seed.seed},
+                               {"outcome", an::to_string(seed.outcome)},
+                               {"final_strain", number(seed.final_strain)},
+                               {"late_strain_rate", number(seed.late_strain_rate)},
+                               {"rate_bound", number(seed.rate_bound)}});
+    }
+    answer.body["series"].push_back({{"stress", series.stress},
                                      {"key", series.point.key},
                                      {"seeds", series.seeds},
                                      {"in_progress", series.point.in_progress},
-                                     {"time", series.run.time},
+                                     {"time", series.time},
                                      {"strain", strain},
-                                     {"outcome", outcome_name(series.outcome)}});
-    for (std::size_t i = 0; i < series.run.time.size(); ++i) {
-      answer.rows.push_back({series.run.stress, series.seeds, outcome_name(series.outcome),
-                             series.run.time[i], strain[i]});
+                                     {"outcome", word},
+                                     {"flows_seeds", outcome.flows},
+                                     {"stopped_seeds", outcome.stopped},
+                                     {"undecided_seeds", outcome.undecided},
+                                     {"seed_outcomes", std::move(seed_outcomes)}});
+    for (std::size_t i = 0; i < series.time.size(); ++i) {
+      answer.rows.push_back({series.stress, series.seeds, word, series.time[i], strain[i],
+                             outcome.flows, outcome.stopped, outcome.undecided});
     }
     seeds.push_back(series.seeds);
     in_progress = in_progress || series.point.in_progress;

@@ -96,8 +96,8 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   const int before = shearflow::schema_version(db_);
   migrate_schema(db_, embedded_migrations());
   // Version 2 added the aggregate projections, version 3 counts each seed once in
-  // them: fill them anew from the existing events.
-  if (before == 1 || before == 2) rebuild_projections();
+  // them, version 4 adds the strain of each yield run: fill them anew from the events.
+  if (before >= 1 && before <= 3) rebuild_projections();
   // The aggregate routes read thousands of rows a request: keep them in memory (64 MiB
   // page cache, the file memory-mapped) rather than pread page by page.
   db_.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");

@@ -1,43 +1,116 @@
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
-// Yield stress sigma_0 of the static packing (Methods, Fig. 1): the smallest applied
-// shear stress F / L_x under which the strain keeps growing past 10.
+#include "analysis/statistics.hpp"
+
+// Yield stress sigma_0 of the static packing (Methods, Fig. 1): "the minimum shear stress
+// above which the shear strain continues to increase beyond gamma = 10", applied as
+// F / L_x on the top wall. Each seed is classified on its own strain curve; a stress's
+// outcome follows from its seeds; sigma_0 and its bracket rest on decided stresses only.
 namespace shearflow::analysis {
 
-// One stress-mode run: applied stress and its strain-versus-time curve so far.
-// finished: the run has reached its t_end (so a strain below the threshold means it
-// stopped); an unfinished run below the threshold is undecided.
+// The late strain rate is fitted over the last quarter of a run, t >= (1 - 0.25) t_end.
+inline constexpr double kYieldLateFraction = 0.25;
+
+// One seed's stress-mode run as the classification needs it, folded in sample by sample
+// (the server keeps one per job as a projection): the largest |strain| so far, the last
+// sample, and the line strain(t) over the late window t >= late_start.
 struct YieldRun {
   double stress = 0.0;
-  std::vector<double> time;
-  std::vector<double> strain;
-  bool finished = false;
+  std::int64_t seed = 0;
+  double late_start = 0.0;  // (1 - kYieldLateFraction) t_end
+  bool finished = false;    // the run has reached its t_end (no job of the seed pending)
+  std::size_t samples = 0;
+  double last_time = 0.0;
+  double last_strain = 0.0;
+  double max_abs_strain = 0.0;
+  RunningLine late;  // strain against time over t >= late_start
+
+  // Folds in one sample (any order; the last is the one of largest time).
+  void add(double time, double strain);
 };
 
-enum class YieldOutcome { Flowed, Stopped, Undecided };
+// A run of a seed with t_end from its curve so far (time ascending or not).
+// Throws std::invalid_argument when time and strain differ in length or t_end <= 0.
+YieldRun yield_run(double stress, std::int64_t seed, double t_end, const std::vector<double>& time,
+                   const std::vector<double>& strain, bool finished);
 
-// Flowed once |strain| has passed strain_threshold at any time; Stopped when finished
-// below it; otherwise Undecided.
-YieldOutcome yield_outcome(const YieldRun& run, double strain_threshold = 10.0);
+// The words are the served outcomes (docs/API.md, curves/strain).
+enum class YieldOutcome { Flows, Stopped, Undecided };
+std::string to_string(YieldOutcome outcome);
 
-// sigma_0 with its bracket. consistent is false when some stress stopped at or above
-// the smallest that flowed (sample-to-sample scatter or runs too short).
+// When a seed flows, when it has stopped.
+//  Flows:   |strain| has passed strain_threshold (the paper's definition).
+//  Stopped: the run is finished, below the threshold, and its late strain rate r (the
+//           slope of the line over the late window, >= min_late_samples samples) is so
+//           small that at r the seed would not gain the strain it lacks within horizon
+//           times its duration: |r| < (strain_threshold - |strain(t_end)|) / (horizon
+//           t_end). That bound is also at most 1/horizon of the slowest rate that reaches
+//           the threshold within the run, strain_threshold / t_end.
+//  Undecided: neither (running, creeping, or too few late samples). Never counted stopped.
+struct YieldCriterion {
+  double strain_threshold = 10.0;
+  double horizon = 10.0;
+  std::size_t min_late_samples = 10;
+};
+
+struct SeedOutcome {
+  std::int64_t seed = 0;
+  YieldOutcome outcome = YieldOutcome::Undecided;
+  double final_strain = 0.0;      // strain at the last sample (NaN without samples)
+  double late_strain_rate = 0.0;  // slope over the late window (NaN when not fitted)
+  double rate_bound = 0.0;        // the Stopped bound on |late_strain_rate| (NaN without samples)
+};
+
+SeedOutcome classify_seed(const YieldRun& run, const YieldCriterion& criterion = {});
+
+// Rule for a stress from its n seeds: Flows when at least half flow (the median packing
+// flows); Stopped when more than half have stopped; otherwise Undecided. Flowing and
+// stopped seeds stay so, so a decided stress stays decided as its undecided seeds
+// resolve, and an undecided stress always has an undecided seed (no tie is left open).
+YieldOutcome stress_outcome(std::size_t flows, std::size_t stopped, std::size_t undecided);
+
+struct StressOutcome {
+  double stress = 0.0;
+  YieldOutcome outcome = YieldOutcome::Undecided;
+  std::size_t flows = 0;
+  std::size_t stopped = 0;
+  std::size_t undecided = 0;
+  bool pending = false;  // some undecided seed is still running (waiting can decide it)
+  std::vector<SeedOutcome> seeds;
+};
+
+// One stress from the runs of its seeds (all at that stress; Undecided with none).
+// Throws std::invalid_argument when a run's stress differs.
+StressOutcome classify_stress(double stress, const std::vector<YieldRun>& seeds,
+                              const YieldCriterion& criterion = {});
+
+// The runs grouped by their (exact) stress, ascending, each classified.
+std::vector<StressOutcome> classify_stresses(const std::vector<YieldRun>& runs,
+                                             const YieldCriterion& criterion = {});
+
+// sigma_0 with its bracket, from the decided stresses only. consistent is false when
+// some stress stopped at or above the smallest that flows (scatter or too few seeds).
 struct YieldStressEstimate {
-  std::optional<double> sigma_0;          // smallest stress that flowed
-  std::optional<double> largest_stopped;  // bracket below (over all stopped runs)
+  std::optional<double> sigma_0;          // smallest stress that flows
+  std::optional<double> largest_stopped;  // bracket below (over all stopped stresses)
   std::optional<double> smallest_flowed;  // bracket above (= sigma_0)
+  std::vector<double> open_stresses;      // the undecided stresses, ascending
   bool consistent = true;
 };
 
-YieldStressEstimate yield_stress(const std::vector<YieldRun>& runs, double strain_threshold = 10.0);
+YieldStressEstimate yield_stress(const std::vector<StressOutcome>& stresses);
 
 // What the bisection proposes next.
 enum class YieldSearchState {
   Propose,    // run a job at `stress`
-  Waiting,    // an undecided run already tests the open bracket: wait for it
+  Waiting,    // an undecided stress with running seeds tests the open bracket: wait
+  Extend,     // an undecided stress whose seeds all ended tests it: rerun them to a later t_end
   Converged,  // the bracket is narrower than the tolerance
 };
 struct YieldTrial {
@@ -45,22 +118,22 @@ struct YieldTrial {
   double stress = 0.0;
 };
 
-// Options of the bisection: with no run yet it proposes initial_stress; with only
-// stopped (flowed) runs it multiplies the largest stopped (divides the smallest flowed)
-// by expansion; with both it proposes the midpoint of the bracket, until the bracket
-// width is below relative_tolerance * smallest flowed.
+// Options of the bisection: with no stress decided it proposes initial_stress; with only
+// stopped (flowing) stresses it multiplies the largest stopped (divides the smallest
+// flowing) by expansion; with both it proposes the midpoint of the bracket, until the
+// bracket width is below relative_tolerance * smallest flowing.
 struct YieldSearchOptions {
   double initial_stress = 1e-3;
   double expansion = 2.0;
   double relative_tolerance = 0.02;
-  double strain_threshold = 10.0;
+  YieldCriterion criterion;
 };
 
-// The next stress to try given the runs so far (flowed, stopped or undecided).
-// An undecided run counts as testing its stress: if one lies in the open bracket (or,
-// before there is a bracket, at the stress that would be proposed) the answer is Waiting.
+// The next stress to try given the stresses so far. An undecided stress counts as testing
+// its stress: if one lies in the open bracket (or, before there is a bracket, at the
+// stress that would be proposed) the answer is Waiting (seeds still running) or Extend.
 // Throws std::invalid_argument on non-positive initial_stress or expansion <= 1.
-YieldTrial next_yield_trial(const std::vector<YieldRun>& runs,
+YieldTrial next_yield_trial(const std::vector<StressOutcome>& stresses,
                             const YieldSearchOptions& options = {});
 
 }  // namespace shearflow::analysis

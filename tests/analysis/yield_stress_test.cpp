@@ -3,74 +3,179 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 namespace shearflow::analysis {
 namespace {
 
-// A stress-mode run: creeps to a stop below the (hidden) yield stress, flows above it.
-YieldRun run_at(double stress, double sigma_yield, bool finished = true) {
-  YieldRun run;
-  run.stress = stress;
-  run.finished = finished;
-  for (int i = 0; i <= 100; ++i) {
-    const double t = 100.0 * i;
-    run.time.push_back(t);
-    run.strain.push_back(stress >= sigma_yield ? 2e-3 * t : 2.0 * (1.0 - std::exp(-t / 500.0)));
+constexpr double kTEnd = 20000.0;
+
+// A seed's run sampled every 20 time units to kTEnd (or to `until` while running).
+YieldRun curve_run(double stress, std::int64_t seed, const std::function<double(double)>& strain,
+                   bool finished = true, double until = kTEnd) {
+  std::vector<double> time, values;
+  for (double t = 20.0; t <= until + 1e-9; t += 20.0) {
+    time.push_back(t);
+    values.push_back(strain(t));
   }
-  return run;
+  return yield_run(stress, seed, kTEnd, time, values, finished);
 }
 
-TEST(YieldStress, SmallestFlowingStressWithItsBracket) {
-  const double sigma = 1.7e-3;
-  const std::vector<YieldRun> runs = {run_at(1.0e-3, sigma), run_at(1.57e-3, sigma),
-                                      run_at(1.80e-3, sigma), run_at(3.0e-3, sigma)};
-  EXPECT_EQ(yield_outcome(runs[1]), YieldOutcome::Stopped);
-  EXPECT_EQ(yield_outcome(runs[2]), YieldOutcome::Flowed);
-  const YieldStressEstimate e = yield_stress(runs);
+// Transient flow that relaxes to a plateau at strain 2, with a small rattle of the wall.
+double plateau(double t) {
+  return 2.0 * (1.0 - std::exp(-t / 500.0)) + 1e-3 * std::sin(0.05 * t);
+}
+// Steady creep at 4.5e-4 per unit time, ending at strain 8 at t = 20000.
+double creep(double t) {
+  return -1.0 + 4.5e-4 * t;
+}
+// Flow past strain 10 at t = 10^4.
+double flow(double t) {
+  return 1e-3 * t;
+}
+
+TEST(YieldSeed, PlateauHasStopped) {
+  const SeedOutcome seed = classify_seed(curve_run(1.5e-3, 1, plateau));
+  EXPECT_EQ(seed.outcome, YieldOutcome::Stopped);
+  EXPECT_NEAR(seed.final_strain, plateau(kTEnd), 1e-12);
+  // Bound (10 - 2) / (10 * 20000) = 4e-5; the rattle leaves a slope well below it.
+  EXPECT_NEAR(seed.rate_bound, (10.0 - plateau(kTEnd)) / (10.0 * kTEnd), 1e-15);
+  EXPECT_LT(std::abs(seed.late_strain_rate), 1e-6);
+}
+
+TEST(YieldSeed, SteadyCreepBelowTheThresholdIsUndecidedNeverStopped) {
+  const SeedOutcome seed = classify_seed(curve_run(1.7e-3, 1, creep));
+  EXPECT_EQ(seed.outcome, YieldOutcome::Undecided);
+  EXPECT_NEAR(seed.final_strain, 8.0, 1e-9);
+  EXPECT_NEAR(seed.late_strain_rate, 4.5e-4, 1e-12);  // a straight line: the exact slope
+  EXPECT_NEAR(seed.rate_bound, 2.0 / (10.0 * kTEnd), 1e-15);
+}
+
+TEST(YieldSeed, CreepTwiceAsLongPassesTheThresholdAndFlows) {
+  std::vector<double> time, strain;
+  for (double t = 20.0; t <= 2.0 * kTEnd; t += 20.0) {
+    time.push_back(t);
+    strain.push_back(creep(t));
+  }
+  EXPECT_EQ(classify_seed(yield_run(1.7e-3, 1, 2.0 * kTEnd, time, strain, true)).outcome,
+            YieldOutcome::Flows);
+}
+
+TEST(YieldSeed, PassingTheThresholdFlowsEvenWhileRunning) {
+  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow)).outcome, YieldOutcome::Flows);
+  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow, false, 12000.0)).outcome, YieldOutcome::Flows);
+  // Negative strain (stress applied in -x) counts by its magnitude.
+  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, [](double t) { return -flow(t); })).outcome,
+            YieldOutcome::Flows);
+}
+
+TEST(YieldSeed, ThresholdIsConfigurable) {
+  YieldCriterion criterion;
+  criterion.strain_threshold = 25.0;  // flow() reaches 20 at t_end
+  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow), criterion).outcome, YieldOutcome::Undecided);
+}
+
+TEST(YieldSeed, RunningOrShortPlateauIsUndecided) {
+  // Still running: its late window is not the last quarter of the run yet.
+  EXPECT_EQ(classify_seed(curve_run(1e-3, 1, plateau, false, 16000.0)).outcome,
+            YieldOutcome::Undecided);
+  // Finished with fewer than min_late_samples samples after 0.75 t_end.
+  const YieldRun sparse =
+      yield_run(1e-3, 1, kTEnd, {1000.0, 15500.0, 20000.0}, {1.0, 1.0, 1.0}, true);
+  EXPECT_EQ(classify_seed(sparse).outcome, YieldOutcome::Undecided);
+  EXPECT_THROW(yield_run(1e-3, 1, kTEnd, {1.0}, {}, true), std::invalid_argument);
+  EXPECT_THROW(yield_run(1e-3, 1, 0.0, {}, {}, true), std::invalid_argument);
+}
+
+// `flows`, `stopped` and `creeping` seeds at one stress, all finished.
+std::vector<YieldRun> ensemble(double stress, int flows, int stopped, int creeping) {
+  std::vector<YieldRun> seeds;
+  std::int64_t seed = 0;
+  for (int i = 0; i < flows; ++i) seeds.push_back(curve_run(stress, ++seed, flow));
+  for (int i = 0; i < stopped; ++i) seeds.push_back(curve_run(stress, ++seed, plateau));
+  for (int i = 0; i < creeping; ++i) seeds.push_back(curve_run(stress, ++seed, creep));
+  return seeds;
+}
+
+TEST(YieldStress, MixedEnsembleFollowsTheMajorityRule) {
+  // At least half flow: flows, whatever the undecided seeds become.
+  StressOutcome s = classify_stress(1.7e-3, ensemble(1.7e-3, 25, 20, 5));
+  EXPECT_EQ(s.outcome, YieldOutcome::Flows);
+  EXPECT_EQ(s.flows, 25u);
+  EXPECT_EQ(s.stopped, 20u);
+  EXPECT_EQ(s.undecided, 5u);
+  EXPECT_EQ(s.seeds.size(), 50u);
+  // More than half stopped: stopped.
+  EXPECT_EQ(classify_stress(1.7e-3, ensemble(1.7e-3, 20, 26, 4)).outcome, YieldOutcome::Stopped);
+  // Neither: undecided, and no seed is running, so only a longer run can decide it.
+  s = classify_stress(1.7e-3, ensemble(1.7e-3, 20, 25, 5));
+  EXPECT_EQ(s.outcome, YieldOutcome::Undecided);
+  EXPECT_FALSE(s.pending);
+  // A tie with every seed decided is decided (flows): an open stress has undecided seeds.
+  EXPECT_EQ(stress_outcome(25, 25, 0), YieldOutcome::Flows);
+  EXPECT_EQ(stress_outcome(0, 0, 0), YieldOutcome::Undecided);
+  EXPECT_THROW(classify_stress(1.8e-3, ensemble(1.7e-3, 1, 0, 0)), std::invalid_argument);
+}
+
+TEST(YieldStress, BracketIgnoresUndecidedStresses) {
+  // 1.57e-3 and 1.70e-3 creep (undecided): the ensemble mean of such runs is below 10 at
+  // t_end, which is not "stopped".
+  std::vector<YieldRun> runs;
+  for (const auto& part :
+       {ensemble(1.0e-3, 0, 3, 0), ensemble(1.5e-3, 0, 3, 0), ensemble(1.57e-3, 0, 1, 2),
+        ensemble(1.7e-3, 1, 0, 2), ensemble(1.8e-3, 3, 0, 0), ensemble(2.5e-3, 3, 0, 0)}) {
+    runs.insert(runs.end(), part.begin(), part.end());
+  }
+  const auto stresses = classify_stresses(runs);
+  ASSERT_EQ(stresses.size(), 6u);
+  EXPECT_EQ(stresses[2].outcome, YieldOutcome::Undecided);
+  EXPECT_EQ(stresses[3].outcome, YieldOutcome::Undecided);
+  const YieldStressEstimate e = yield_stress(stresses);
   ASSERT_TRUE(e.sigma_0 && e.largest_stopped && e.smallest_flowed);
-  EXPECT_EQ(*e.sigma_0, 1.80e-3);
-  EXPECT_EQ(*e.largest_stopped, 1.57e-3);
-  EXPECT_EQ(*e.smallest_flowed, 1.80e-3);
+  EXPECT_EQ(*e.sigma_0, 1.8e-3);
+  EXPECT_EQ(*e.largest_stopped, 1.5e-3);
+  EXPECT_EQ(e.open_stresses, (std::vector<double>{1.57e-3, 1.7e-3}));
   EXPECT_TRUE(e.consistent);
 }
 
-TEST(YieldStress, ThresholdIsConfigurable) {
-  // The flowing run reaches strain 20 at t = 10^4: past 10, not past 25.
-  const std::vector<YieldRun> runs = {run_at(2e-3, 1e-3)};
-  EXPECT_TRUE(yield_stress(runs, 10.0).sigma_0.has_value());
-  EXPECT_FALSE(yield_stress(runs, 25.0).sigma_0.has_value());
-}
-
-TEST(YieldStress, UnfinishedRunBelowThresholdIsUndecided) {
-  const std::vector<YieldRun> runs = {run_at(1e-3, 2e-3, false)};
-  EXPECT_EQ(yield_outcome(runs[0]), YieldOutcome::Undecided);
-  const YieldStressEstimate e = yield_stress(runs);
-  EXPECT_FALSE(e.sigma_0.has_value());
-  EXPECT_FALSE(e.largest_stopped.has_value());
-}
-
 TEST(YieldStress, FlagsAnInvertedBracket) {
-  const std::vector<YieldRun> runs = {run_at(2e-3, 1e-3), run_at(3e-3, 4e-3)};
-  EXPECT_FALSE(yield_stress(runs).consistent);
+  const auto stresses = classify_stresses({curve_run(2e-3, 1, flow), curve_run(3e-3, 1, plateau)});
+  EXPECT_FALSE(yield_stress(stresses).consistent);
 }
 
-TEST(YieldTrial, ExpandsThenBisectsThenWaitsThenConverges) {
+// Every seed of a stress-mode run: stops below the (hidden) yield stress, flows above.
+std::vector<StressOutcome> with_run_at(std::vector<StressOutcome> stresses, double stress,
+                                       double sigma_yield) {
+  stresses.push_back(
+      classify_stress(stress, {curve_run(stress, 1, stress >= sigma_yield ? flow : plateau)}));
+  return stresses;
+}
+
+TEST(YieldTrial, ExpandsThenBisectsThenWaitsOrExtends) {
   YieldSearchOptions options;
   options.initial_stress = 1e-3;
-  std::vector<YieldRun> runs;
-  EXPECT_EQ(next_yield_trial(runs, options).state, YieldSearchState::Propose);
-  EXPECT_EQ(next_yield_trial(runs, options).stress, 1e-3);
+  std::vector<StressOutcome> stresses;
+  EXPECT_EQ(next_yield_trial(stresses, options).state, YieldSearchState::Propose);
+  EXPECT_EQ(next_yield_trial(stresses, options).stress, 1e-3);
 
-  runs.push_back(run_at(1e-3, 1.7e-3));  // stopped: double it
-  EXPECT_EQ(next_yield_trial(runs, options).stress, 2e-3);
-  runs.push_back(run_at(2e-3, 1.7e-3));  // flowed: bisect
-  YieldTrial trial = next_yield_trial(runs, options);
+  stresses = with_run_at(stresses, 1e-3, 1.7e-3);  // stopped: double it
+  EXPECT_EQ(next_yield_trial(stresses, options).stress, 2e-3);
+  stresses = with_run_at(stresses, 2e-3, 1.7e-3);  // flows: bisect
+  YieldTrial trial = next_yield_trial(stresses, options);
   EXPECT_EQ(trial.state, YieldSearchState::Propose);
   EXPECT_NEAR(trial.stress, 1.5e-3, 1e-15);
 
-  runs.push_back(run_at(1.5e-3, 1.7e-3, false));  // in progress inside the bracket
-  runs.back().strain.assign(runs.back().strain.size(), 0.5);
-  EXPECT_EQ(next_yield_trial(runs, options).state, YieldSearchState::Waiting);
+  // Running inside the bracket: wait for it.
+  std::vector<StressOutcome> running = stresses;
+  running.push_back(classify_stress(1.5e-3, {curve_run(1.5e-3, 1, plateau, false, 5000.0)}));
+  trial = next_yield_trial(running, options);
+  EXPECT_EQ(trial.state, YieldSearchState::Waiting);
+  EXPECT_EQ(trial.stress, 1.5e-3);
+  // Finished, still creeping inside the bracket: run it longer.
+  stresses.push_back(classify_stress(1.5e-3, {curve_run(1.5e-3, 1, creep)}));
+  trial = next_yield_trial(stresses, options);
+  EXPECT_EQ(trial.state, YieldSearchState::Extend);
+  EXPECT_EQ(trial.stress, 1.5e-3);
 }
 
 TEST(YieldTrial, BisectionConvergesOnTheYieldStress) {
@@ -78,20 +183,21 @@ TEST(YieldTrial, BisectionConvergesOnTheYieldStress) {
   YieldSearchOptions options;
   options.initial_stress = 1e-4;
   options.relative_tolerance = 0.01;
-  std::vector<YieldRun> runs;
+  std::vector<StressOutcome> stresses;
   for (int iteration = 0; iteration < 50; ++iteration) {
-    const YieldTrial trial = next_yield_trial(runs, options);
-    ASSERT_NE(trial.state, YieldSearchState::Waiting);
+    const YieldTrial trial = next_yield_trial(stresses, options);
+    ASSERT_EQ(trial.state == YieldSearchState::Waiting || trial.state == YieldSearchState::Extend,
+              false);
     if (trial.state == YieldSearchState::Converged) break;
-    runs.push_back(run_at(trial.stress, sigma));
+    stresses = with_run_at(stresses, trial.stress, sigma);
   }
-  EXPECT_EQ(next_yield_trial(runs, options).state, YieldSearchState::Converged);
-  const YieldStressEstimate e = yield_stress(runs);
+  EXPECT_EQ(next_yield_trial(stresses, options).state, YieldSearchState::Converged);
+  const YieldStressEstimate e = yield_stress(stresses);
   ASSERT_TRUE(e.sigma_0 && e.largest_stopped);
   EXPECT_LT(*e.largest_stopped, sigma);
   EXPECT_GE(*e.sigma_0, sigma);
   EXPECT_NEAR(*e.sigma_0, sigma, 0.01 * sigma);
-  EXPECT_LT(runs.size(), 15u);
+  EXPECT_LT(stresses.size(), 15u);
 }
 
 TEST(YieldTrial, RejectsBadOptions) {

@@ -65,6 +65,9 @@ Sample relaxing_sample(double u, std::uint64_t seed, std::uint64_t index) {
     s.phi.push_back(0.85 + 0.01 * scatter(seed, index, 30 + b));
   }
   s.shear_stress = 1e-3 * std::sqrt(u) * (1.0 + 0.05 * scatter(seed, index, 40));
+  // The walls carry about the virial stress, the top's pulled back (-x) by the bulk.
+  s.wall_stress_top = -1.02 * s.shear_stress * (1.0 + 0.05 * scatter(seed, index, 42));
+  s.wall_stress_bottom = 0.97 * s.shear_stress * (1.0 + 0.05 * scatter(seed, index, 43));
   s.strain = u * s.time / 8.0;
   s.kinetic_energy = 1e-5 * (1.0 + scatter(seed, index, 41));
   return s;
@@ -242,6 +245,18 @@ TEST_F(AggregateTest, SteadyStressIsThePerSeedTimeAverageOverTheSecondHalf) {
   EXPECT_NEAR(table["rows"][1]["stress_error"].get<double>(), offline.standard_error,
               1e-6 * offline.standard_error);
   EXPECT_EQ(table["rows"][1]["seeds"], 3);
+  // Beside it the wall stress |F_x| / L_x, what the yield runs apply: per seed the mean
+  // of the two walls' time averages in magnitude, then the mean over seeds.
+  double wall = 0.0;
+  for (const auto& seed : samples_of(0.4)) {
+    const auto top = analysis::time_average_scalar({seed}, analysis::ScalarQuantity::WallStressTop,
+                                                   analysis::TimeWindow{50.0, 100.0});
+    const auto bottom = analysis::time_average_scalar(
+        {seed}, analysis::ScalarQuantity::WallStressBottom, analysis::TimeWindow{50.0, 100.0});
+    wall += 0.5 * (std::abs(top.mean) + std::abs(bottom.mean)) / 3.0;
+  }
+  EXPECT_NEAR(table["rows"][1]["wall_stress"].get<double>(), wall, 1e-12 * wall);
+  EXPECT_GT(table["rows"][1]["wall_stress_error"].get<double>(), 0.0);
 
   const json delta = get("tables/delta_t", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
                                             {"bin_height", "2"}, {"sample_interval", "1"},
@@ -346,6 +361,80 @@ TEST_F(AggregateTest, ASeedRunTwiceCountsOnce) {
   }
   EXPECT_NEAR(stress["rows"][0]["stress"].get<double>(), expected, 1e-12 * expected);
 
+  const std::string live = store->projection_dump();
+  store->rebuild_projections();
+  EXPECT_EQ(store->projection_dump(), live);
+}
+
+// Yield runs (mode stress, t_end = 100, a sample every 1): at 1e-3 every seed relaxes to
+// a plateau; at 2e-3 seed 1 flows to strain 12 and seeds 2, 3 creep at 0.08 per unit time
+// to strain 8 (ensemble mean 9.3, below 10, yet not stopped); at 3e-3 all flow.
+double yield_strain(double stress, std::int64_t seed, double t) {
+  if (stress < 1.5e-3) return 0.5 * (1.0 - std::exp(-t / 10.0));
+  if (stress < 2.5e-3) return seed == 1 ? 0.12 * t : 0.08 * t;
+  return 0.2 * t;
+}
+
+TEST_F(AggregateTest, YieldRunsAreClassifiedSeedBySeed) {
+  store->submit_sweep(json{{"name", "yield"},
+                           {"base",
+                            {{"phi", 0.85},
+                             {"L_y", 8.0},
+                             {"aspect", 1.0},
+                             {"bin_height", 2.0},
+                             {"mode", "stress"},
+                             {"t_end", 100.0},
+                             {"sample_interval", 1.0}}},
+                           {"grid", {{"stress", {1e-3, 2e-3, 3e-3}}}},
+                           {"seeds", 3}});
+  while (const auto lease = store->lease("test:1")) {
+    const ExperimentSpec spec = spec_from_json(lease->spec);
+    for (std::uint64_t first = 0; first < 100; first += 7) {
+      json batch = json::array();
+      for (std::uint64_t i = first; i < std::min<std::uint64_t>(100, first + 7); ++i) {
+        Sample sample = relaxing_sample(0.1, spec.seed, i);
+        sample.strain = yield_strain(spec.stress, spec.seed, sample.time);
+        batch.push_back(sample_to_json(sample));
+      }
+      store->store_samples(lease->job_id, lease->attempt, batch);
+    }
+    store->complete(lease->job_id, lease->attempt);
+  }
+  const QueryParams query = {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}};
+  const json strain = get("curves/strain", query);
+  ASSERT_EQ(strain["series"].size(), 3u);
+  const json& creeping = strain["series"][1];
+  EXPECT_EQ(strain["series"][0]["outcome"], "stopped");
+  EXPECT_EQ(creeping["outcome"], "undecided");
+  EXPECT_EQ(strain["series"][2]["outcome"], "flows");
+  EXPECT_NEAR(creeping["strain"].back().get<double>(), (12.0 + 8.0 + 8.0) / 3.0, 1e-12);
+  EXPECT_EQ(creeping["flows_seeds"], 1);
+  EXPECT_EQ(creeping["stopped_seeds"], 0);
+  EXPECT_EQ(creeping["undecided_seeds"], 2);
+  ASSERT_EQ(creeping["seed_outcomes"].size(), 3u);
+  const json& seed_2 = creeping["seed_outcomes"][1];
+  EXPECT_EQ(seed_2["seed"], 2);
+  EXPECT_EQ(seed_2["outcome"], "undecided");
+  EXPECT_NEAR(seed_2["final_strain"].get<double>(), 8.0, 1e-12);
+  // A straight line: the late slope is exactly 0.08, far above (10 - 8) / (10 * 100).
+  EXPECT_NEAR(seed_2["late_strain_rate"].get<double>(), 0.08, 1e-12);
+  EXPECT_NEAR(seed_2["rate_bound"].get<double>(), 2e-3, 1e-15);
+  EXPECT_EQ(strain["series"][0]["seed_outcomes"][0]["outcome"], "stopped");
+  EXPECT_EQ(strain["series"][2]["seed_outcomes"][2]["outcome"], "flows");
+  // The bracket rests on the decided stresses; the creeping one stays open.
+  EXPECT_DOUBLE_EQ(strain["sigma_0"].get<double>(), 3e-3);
+  EXPECT_DOUBLE_EQ(strain["largest_stopped"].get<double>(), 1e-3);
+  EXPECT_EQ(strain["open_stresses"], json::array({2e-3}));
+  EXPECT_TRUE(strain["consistent"].get<bool>());
+
+  QueryParams csv_query = query;
+  csv_query.emplace("format", "csv");
+  const AggregateResponse csv = answer_aggregate(*store, "curves/strain", csv_query);
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "stress,seeds,outcome,time,strain,flows_seeds,stopped_seeds,undecided_seeds");
+  EXPECT_NE(csv.body.find("0.002,3,undecided,100"), std::string::npos);
+
+  // Replaying the events rebuilds the same per-job strains.
   const std::string live = store->projection_dump();
   store->rebuild_projections();
   EXPECT_EQ(store->projection_dump(), live);
