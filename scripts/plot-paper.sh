@@ -80,9 +80,15 @@ if fetch tl_bn "/api/v1/tables/tl_bn?u=0.364&phi=0.9&$POINT"; then
   plot fig5b-tl-bn.png "set xlabel '1 / b_n'; set ylabel 't_l'; set logscale xy; set title 'Fig. 5b: phi = 0.90, u = 0.364'; plot '$OUT/data/tl_bn.csv' using 2:5:6 with yerrorlines pt 7 title 't_l'"
 fi
 
-# Fig. 10: <sigma_xy>_t against u.
+# Fig. 10: <sigma_xy>_t against u, with sigma_0. The wall stress |F_x|/L_x is what the
+# yield runs apply, so it is the one set beside sigma_0; the virial stress beside it.
 if fetch stress_u "/api/v1/tables/stress?phi=0.9&vary=u&$POINT"; then
-  plot fig10-stress-u.png "set xlabel 'u'; set ylabel '<{/Symbol s}_{xy}>_t'; set logscale x; set title 'Fig. 10: phi = 0.90'; plot '$OUT/data/stress_u.csv' using 1:2:3 with yerrorlines pt 7 title '<{/Symbol s}_{xy}>_t'"
+  csv=$OUT/data/stress_u.csv
+  w=$(col "$csv" wall_stress) we=$(col "$csv" wall_stress_error)
+  sigma_0=$(awk -F, -v c="$(col "$csv" sigma_0)" 'NR == 2 { print $c }' "$csv")
+  sigma_line=""
+  [ -n "${sigma_0:-}" ] && sigma_line=", $sigma_0 with lines dt 2 lc 'black' title '{/Symbol s}_0'"
+  plot fig10-stress-u.png "set xlabel 'u'; set ylabel '<{/Symbol s}_{xy}>_t'; set logscale x; set title 'Fig. 10: phi = 0.90'; plot '$csv' using 1:$w:(valid($we) ? column($we) : 0) with yerrorlines pt 7 title '|F_x| / L_x (wall)', '' using 1:2 with points pt 6 title 'virial, Eq. (4)'$sigma_line"
 fi
 
 # Fig. 1: strain against time under constant stress.
@@ -125,8 +131,10 @@ stress_clause="" band_clause=""
 for u in 0.00727 0.0727 0.727; do
   if fetch "stress_omega_$u" "/api/v1/tables/stress?phi=0.9&u=$u&vary=omega&vibrated_wall=top&$POINT"; then
     csv=$OUT/data/stress_omega_$u.csv
-    e=$(col "$csv" stress_error)  # empty with one seed: no bar
-    stress_clause+="${stress_clause:+, }'$csv' using 1:$(col "$csv" stress):(valid($e) ? column($e) : 0) with yerrorlines pt 7 lw 2 title 'u = $u'"
+    e=$(col "$csv" wall_stress_error)  # empty with one seed: no bar
+    # The wall stress (what the yield runs apply) against sigma_0; the virial beside it.
+    stress_clause+="${stress_clause:+, }'$csv' using 1:$(col "$csv" wall_stress):(valid($e) ? column($e) : 0) with yerrorlines pt 7 lw 2 title 'u = $u, |F_x| / L_x'"
+    stress_clause+=", '$csv' using 1:$(col "$csv" stress) with points pt 6 title 'u = $u, virial'"
     sigma_0=$(awk -F, -v c="$(col "$csv" sigma_0)" 'NR == 2 { print $c }' "$csv")
   fi
   fetch "delta_t_$u" "/api/v1/tables/delta_t?phi=0.9&u=$u&$POINT" || true

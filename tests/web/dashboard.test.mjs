@@ -344,7 +344,8 @@ async function main() {
     const stress = await chart('stress_u');
     const servedStress = await routeJson(stress.routes[0]);
     assertClose(stress.data[0], servedStress.rows.map((r) => r.u), 'stress u');
-    assertClose(stress.data[1], asPlotted(servedStress.rows.map((r) => r.stress)), 'stress');
+    assertClose(stress.data[1], asPlotted(servedStress.rows.map((r) => r.wall_stress)), 'wall stress');
+    assertClose(stress.data[2], asPlotted(servedStress.rows.map((r) => r.stress)), 'virial stress');
 
     // Fig. 1: strain against time, one curve per applied stress.
     const strain = await chart('strain');

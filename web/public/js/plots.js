@@ -305,8 +305,13 @@ class StressPanel extends Panel {
     let sigma0 = uAnswer?.sigma_0 ?? null;
     if (uAnswer) {
       const rows = uAnswer.rows || [];
-      const data = [rows.map((r) => r.u), rows.map((r) => r.stress)];
-      const series = [{ label: '\u27e8\u03c3\u2093\u1d67\u27e9\u209c', ...pointStyle(0), paths: undefined, width: 1.5 }];
+      // The wall stress |F_x|/L_x is what the yield runs apply: the one set beside sigma_0;
+      // the virial stress (Eq. 4) beside it.
+      const data = [rows.map((r) => r.u), rows.map((r) => r.wall_stress), rows.map((r) => r.stress)];
+      const series = [
+        { label: '\u27e8\u03c3\u2093\u1d67\u27e9\u209c, |F\u2093|/L\u2093 (wall)', ...pointStyle(0), paths: undefined, width: 1.5 },
+        { label: '\u27e8\u03c3\u2093\u1d67\u27e9\u209c, virial', ...pointStyle(1), paths: undefined, width: 1 },
+      ];
       if (sigma0 !== null) {
         data.push(rows.map(() => sigma0));
         series.push({ label: `\u03c3\u2080 = ${formatNumber(sigma0, 3)}`, ...referenceStyle() });
@@ -322,8 +327,8 @@ class StressPanel extends Panel {
       .filter(({ answer }) => answer && (answer.rows || []).length > 1);
     if (curves.length) {
       sigma0 = sigma0 ?? curves.find(({ answer }) => answer.sigma_0 !== null)?.answer.sigma_0 ?? null;
-      const pairs = curves.map(({ answer }) => [answer.rows.map((r) => r.omega), answer.rows.map((r) => r.stress)]);
-      const series = curves.map(({ u }, i) => ({ label: `u = ${u}`, ...pointStyle(i), paths: undefined, width: 1.5 }));
+      const pairs = curves.map(({ answer }) => [answer.rows.map((r) => r.omega), answer.rows.map((r) => r.wall_stress)]);
+      const series = curves.map(({ u }, i) => ({ label: `u = ${u} (|F\u2093|/L\u2093)`, ...pointStyle(i), paths: undefined, width: 1.5 }));
       const joined = joinSeries(pairs);
       if (sigma0 !== null) {
         joined.push(joined[0].map(() => sigma0));
@@ -355,13 +360,18 @@ class StrainPanel extends Panel {
     const answer = await fetchOrExplain(this, route, ['strain']);
     if (!answer) return false;
     const shown = (answer.series || []).filter((s) => s.time && s.time.length);
-    const series = shown.map((s, i) => ({ label: `\u03c3\u2093\u1d67 = ${s.stress} (${s.outcome})`, ...lineStyle(i, shown.length) }));
+    const series = shown.map((s, i) => ({
+      label: `\u03c3\u2093\u1d67 = ${s.stress} (${s.outcome}: ${s.flows_seeds} flow, ${s.stopped_seeds} stopped, ${s.undecided_seeds} undecided)`,
+      ...lineStyle(i, shown.length),
+    }));
     renderChart('strain', this.slot('strain'), joinSeries(shown.map((s) => [s.time, s.strain])), series, {
       title: 'Fig. 1: \u03b3 = x/L\u1d67 against t', xLabel: LABEL.time, yLabel: LABEL.strain, routes: [route],
     });
     const sigma0 = answer.sigma_0 === null || answer.sigma_0 === undefined ? 'not yet bracketed' : formatNumber(answer.sigma_0, 4);
+    const open = answer.open_stresses || [];
     this.caption.textContent = `${seedsNote(answer)}; \u03c3\u2080 = ${sigma0}` +
-      (answer.consistent === false ? ' (outcomes not monotonic in the stress)' : '');
+      (answer.consistent === false ? ' (outcomes not monotonic in the stress)' : '') +
+      (open.length ? `; open (undecided): ${open.join(', ')}` : '');
     return !!answer.in_progress;
   }
 }
