@@ -313,18 +313,6 @@ DeltaResult delta_of(const VxSeries& series, const DeltaOptions& options, double
   return result;
 }
 
-// Delete-one-group jackknife standard error; NaN with fewer than 2 replicates.
-double jackknife_error(const std::vector<double>& replicates) {
-  const double g = static_cast<double>(replicates.size());
-  if (replicates.size() < 2) return kNaN;
-  double mean = 0.0;
-  for (double x : replicates) mean += x;
-  mean /= g;
-  double squares = 0.0;
-  for (double x : replicates) squares += (x - mean) * (x - mean);
-  return std::sqrt((g - 1.0) / g * squares);
-}
-
 // t_l of one point from all its seeds, and its jackknife replicates.
 struct LinearizationEstimate {
   std::int64_t seeds = 0;
@@ -390,13 +378,13 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
     }
   }
   estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
-  estimate.t_l_error = jackknife_error(reached);
+  estimate.t_l_error = an::jackknife_error(reached);
   if (windows.size() >= 2) {
     std::vector<double> error(windows.front().size());
     for (std::size_t b = 0; b < error.size(); ++b) {
       std::vector<double> values;
       for (const auto& window : windows) values.push_back(window[b]);
-      error[b] = jackknife_error(values);
+      error[b] = an::jackknife_error(values);
     }
     try {
       estimate.noise_floor = an::nonlinearity_noise_floor(full.curve->reference_v_x, error,
@@ -462,9 +450,9 @@ std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
     }
   }
   fit->resamples = beta.size();
-  fit->A_error = jackknife_error(A);
-  fit->u_l_error = jackknife_error(u_l);
-  fit->beta_error = jackknife_error(beta);
+  fit->A_error = an::jackknife_error(A);
+  fit->u_l_error = an::jackknife_error(u_l);
+  fit->beta_error = an::jackknife_error(beta);
   return fit;
 }
 

@@ -133,15 +133,22 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
   return fit;
 }
 
-LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y) {
+LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y,
+                                  const std::vector<double>& weights) {
   const std::size_t n = x.size();
-  if (y.size() != n)
-    throw std::invalid_argument("fit_line_through_origin: x and y differ in length");
+  if (y.size() != n || (!weights.empty() && weights.size() != n)) {
+    throw std::invalid_argument("fit_line_through_origin: x, y and weights differ in length");
+  }
   if (n == 0) throw std::invalid_argument("fit_line_through_origin: no points");
   double sxx = 0.0, sxy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    sxx += x[i] * x[i];
-    sxy += x[i] * y[i];
+    const double w = weights.empty() ? 1.0 : weights[i];
+    if (!(w >= 0.0)) {
+      throw std::invalid_argument("fit_line_through_origin: weight " + std::to_string(i) + " = " +
+                                  std::to_string(w) + " is negative");
+    }
+    sxx += w * x[i] * x[i];
+    sxy += w * x[i] * y[i];
   }
   if (!(sxx > 0.0)) throw std::invalid_argument("fit_line_through_origin: all x values are zero");
   LinearFit fit;
@@ -149,12 +156,24 @@ LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vecto
   fit.slope = sxy / sxx;
   double rss = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
     const double r = y[i] - fit.slope * x[i];
-    rss += r * r;
+    rss += w * r * r;
   }
   fit.residual_sum_of_squares = rss;
   fit.slope_error = n > 1 ? std::sqrt(rss / static_cast<double>(n - 1) / sxx) : kNaN;
   return fit;
+}
+
+double jackknife_error(const std::vector<double>& replicates) {
+  if (replicates.size() < 2) return kNaN;
+  const double g = static_cast<double>(replicates.size());
+  double mean = 0.0;
+  for (double x : replicates) mean += x;
+  mean /= g;
+  double squares = 0.0;
+  for (double x : replicates) squares += (x - mean) * (x - mean);
+  return std::sqrt((g - 1.0) / g * squares);
 }
 
 }  // namespace shearflow::analysis

@@ -80,8 +80,17 @@ struct LinearFit {
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
                    const std::vector<double>& weights = {});
 
-// Fit y = slope x through the origin, with the slope's standard error (NaN when n = 1).
-// Throws std::invalid_argument on empty or mismatched input or all x zero.
-LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y);
+// Fit y = slope x through the origin by ordinary (or weighted, weights = 1/sigma^2) least
+// squares, with the slope's standard error from the residual scatter (weights taken as
+// relative, as in fit_line; NaN when n = 1).
+// Throws std::invalid_argument on empty or mismatched input, a negative weight or all
+// (weighted) x zero.
+LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vector<double>& y,
+                                  const std::vector<double>& weights = {});
+
+// Delete-one-group jackknife standard error of an estimate from its replicates, replicate
+// g computed with group g left out: sqrt((G - 1) / G sum_g (x_g - mean)^2); NaN with
+// fewer than 2 replicates.
+double jackknife_error(const std::vector<double>& replicates);
 
 }  // namespace shearflow::analysis

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <complex>
+#include <cstdint>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -226,6 +229,205 @@ TEST_F(TriangularLattice, TransverseCurrentDispersionMatchesSqrtGOverRho) {
       shear_wave_speed_from_current(frame_x, frame_vy, frame_interval, L_x, options);
   const double expected = kA * std::sqrt(3.0 * kK / (8.0 * kM));
   EXPECT_NEAR(speed.u_s, expected, 0.01 * expected);
+}
+
+// One spectral line of j_perp(k, t): a complex Ornstein-Uhlenbeck process rotating at
+// omega (sign = direction of travel) and decaying at gamma, stationary variance `power`;
+// gamma = 0 is an undamped normal mode of fixed random amplitude.
+struct Line {
+  double omega = 0.0;
+  double gamma = 0.0;
+  double power = 1.0;
+};
+
+// Sampled currents (Re j_1, Im j_1, ...) of one series: mode n carries the sum of its lines.
+std::vector<std::vector<double>> synthetic_currents(const std::vector<std::vector<Line>>& modes,
+                                                    std::size_t frames, double dt,
+                                                    std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, std::sqrt(0.5));
+  std::vector<std::vector<double>> series(frames, std::vector<double>(2 * modes.size(), 0.0));
+  for (std::size_t n = 0; n < modes.size(); ++n) {
+    for (const Line& line : modes[n]) {
+      const std::complex<double> step =
+          std::exp(std::complex<double>(-line.gamma, line.omega) * dt);
+      const double kick = std::sqrt(line.power * (1.0 - std::exp(-2.0 * line.gamma * dt)));
+      std::complex<double> z = std::sqrt(line.power) * std::complex<double>(gauss(rng), gauss(rng));
+      for (std::size_t f = 0; f < frames; ++f) {
+        series[f][2 * n] += z.real();
+        series[f][2 * n + 1] += z.imag();
+        z = step * z + kick * std::complex<double>(gauss(rng), gauss(rng));
+      }
+    }
+  }
+  return series;
+}
+
+// The shear-wave protocol's box at aspect 1 (L_x = 72.7, frames 1 apart, 2000 of them):
+// k_n = 2 pi n / L_x, and a shear wave of speed u_s = 0.3.
+constexpr double kBoxLength = 72.7, kTrueSpeed = 0.3, kFrameInterval = 1.0;
+constexpr std::size_t kFrames = 2000;
+double wave_number(int n) {
+  return 2.0 * std::numbers::pi * n / kBoxLength;
+}
+
+// The old estimator, for comparison: peaks of C_T(k, nu), a line through the origin.
+double peak_speed(const std::vector<TransverseCurrentMode>& modes) {
+  std::vector<double> k, nu;
+  for (const auto& mode : modes) {
+    if (!mode.peak_frequency) continue;
+    k.push_back(mode.k);
+    nu.push_back(*mode.peak_frequency);
+  }
+  return fit_line_through_origin(k, nu).slope;
+}
+
+TEST(DampedOscillation, FitRecoversFrequencyAndDampingOfAnExactLine) {
+  std::vector<double> t, c;
+  for (int m = 0; m <= 400; ++m) {
+    t.push_back(0.5 * m);
+    c.push_back(2e-7 * std::exp(-0.01 * t.back()) *
+                (std::cos(0.2 * t.back()) + 0.05 * std::sin(0.2 * t.back())));
+  }
+  const auto fit = fit_damped_oscillation(t, c);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_NEAR(fit->omega, 0.2, 1e-9);
+  EXPECT_NEAR(fit->gamma, 0.01, 1e-9);
+  EXPECT_NEAR(fit->cosine_amplitude, 2e-7, 1e-15);
+  EXPECT_NEAR(fit->sine_amplitude, 1e-8, 1e-15);
+  // Window: two periods, 4 pi / 0.2 = 62.8.
+  EXPECT_NEAR(fit->fit_time, 62.5, 1e-12);
+}
+
+TEST(DampedOscillation, RefusesAnOverdampedOrUnresolvedCorrelation) {
+  std::vector<double> t, decaying, fast;
+  for (int m = 0; m <= 200; ++m) {
+    t.push_back(m);
+    decaying.push_back(std::exp(-0.05 * m));  // never changes sign
+    fast.push_back(std::cos(2.5 * m));        // fewer than 4 lags a period
+  }
+  EXPECT_FALSE(fit_damped_oscillation(t, decaying).has_value());
+  EXPECT_FALSE(fit_damped_oscillation(t, fast).has_value());
+  EXPECT_THROW(fit_damped_oscillation(t, std::vector<double>(3, 1.0)), std::invalid_argument);
+  EXPECT_THROW(fit_damped_oscillation(t, fast, {.fit_periods = 0.0}), std::invalid_argument);
+}
+
+// Damped lines omega = u_s k, gamma = 0.1 omega for n = 1..3, and a dispersion bending
+// down (nu / k 20-40 % low) for n = 4..6; 12 independent series (packings) of noisy
+// currents. Each of 10 noise realisations takes the linear part n = 1..3 alone and gives
+// u_s within 5 % of 0.3 and within 3 of its standard errors (a jackknife over 12 series:
+// 11 degrees of freedom), and the stated errors match the scatter of the 10 estimates.
+TEST(ShearWaveSpeed, DampedLinesOfKnownDispersionGiveTheirSpeed) {
+  const std::array<double, 6> bend = {1.0, 1.0, 1.0, 0.8, 0.7, 0.6};
+  TransverseCurrentOptions options;
+  options.modes = {1, 2, 3, 4, 5, 6};
+  std::vector<double> estimates, errors, pulls;
+  for (std::uint64_t realisation = 1; realisation <= 10; ++realisation) {
+    std::mt19937_64 rng(realisation);
+    std::vector<std::vector<std::vector<double>>> seeds;
+    for (int s = 0; s < 12; ++s) {
+      std::vector<std::vector<Line>> modes;
+      for (int n = 1; n <= 6; ++n) {
+        const double omega = kTrueSpeed * wave_number(n) * bend[n - 1];
+        modes.push_back({{omega, 0.1 * omega, 1.0}, {-omega, 0.1 * omega, 1.0}});
+      }
+      seeds.push_back(synthetic_currents(modes, kFrames, kFrameInterval, rng));
+    }
+    const ShearWaveSpeed speed = shear_wave_speed(
+        transverse_current_spectra_from_currents(seeds, 1000, kFrameInterval, kBoxLength, options));
+    EXPECT_EQ(speed.n, (std::vector<int>{1, 2, 3})) << "realisation " << realisation;
+    EXPECT_EQ(speed.replicates, 12u);
+    EXPECT_NEAR(speed.u_s, kTrueSpeed, 0.05 * kTrueSpeed) << "realisation " << realisation;
+    EXPECT_NEAR(speed.u_s, kTrueSpeed, 3.0 * speed.standard_error) << "realisation " << realisation;
+    estimates.push_back(speed.u_s);
+    errors.push_back(speed.standard_error);
+    pulls.push_back((speed.u_s - kTrueSpeed) / speed.standard_error);
+  }
+  const Estimate scatter = mean_with_error(estimates);
+  const double typical_error = mean_with_error(errors).mean;
+  const double spread = scatter.standard_error * std::sqrt(10.0);
+  double pull_squares = 0.0;
+  for (double pull : pulls) pull_squares += pull * pull;
+  std::cout << "u_s over 10 realisations: " << scatter.mean << ", rms spread " << spread
+            << ", mean stated error " << typical_error << ", rms pull "
+            << std::sqrt(pull_squares / 10.0) << "\n";
+  // Errors neither far below nor far above the realised spread: 10 estimates fix the
+  // spread to about 25 %, so a factor 1.6 either way.
+  EXPECT_GT(typical_error, spread / 1.6);
+  EXPECT_LT(typical_error, spread * 1.6);
+}
+
+// An undamped harmonic packing: each k carries 5 undamped normal-mode lines spread 15 %
+// around u_s k, their frequencies and weights drawn afresh for each packing (series).
+// The strongest line, which the peak of C_T(k, nu) picks, jumps from realisation to
+// realisation; the damped-oscillation fit follows the lines' weighted mean and stays
+// within 5 % of u_s in each of 10 realisations of 4 packings.
+TEST(ShearWaveSpeed, UndampedNormalModeLinesNoLongerMakeTheEstimateJump) {
+  std::vector<double> fitted, peaked;
+  for (std::uint64_t realisation = 1; realisation <= 10; ++realisation) {
+    std::mt19937_64 rng(100 + realisation);
+    std::uniform_real_distribution<double> offset(-0.15, 0.15);
+    std::exponential_distribution<double> weight(1.0);
+    std::vector<std::vector<std::vector<double>>> seeds;
+    for (int s = 0; s < 4; ++s) {
+      std::vector<std::vector<Line>> modes;
+      for (int n = 1; n <= 3; ++n) {
+        std::vector<Line> lines;
+        for (int p = 0; p < 5; ++p) {
+          const double omega = kTrueSpeed * wave_number(n) * (1.0 + offset(rng));
+          lines.push_back({omega, 0.0, weight(rng)});
+          lines.push_back({-omega, 0.0, weight(rng)});
+        }
+        modes.push_back(std::move(lines));
+      }
+      seeds.push_back(synthetic_currents(modes, kFrames, kFrameInterval, rng));
+    }
+    const auto modes =
+        transverse_current_spectra_from_currents(seeds, 1000, kFrameInterval, kBoxLength);
+    const ShearWaveSpeed speed = shear_wave_speed(modes);
+    EXPECT_NEAR(speed.u_s, kTrueSpeed, 0.05 * kTrueSpeed) << "realisation " << realisation;
+    EXPECT_NEAR(speed.u_s, kTrueSpeed, 3.0 * speed.standard_error) << "realisation " << realisation;
+    fitted.push_back(speed.u_s);
+    peaked.push_back(peak_speed(modes));
+  }
+  const auto [fitted_low, fitted_high] = std::minmax_element(fitted.begin(), fitted.end());
+  const auto [peak_low, peak_high] = std::minmax_element(peaked.begin(), peaked.end());
+  std::cout << "fit: " << *fitted_low << " .. " << *fitted_high << ", peak: " << *peak_low << " .. "
+            << *peak_high << "\n";
+  // The case is a hard one: the peak estimates spread over more than 10 % of u_s ...
+  EXPECT_GT(*peak_high - *peak_low, 0.10 * kTrueSpeed);
+  // ... while the fitted ones stay within a third of that.
+  EXPECT_LT(*fitted_high - *fitted_low, (*peak_high - *peak_low) / 3.0);
+}
+
+TEST(ShearWaveSpeed, LinearPartEndsAtTheFirstKThatBends) {
+  std::vector<TransverseCurrentMode> modes(4);
+  const std::array<double, 4> ratio = {0.30, 0.29, 0.24, 0.30};  // n = 3 bends: stop there
+  for (int i = 0; i < 4; ++i) {
+    modes[i].n = i + 1;
+    modes[i].k = 0.1 * (i + 1);
+    DampedOscillation oscillation;
+    oscillation.omega = ratio[i] * modes[i].k;
+    oscillation.omega_error = 0.0002 * (i + 1);
+    modes[i].oscillation = oscillation;
+  }
+  const ShearWaveSpeed speed = shear_wave_speed(modes);
+  EXPECT_EQ(speed.n, (std::vector<int>{1, 2}));
+  // Weighted: (0.1 * 0.03 / 4e-8 + 0.2 * 0.058 / 16e-8) / (0.01 / 4e-8 + 0.04 / 16e-8).
+  const double slope = (0.003 / 4e-8 + 0.0116 / 16e-8) / (0.01 / 4e-8 + 0.04 / 16e-8);
+  EXPECT_NEAR(speed.u_s, slope, 1e-12);
+  // chi^2 over one degree of freedom exceeds 1: the error 1 / sqrt(sum k^2 / sigma^2) =
+  // 1 / sqrt(0.5e6) is scaled up by sqrt(chi^2). No replicates: no jackknife.
+  const double chi2 =
+      std::pow(0.03 - 0.1 * slope, 2) / 4e-8 + std::pow(0.058 - 0.2 * slope, 2) / 16e-8;
+  EXPECT_GT(chi2, 1.0);
+  EXPECT_NEAR(speed.reduced_chi_squared, chi2, 1e-9 * chi2);
+  EXPECT_NEAR(speed.standard_error, std::sqrt(chi2 / 0.5e6), 1e-12);
+  EXPECT_EQ(speed.replicates, 0u);
+  DispersionOptions no_tolerance;
+  no_tolerance.linear_tolerance = 0.0;
+  EXPECT_THROW(shear_wave_speed(modes, no_tolerance), std::invalid_argument);
+  for (auto& mode : modes) mode.oscillation.reset();
+  EXPECT_THROW(shear_wave_speed(modes), std::invalid_argument);
 }
 
 TEST(ShearWaveSpeed, TransitTimeIsTwoHeightsOverSpeed) {
