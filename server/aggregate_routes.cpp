@@ -461,7 +461,8 @@ std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
 
 struct ShearWaveEstimate {
   std::int64_t seeds = 0;
-  std::optional<double> u_s, u_s_error, t_s, G, u_s_from_G;
+  std::optional<double> u_s, u_s_error, t_s, t_s_error, G, u_s_from_G;
+  std::vector<double> k_used;  // the linear part of the dispersion the slope rests on
 };
 
 // Height of the doubly periodic box of a shear-wave packing: the walled cell's L_y plus
@@ -503,24 +504,33 @@ ShearWaveEstimate shear_wave_of(Store& store, const PointSummary& point) {
     const an::ShearWaveSpeed speed = an::shear_wave_speed(modes);
     estimate.u_s = speed.u_s;
     estimate.u_s_error = speed.standard_error;
+    estimate.k_used = speed.k;
     estimate.t_s = an::shear_wave_transit_time(spec.L_y, speed.u_s);
+    estimate.t_s_error = *estimate.t_s * speed.standard_error / speed.u_s;
   } catch (const std::invalid_argument&) {
   }
   return estimate;
 }
 
-// t_s for a point of the shear cell: from the shear-wave point of the same phi, L_y and
-// aspect with most seeds (nullopt when there is none or it has no u_s yet).
+// t_s for a point of the shear cell: from the shear-wave point of the same phi and L_y
+// with most seeds, of any aspect (a shear-wave box may be longer in x than the sheared
+// cell so that more k fall in the linear part; u_s is the packing's, not the box's);
+// between equal seeds the longer box. nullopt when there is none or it has no u_s yet.
 std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummary>& all,
                                      const json& values) {
   const PointSummary* best = nullptr;
   for (const auto& point : all) {
     if (point.spec.value("protocol", "shear") != "shear_wave") continue;
     bool same = true;
-    for (const char* key : {"phi", "L_y", "aspect"}) {
+    for (const char* key : {"phi", "L_y"}) {
       same = same && compared_value(point.spec.at(key)) == compared_value(values.at(key));
     }
-    if (same && (!best || point.with_samples > best->with_samples)) best = &point;
+    if (!same) continue;
+    const bool more =
+        !best || point.with_samples > best->with_samples ||
+        (point.with_samples == best->with_samples &&
+         point.spec.at("aspect").get<double>() > best->spec.at("aspect").get<double>());
+    if (more) best = &point;
   }
   if (!best) return std::nullopt;
   return shear_wave_of(store, *best).t_s;
@@ -1169,8 +1179,8 @@ Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
   if (points.empty()) no_match(wanted, {});
   Answer answer;
   answer.body["rows"] = json::array();
-  answer.header = {"phi", "L_y", "seeds", "in_progress", "u_s", "u_s_error", "t_s", "G",
-                   "u_s_from_G"};
+  answer.header = {"phi", "L_y", "seeds",      "in_progress", "u_s",       "u_s_error",
+                   "t_s", "G",   "u_s_from_G", "aspect",      "t_s_error", "k_used"};
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
@@ -1184,7 +1194,10 @@ Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
                   {"u_s_error", number(estimate.u_s_error)},
                   {"t_s", number(estimate.t_s)},
                   {"G", number(estimate.G)},
-                  {"u_s_from_G", number(estimate.u_s_from_G)}};
+                  {"u_s_from_G", number(estimate.u_s_from_G)},
+                  {"aspect", point.spec.at("aspect")},
+                  {"t_s_error", number(estimate.t_s_error)},
+                  {"k_used", estimate.k_used}};
     std::vector<json> row;
     for (const auto& column : answer.header) row.push_back(entry.at(column));
     answer.rows.push_back(std::move(row));

@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <map>
+#include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -12,7 +15,9 @@
 #include "analysis/ensemble.hpp"
 #include "analysis/nonlinearity.hpp"
 #include "analysis/power_law_fit.hpp"
+#include "analysis/shear_wave.hpp"
 #include "json/spec_json.hpp"
+#include "packing.hpp"
 #include "server_test_support.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -118,9 +123,13 @@ class AggregateTest : public ::testing::Test {
 TEST_F(AggregateTest, IncrementalSumsEqualTheEnsembleRecomputedFromSamples) {
   store->submit_sweep(relaxation_sweep({0.2, 0.4}, 3));
   run_jobs();
-  const json profiles = get("curves/profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                                {"bin_height", "2"}, {"sample_interval", "1"},
-                                                {"u", "0.4"}, {"times", "5,50,100"}});
+  const json profiles = get("curves/profiles", {{"phi", "0.85"},
+                                                {"L_y", "8"},
+                                                {"aspect", "1"},
+                                                {"bin_height", "2"},
+                                                {"sample_interval", "1"},
+                                                {"u", "0.4"},
+                                                {"times", "5,50,100"}});
   const auto ensemble = analysis::ensemble_average(samples_of(0.4));
   ASSERT_EQ(profiles["curves"].size(), 3u);
   EXPECT_EQ(profiles["seeds"], 3);
@@ -159,9 +168,13 @@ TEST_F(AggregateTest, RebuildEqualsLiveAndLiveCountsSeedsPerIndex) {
     EXPECT_FALSE(point["spec"].contains("seed"));
     EXPECT_FALSE(point["spec"].contains("t_end"));
   }
-  const json profiles = get("curves/profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                                {"bin_height", "2"}, {"sample_interval", "1"},
-                                                {"u", "0.2"}, {"times", "1000"}});
+  const json profiles = get("curves/profiles", {{"phi", "0.85"},
+                                                {"L_y", "8"},
+                                                {"aspect", "1"},
+                                                {"bin_height", "2"},
+                                                {"sample_interval", "1"},
+                                                {"u", "0.2"},
+                                                {"times", "1000"}});
   EXPECT_DOUBLE_EQ(profiles["curves"][0]["time"].get<double>(), 40.0);  // nearest stored
   EXPECT_TRUE(profiles["in_progress"].get<bool>());
 }
@@ -170,8 +183,11 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
   const std::vector<double> us = {0.1, 0.2, 0.4, 0.8};
   store->submit_sweep(relaxation_sweep(us, 4));
   run_jobs();
-  const QueryParams query = {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                             {"bin_height", "2"}, {"sample_interval", "1"}};
+  const QueryParams query = {{"phi", "0.85"},
+                             {"L_y", "8"},
+                             {"aspect", "1"},
+                             {"bin_height", "2"},
+                             {"sample_interval", "1"}};
   const json table = get("tables/tl", query);
   ASSERT_EQ(table["rows"].size(), us.size());
   EXPECT_TRUE(table["t_s"].is_null());
@@ -224,7 +240,8 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
   const json curves = get("curves/nonlinearity", query);
   ASSERT_EQ(curves["series"].size(), us.size());
   for (std::size_t i = 0; i < us.size(); ++i) {
-    EXPECT_DOUBLE_EQ(curves["series"][i]["t_l"].get<double>(), table["rows"][i]["t_l"].get<double>());
+    EXPECT_DOUBLE_EQ(curves["series"][i]["t_l"].get<double>(),
+                     table["rows"][i]["t_l"].get<double>());
     EXPECT_EQ(curves["series"][i]["time"].size(), 100u);
   }
 }
@@ -232,19 +249,25 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
 TEST_F(AggregateTest, SteadyStressIsThePerSeedTimeAverageOverTheSecondHalf) {
   store->submit_sweep(relaxation_sweep({0.2, 0.4}, 3));
   run_jobs();
-  const json table = get("tables/stress", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                           {"bin_height", "2"}, {"sample_interval", "1"}});
+  const json table = get("tables/stress", {{"phi", "0.85"},
+                                           {"L_y", "8"},
+                                           {"aspect", "1"},
+                                           {"bin_height", "2"},
+                                           {"sample_interval", "1"}});
   ASSERT_EQ(table["rows"].size(), 2u);
   EXPECT_TRUE(table["sigma_0"].is_null());
-  const auto offline = analysis::time_average_scalar(samples_of(0.4), analysis::ScalarQuantity::ShearStress,
-                                                     analysis::TimeWindow{50.0, 100.0});
+  const auto offline = analysis::time_average_scalar(
+      samples_of(0.4), analysis::ScalarQuantity::ShearStress, analysis::TimeWindow{50.0, 100.0});
   EXPECT_NEAR(table["rows"][1]["stress"].get<double>(), offline.mean, 1e-12 * offline.mean);
   EXPECT_NEAR(table["rows"][1]["stress_error"].get<double>(), offline.standard_error,
               1e-6 * offline.standard_error);
   EXPECT_EQ(table["rows"][1]["seeds"], 3);
 
-  const json delta = get("tables/delta_t", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                            {"bin_height", "2"}, {"sample_interval", "1"},
+  const json delta = get("tables/delta_t", {{"phi", "0.85"},
+                                            {"L_y", "8"},
+                                            {"aspect", "1"},
+                                            {"bin_height", "2"},
+                                            {"sample_interval", "1"},
                                             {"u", "0.2"}});
   // 4 bins cannot leave 1 out and average 2 at each wall: no Delta T, but a row.
   ASSERT_EQ(delta["rows"].size(), 1u);
@@ -254,9 +277,12 @@ TEST_F(AggregateTest, SteadyStressIsThePerSeedTimeAverageOverTheSecondHalf) {
 TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) {
   store->submit_sweep(relaxation_sweep({0.2, 0.4}, 3));
   run_jobs();
-  const json curves = get("curves/steady_profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                                    {"bin_height", "2"}, {"sample_interval", "1"},
-                                                    {"vary", "u"}});
+  const json curves = get("curves/steady_profiles", {{"phi", "0.85"},
+                                                     {"L_y", "8"},
+                                                     {"aspect", "1"},
+                                                     {"bin_height", "2"},
+                                                     {"sample_interval", "1"},
+                                                     {"vary", "u"}});
   ASSERT_EQ(curves["curves"].size(), 2u);
   const json& curve = curves["curves"][1];
   EXPECT_DOUBLE_EQ(curve["u"].get<double>(), 0.4);
@@ -264,9 +290,10 @@ TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) 
   // Offline: each seed's time average over t in [50, 100], then the mean over seeds.
   const auto seeds = samples_of(0.4);
   const analysis::TimeWindow second_half{50.0, 100.0};
-  const auto v_x = analysis::time_average_profile(seeds, analysis::ProfileQuantity::VelocityX, second_half);
-  const auto dvy2 =
-      analysis::time_average_profile(seeds, analysis::ProfileQuantity::VelocityFluctuation, second_half);
+  const auto v_x =
+      analysis::time_average_profile(seeds, analysis::ProfileQuantity::VelocityX, second_half);
+  const auto dvy2 = analysis::time_average_profile(
+      seeds, analysis::ProfileQuantity::VelocityFluctuation, second_half);
   ASSERT_EQ(curve["v_x_over_u"].size(), v_x.mean.size());
   for (std::size_t b = 0; b < v_x.mean.size(); ++b) {
     EXPECT_NEAR(curve["v_x_over_u"][b].get<double>(), v_x.mean[b] / 0.4, 1e-12) << "bin " << b;
@@ -274,10 +301,14 @@ TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) 
         << "bin " << b;
     EXPECT_NEAR(curve["dvy2"][b].get<double>(), dvy2.mean[b], 1e-12 * dvy2.mean[b]) << "bin " << b;
   }
-  const AggregateResponse csv = answer_aggregate(
-      *store, "curves/steady_profiles",
-      {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}, {"sample_interval", "1"},
-       {"vary", "u"}, {"format", "csv"}});
+  const AggregateResponse csv = answer_aggregate(*store, "curves/steady_profiles",
+                                                 {{"phi", "0.85"},
+                                                  {"L_y", "8"},
+                                                  {"aspect", "1"},
+                                                  {"bin_height", "2"},
+                                                  {"sample_interval", "1"},
+                                                  {"vary", "u"},
+                                                  {"format", "csv"}});
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
             "u,seeds,y_over_L_y,v_x_over_u,v_x_over_u_error,phi,phi_error,dvy2,dvy2_error");
 }
@@ -309,7 +340,8 @@ TEST_F(AggregateTest, ASeedRunTwiceCountsOnce) {
   for (const auto& [seed, run] : distinct) seeds.push_back(run);
   const auto ensemble = analysis::ensemble_average(seeds);
 
-  const QueryParams point = {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"},
+  const QueryParams point = {{"phi", "0.85"},          {"L_y", "8"},
+                             {"aspect", "1"},          {"bin_height", "2"},
                              {"sample_interval", "1"}, {"u", "0.4"}};
   QueryParams at = point;
   at.emplace("times", "10,80");
@@ -385,17 +417,104 @@ TEST_F(AggregateTest, QueriesThatMatchNothingAre404AndBadKeysAre400) {
 TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
   store->submit_sweep(relaxation_sweep({0.2, 0.4, 0.8}, 2));
   run_jobs();
-  const AggregateResponse csv = answer_aggregate(
-      *store, "tables/tl",
-      {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"},
-       {"sample_interval", "1"}, {"format", "csv"}});
+  const AggregateResponse csv = answer_aggregate(*store, "tables/tl",
+                                                 {{"phi", "0.85"},
+                                                  {"L_y", "8"},
+                                                  {"aspect", "1"},
+                                                  {"bin_height", "2"},
+                                                  {"sample_interval", "1"},
+                                                  {"format", "csv"}});
   EXPECT_EQ(csv.content_type, "text/csv");
-  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
-            "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-            "noise_floor,resolved,reference_drift");
+  EXPECT_EQ(
+      csv.body.substr(0, csv.body.find('\n')),
+      "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
+      "noise_floor,resolved,reference_drift");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   const AggregateResponse points = answer_aggregate(*store, "points", {{"format", "csv"}});
   EXPECT_EQ(points.body.substr(0, 31), "key,seeds,completed,in_progress");
+}
+
+// Shear-wave jobs whose transverse currents carry, for each k_n, a damped line travelling
+// each way at omega = 0.3 k_n (complex Ornstein-Uhlenbeck, gamma = 0.1 omega): the route
+// gives the u_s of the analysis library from the same currents, with the k it used, and
+// a shear point of another aspect takes its t_s from it.
+TEST_F(AggregateTest, ShearWaveTableIsTheAnalysisOfTheStoredCurrents) {
+  store->submit_sweep(json{{"name", "waves"},
+                           {"base",
+                            {{"protocol", "shear_wave"},
+                             {"phi", 0.85},
+                             {"L_y", 8.0},
+                             {"aspect", 2.0},
+                             {"bin_height", 2.0},
+                             {"t_end", 400.0},
+                             {"sample_interval", 1.0}}},
+                           {"seeds", 4}});
+  const double L_x = 16.0, u_s = 0.3;
+  std::vector<std::vector<std::vector<double>>> currents;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0.0, std::sqrt(0.5));
+  while (const auto lease = store->lease("test:1")) {
+    std::vector<std::vector<double>> series(400, std::vector<double>(2 * kShearWaveModes, 0.0));
+    for (int n = 1; n <= kShearWaveModes; ++n) {
+      const double omega = u_s * 2.0 * std::numbers::pi * n / L_x, gamma = 0.1 * omega;
+      for (double direction : {1.0, -1.0}) {
+        const auto step = std::exp(std::complex<double>(-gamma, direction * omega));
+        const double kick = std::sqrt(1.0 - std::exp(-2.0 * gamma));
+        std::complex<double> z(gauss(rng), gauss(rng));
+        for (auto& frame : series) {
+          frame[2 * (n - 1)] += z.real();
+          frame[2 * (n - 1) + 1] += z.imag();
+          z = step * z + kick * std::complex<double>(gauss(rng), gauss(rng));
+        }
+      }
+    }
+    for (std::uint64_t first = 0; first < 400; first += 50) {
+      json batch = json::array();
+      for (std::uint64_t i = first; i < first + 50; ++i) {
+        Sample sample = relaxing_sample(0.1, 1, i);
+        sample.transverse_current = series[i];
+        sample.shear_modulus = 0.09;
+        batch.push_back(sample_to_json(sample));
+      }
+      store->store_samples(lease->job_id, lease->attempt, batch);
+    }
+    store->complete(lease->job_id, lease->attempt);
+    currents.push_back(std::move(series));
+  }
+  ASSERT_EQ(currents.size(), 4u);
+
+  const json table = get("tables/ts", {{"phi", "0.85"}});
+  ASSERT_EQ(table["rows"].size(), 1u);
+  const json& row = table["rows"][0];
+  const std::size_t particles = particle_count(0.85, L_x, 8.0 + 2.0 * kWallThickness);
+  const analysis::ShearWaveSpeed offline = analysis::shear_wave_speed(
+      analysis::transverse_current_spectra_from_currents(currents, particles, 1.0, L_x));
+  EXPECT_EQ(row["seeds"], 4);
+  EXPECT_DOUBLE_EQ(row["aspect"].get<double>(), 2.0);
+  EXPECT_NEAR(row["u_s"].get<double>(), offline.u_s, 1e-12);
+  EXPECT_NEAR(row["u_s"].get<double>(), u_s, 0.05 * u_s);
+  EXPECT_NEAR(row["u_s_error"].get<double>(), offline.standard_error, 1e-12);
+  EXPECT_EQ(row["k_used"].get<std::vector<double>>(), offline.k);
+  const double t_s = 2.0 * 8.0 / offline.u_s;
+  EXPECT_NEAR(row["t_s"].get<double>(), t_s, 1e-9 * t_s);
+  EXPECT_NEAR(row["t_s_error"].get<double>(), t_s * offline.standard_error / offline.u_s, 1e-9);
+  const double rho = static_cast<double>(particles) / (L_x * (8.0 + 2.0 * kWallThickness));
+  EXPECT_NEAR(row["u_s_from_G"].get<double>(), std::sqrt(0.09 / rho), 1e-12);
+
+  const AggregateResponse csv =
+      answer_aggregate(*store, "tables/ts", {{"phi", "0.85"}, {"format", "csv"}});
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "phi,L_y,seeds,in_progress,u_s,u_s_error,t_s,G,u_s_from_G,aspect,t_s_error,k_used");
+
+  // A shear cell of aspect 1 at the same phi and L_y takes this t_s.
+  store->submit_sweep(relaxation_sweep({0.1, 0.2, 0.4}, 1));
+  run_jobs();
+  const json tl = get("tables/tl", {{"phi", "0.85"},
+                                    {"L_y", "8"},
+                                    {"aspect", "1"},
+                                    {"bin_height", "2"},
+                                    {"sample_interval", "1"}});
+  EXPECT_NEAR(tl["t_s"].get<double>(), t_s, 1e-9 * t_s);
 }
 
 TEST(AggregateQuery, UnspecifiedKeysTakeTheSpecDefaults) {
