@@ -83,5 +83,24 @@ TEST(FitLine, ThroughOriginGivesTheSlope) {
   EXPECT_THROW(fit_line_through_origin({0.0}, {1.0}), std::invalid_argument);
 }
 
+TEST(FitLine, ThroughOriginWeightsEachPointByItsWeight) {
+  // slope = sum w x y / sum w x^2 = (1 * 1 * 1 + 4 * 2 * 3) / (1 + 4 * 4) = 25 / 17.
+  const LinearFit fit = fit_line_through_origin({1.0, 2.0}, {1.0, 3.0}, {1.0, 4.0});
+  EXPECT_NEAR(fit.slope, 25.0 / 17.0, 1e-14);
+  const double s = 25.0 / 17.0;
+  const double rss = (1.0 - s) * (1.0 - s) + 4.0 * (3.0 - 2.0 * s) * (3.0 - 2.0 * s);
+  EXPECT_NEAR(fit.residual_sum_of_squares, rss, 1e-14);
+  EXPECT_NEAR(fit.slope_error, std::sqrt(rss / 1.0 / 17.0), 1e-14);
+  EXPECT_THROW(fit_line_through_origin({1.0, 2.0}, {1.0, 3.0}, {1.0, -1.0}), std::invalid_argument);
+  EXPECT_THROW(fit_line_through_origin({1.0, 2.0}, {1.0, 3.0}, {1.0}), std::invalid_argument);
+}
+
+TEST(Jackknife, ErrorOfTheMeanFromLeaveOneOutMeans) {
+  // Leave-one-out means of {1, 2, 3, 6}: 11/3, 10/3, 3, 2; their jackknife error equals
+  // the ordinary standard error of the mean, sqrt(14 / 3 / 4).
+  EXPECT_NEAR(jackknife_error({11.0 / 3.0, 10.0 / 3.0, 3.0, 2.0}), std::sqrt(14.0 / 12.0), 1e-14);
+  EXPECT_TRUE(std::isnan(jackknife_error({1.0})));
+}
+
 }  // namespace
 }  // namespace shearflow::analysis
