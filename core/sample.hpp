@@ -37,4 +37,11 @@ struct Sample {
   double shear_modulus = 0.0;
 };
 
+// The middle of the averaging window of a sample stamped at its end (Sample::time), the
+// time the served time averages are attributed to (docs/API.md); the stored samples
+// and checkpoints keep the end stamp.
+inline double averaging_midpoint(double end_time, double sample_interval) {
+  return end_time - 0.5 * sample_interval;
+}
+
 }  // namespace shearflow

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -10,6 +11,8 @@
 namespace shearflow::analysis {
 
 namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // v_x of every seed of one run on a common index grid, for fast resampled averages.
 struct SeedGrid {
@@ -50,7 +53,8 @@ SeedGrid make_grid(const std::vector<std::vector<Sample>>& seeds) {
   return grid;
 }
 
-// t_l of the ensemble of the chosen seeds (indices may repeat).
+// t_l of the ensemble of the chosen seeds (indices may repeat); nullopt also when it
+// fails the reference-window check (linearization_checks).
 std::optional<double> t_l_of(const SeedGrid& grid, const std::vector<std::size_t>& chosen,
                              const NonlinearityOptions& nonlinearity, double threshold) {
   const std::size_t positions = grid.time.size();
@@ -75,7 +79,12 @@ std::optional<double> t_l_of(const SeedGrid& grid, const std::vector<std::size_t
     mean.push_back(std::move(profile));
   }
   if (time.empty()) return std::nullopt;
-  return linearization_time(degree_of_nonlinearity(time, mean, nonlinearity), threshold);
+  const NonlinearityCurve curve = degree_of_nonlinearity(time, mean, nonlinearity);
+  const auto t_l = linearization_time(curve, threshold);
+  if (t_l && !linearization_checks(t_l, kNaN, kNaN, curve.reference_window, threshold).empty()) {
+    return std::nullopt;  // measured against a reference that still evolves
+  }
+  return t_l;
 }
 
 double spread(const std::vector<double>& values) {

@@ -33,7 +33,9 @@ struct LinearizationTableOptions {
 struct LinearizationRow {
   double u = 0.0;
   std::size_t seeds = 0;
-  std::optional<double> t_l;      // from the ensemble of all seeds; nullopt: not reached
+  // From the ensemble of all seeds; nullopt: not reached, or too near its reference
+  // window to be resolved (Unresolved::ReferenceWindow: the reference still evolves).
+  std::optional<double> t_l;
   double t_l_error = 0.0;         // bootstrap standard deviation (NaN if < 2 resamples reached)
   double reached_fraction = 0.0;  // share of resamples in which t_l was reached
 };

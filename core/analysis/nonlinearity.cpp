@@ -54,6 +54,17 @@ double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<doubl
   });
 }
 
+double mean_signed_nonlinearity(const std::vector<double>& v_x,
+                                const std::vector<double>& reference, std::size_t excluded_bins) {
+  if (v_x.size() != reference.size()) {
+    throw std::invalid_argument("mean_signed_nonlinearity: profile has " +
+                                std::to_string(v_x.size()) + " bins, reference " +
+                                std::to_string(reference.size()));
+  }
+  return mean_over_central_bins(reference, excluded_bins, "mean_signed_nonlinearity",
+                                [&](std::size_t b) { return 1.0 - v_x[b] / reference[b]; });
+}
+
 double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
                                 std::size_t excluded_bins) {
   if (reference.size() != error.size()) {
@@ -129,18 +140,23 @@ NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
   }
 
   curve.time = time;
-  curve.delta.reserve(time.size());
-  for (const auto& profile : mean_v_x) {
-    curve.delta.push_back(mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
-  }
-  if (options.smoothing > 0.0) {
-    curve.smoothed_delta.reserve(time.size());
-    for (const auto& profile : smooth_in_log_time(time, mean_v_x, options.smoothing)) {
-      curve.smoothed_delta.push_back(
-          mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
+  const auto measure = [&](const std::vector<std::vector<double>>& profiles,
+                           std::vector<double>& delta, std::vector<double>& signed_delta) {
+    delta.reserve(profiles.size());
+    signed_delta.reserve(profiles.size());
+    for (const auto& profile : profiles) {
+      delta.push_back(mean_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
+      signed_delta.push_back(
+          mean_signed_nonlinearity(profile, curve.reference_v_x, options.excluded_bins));
     }
+  };
+  measure(mean_v_x, curve.delta, curve.signed_delta);
+  if (options.smoothing > 0.0) {
+    measure(smooth_in_log_time(time, mean_v_x, options.smoothing), curve.smoothed_delta,
+            curve.smoothed_signed_delta);
   } else {
     curve.smoothed_delta = curve.delta;
+    curve.smoothed_signed_delta = curve.signed_delta;
   }
   return curve;
 }
@@ -172,10 +188,55 @@ std::optional<double> linearization_time(const std::vector<double>& time,
 }
 
 std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold) {
-  const auto t_l = linearization_time(
+  return linearization_time(
       curve.time, curve.smoothed_delta.empty() ? curve.delta : curve.smoothed_delta, threshold);
-  if (t_l && *t_l >= curve.reference_window.t_start) return std::nullopt;
-  return t_l;
+}
+
+const char* unresolved_name(Unresolved reason) {
+  switch (reason) {
+    case Unresolved::NoiseFloor:
+      return "noise_floor";
+    case Unresolved::ReferenceDrift:
+      return "reference_drift";
+    case Unresolved::ReferenceWindow:
+      return "reference_window";
+  }
+  return "unknown";
+}
+
+std::vector<Unresolved> linearization_checks(std::optional<double> t_l, double noise_floor,
+                                             double reference_drift,
+                                             const std::optional<TimeWindow>& reference_window,
+                                             double threshold) {
+  const auto too_large = [&](double x) { return !std::isnan(x) && !(x < 0.5 * threshold); };
+  std::vector<Unresolved> reasons;
+  if (too_large(noise_floor)) reasons.push_back(Unresolved::NoiseFloor);
+  if (too_large(reference_drift)) reasons.push_back(Unresolved::ReferenceDrift);
+  if (t_l && reference_window && !(kReferenceSeparation * *t_l <= reference_window->t_start)) {
+    reasons.push_back(Unresolved::ReferenceWindow);
+  }
+  return reasons;
+}
+
+std::optional<double> last_sample_for_reference(double t_l, double t_first, double spacing,
+                                                double reference_fraction) {
+  if (!(spacing > 0.0)) {
+    throw std::invalid_argument("last_sample_for_reference: spacing must be positive, got " +
+                                std::to_string(spacing));
+  }
+  if (!(reference_fraction > 0.0 && reference_fraction < 1.0)) return std::nullopt;
+  // The window of n samples starts at sample n - ceil(fraction n), which grows by 0 or 1
+  // with n: the first n whose start index reaches `wanted` is the answer.
+  const double wanted =
+      std::max(0.0, std::ceil((kReferenceSeparation * t_l - t_first) / spacing - 1e-9));
+  auto n = static_cast<std::size_t>(wanted) + 1;
+  const auto start = [&](std::size_t samples) {
+    const auto keep =
+        static_cast<std::size_t>(std::ceil(reference_fraction * static_cast<double>(samples)));
+    return static_cast<double>(samples - std::max<std::size_t>(keep, 1));
+  };
+  while (start(n) < wanted) ++n;
+  return t_first + spacing * static_cast<double>(n - 1);
 }
 
 std::vector<std::vector<double>> smooth_in_log_time(const std::vector<double>& time,

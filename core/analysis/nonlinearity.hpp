@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "analysis/ensemble.hpp"
@@ -42,8 +43,13 @@ struct NonlinearityOptions {
 // <Delta(t)>_y against t, with what it was measured against.
 struct NonlinearityCurve {
   std::vector<double> time;
-  std::vector<double> delta;       // <Delta(t)>_y
+  std::vector<double> delta;           // <Delta(t)>_y of each sample's ensemble profile
   std::vector<double> smoothed_delta;  // <Delta>_y of the profiles smoothed in log time
+  // The signed mean of 1 - v_x / <v_x>_t over the same bins (mean_signed_nonlinearity):
+  // > 0 below the reference, < 0 above; a profile jumping above and below it alternates
+  // in sign while delta stays large. Raw and of the smoothed profiles.
+  std::vector<double> signed_delta;
+  std::vector<double> smoothed_signed_delta;
   std::vector<std::size_t> seeds;  // seeds behind <v_x(y,t)> at each time
   TimeWindow reference_window;
   std::vector<double> reference_v_x;  // <v_x(y)>_t per bin
@@ -59,6 +65,12 @@ struct NonlinearityCurve {
 // Throws std::invalid_argument when the lengths differ or no central bin is left.
 double mean_nonlinearity(const std::vector<double>& v_x, const std::vector<double>& reference,
                          std::size_t excluded_bins);
+
+// The signed counterpart: mean over the same bins of 1 - v_x(y) / reference(y). Its
+// magnitude is at most mean_nonlinearity's; they are equal when the profile lies on one
+// side of the reference in every bin. Throws as mean_nonlinearity.
+double mean_signed_nonlinearity(const std::vector<double>& v_x,
+                                const std::vector<double>& reference, std::size_t excluded_bins);
 
 // The noise floor of <Delta>_y: its expected value for a linear profile measured with
 // per-bin standard errors `error` against `reference`, mean over the central bins of
@@ -87,11 +99,44 @@ std::optional<double> linearization_time(const std::vector<double>& time,
                                          const std::vector<double>& delta, double threshold = 0.05);
 // From a curve, read from its smoothed_delta (see NonlinearityOptions::smoothing; with
 // few seeds the raw curve's noise floor sits above the threshold at small u, and one
-// noisy late sample would push t_l to the end of the run). Also "not reached" when t_l
-// falls inside the reference window, since the reference must lie after the evolution
-// has ended (a run too short for its window, where Delta is small only because the
-// profile is compared with itself).
+// noisy late sample would push t_l to the end of the run). Whether the reference window
+// lay after the evolution had ended is judged apart: linearization_checks.
 std::optional<double> linearization_time(const NonlinearityCurve& curve, double threshold = 0.05);
+
+// The reference <v_x(y)>_t must be the profile "after the evolution has ended". A t_l
+// measured against a window that starts soon after it is measured against a profile
+// that is still changing (Delta is small there because the profile is compared with
+// itself). Rule: the window starts at least reference_separation t_l after t = 0,
+// t_l <= t_start / reference_separation; with 2, at least one t_l of the settled profile
+// lies between t_l and the window (the paper's runs go to >= 10 t_l).
+constexpr double kReferenceSeparation = 2.0;
+
+// Why a t_l is not the decay time of the profile, and so stays out of the Eq. (6) fit.
+enum class Unresolved {
+  NoiseFloor,       // noise_floor >= threshold / 2: t_l set by the noise (an upper bound)
+  ReferenceDrift,   // reference_drift >= threshold / 2: the reference itself still moves
+  ReferenceWindow,  // t_l > t_start / kReferenceSeparation (see above)
+};
+// "noise_floor", "reference_drift", "reference_window".
+const char* unresolved_name(Unresolved reason);
+
+// The checks behind one t_l. NaN noise_floor or reference_drift (not measurable, e.g.
+// one seed group or one sample in the window) passes that check; a t_l not reached
+// passes the window check (there is nothing to resolve), and so does one measured
+// against a fixed reference profile (reference_window nullopt).
+std::vector<Unresolved> linearization_checks(std::optional<double> t_l, double noise_floor,
+                                             double reference_drift,
+                                             const std::optional<TimeWindow>& reference_window,
+                                             double threshold);
+
+// For a t_l that fails the window check: the time of the last sample a run must reach
+// for late_window(times, reference_fraction) to start at or after kReferenceSeparation
+// t_l, when its samples are spaced `spacing` apart from `t_first`. Exact for that grid
+// (late_window keeps the last ceil(fraction n) of n samples); nullopt for fraction 1,
+// whose window always starts at t_first. A longer run also moves the reference and so
+// t_l itself: recheck after the rerun. Throws std::invalid_argument for spacing <= 0.
+std::optional<double> last_sample_for_reference(double t_l, double t_first, double spacing,
+                                                double reference_fraction);
 
 // Running mean in log time: each value replaced by the mean of the values whose time lies
 // within t (1 +- relative_width / 2), a window of constant width on a log-t axis (the

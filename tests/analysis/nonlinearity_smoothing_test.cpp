@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -9,6 +10,8 @@
 
 namespace shearflow::analysis {
 namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TEST(SmoothInLogTime, ConstantStaysConstantAndWidthZeroIsIdentity) {
   std::vector<double> time, values;
@@ -58,13 +61,52 @@ TEST(LinearizationTime, SmoothingIgnoresALateSingleSpike) {
   for (int b = 0; b < 26; ++b) run.v_x[1500][b] *= 0.92;  // t = 30020: Delta = 0.08
   NonlinearityOptions options;
   options.reference_window = TimeWindow{30000.0, 40000.0};
-  // Raw: the spike sits inside the reference window, so t_l counts as not reached.
-  EXPECT_FALSE(linearization_time(degree_of_nonlinearity(run.time, run.v_x, options), 0.05));
+  // Raw: the spike moves the crossing into the reference window: unresolved.
+  const NonlinearityCurve raw = degree_of_nonlinearity(run.time, run.v_x, options);
+  const auto raw_t_l = linearization_time(raw, 0.05);
+  ASSERT_TRUE(raw_t_l.has_value());
+  EXPECT_GT(*raw_t_l, 30000.0);
+  EXPECT_EQ(linearization_checks(raw_t_l, kNaN, kNaN, raw.reference_window, 0.05),
+            std::vector<Unresolved>{Unresolved::ReferenceWindow});
   options.smoothing = 0.1;
-  const auto smoothed = linearization_time(degree_of_nonlinearity(run.time, run.v_x, options), 0.05);
+  const NonlinearityCurve curve = degree_of_nonlinearity(run.time, run.v_x, options);
+  const auto smoothed = linearization_time(curve, 0.05);
   ASSERT_TRUE(smoothed.has_value());
   const double exact = 4000.0 * std::log(0.5 / 0.05);  // 9210
   EXPECT_NEAR(*smoothed, exact, 0.02 * exact);
+  EXPECT_TRUE(linearization_checks(smoothed, kNaN, kNaN, curve.reference_window, 0.05).empty());
+}
+
+// The paper's small-u profiles "jump above and below the linear profile". A profile 10 %
+// above linear at odd samples and 10 % below at even ones: every single profile is 10 %
+// off (raw <Delta>_y = 0.1, never below 0.05; the signed mean alternates +-0.1), while
+// the log-time running mean averages the excursions away (m samples: |mean| <= 0.1 / m),
+// so the smoothed <Delta>_y falls below 0.05 within a few samples and t_l is early.
+TEST(Nonlinearity, SmoothingAveragesExcursionsAboveAndBelowTowardLinear) {
+  std::vector<double> time;
+  std::vector<std::vector<double>> v_x;
+  for (int k = 1; k <= 1000; ++k) {
+    time.push_back(10.0 * k);
+    const double excursion = k % 2 == 1 ? 1.1 : 0.9;
+    std::vector<double> profile;
+    for (int b = 0; b < 26; ++b) profile.push_back((b + 0.5) / 26.0 * excursion);
+    v_x.push_back(std::move(profile));
+  }
+  NonlinearityOptions options;
+  options.smoothing = 0.3;
+  const NonlinearityCurve curve = degree_of_nonlinearity(time, v_x, options);
+  // The last 250 samples: as many above as below, the reference is the linear profile.
+  for (std::size_t k = 0; k < time.size(); ++k) {
+    EXPECT_NEAR(curve.delta[k], 0.1, 1e-12) << "t = " << time[k];
+    EXPECT_NEAR(curve.signed_delta[k], k % 2 == 0 ? -0.1 : 0.1, 1e-12) << "t = " << time[k];
+  }
+  EXPECT_FALSE(linearization_time(curve.time, curve.delta).has_value());
+  const auto t_l = linearization_time(curve);
+  ASSERT_TRUE(t_l.has_value());
+  EXPECT_LT(*t_l, 200.0);        // window of >= 3 samples from t = 70 (0.15 t >= 10)
+  const std::size_t late = 499;  // t = 5000: the window [4250, 5750] holds 151 samples
+  EXPECT_NEAR(curve.smoothed_delta[late], 0.1 / 151.0, 1e-12);
+  EXPECT_NEAR(curve.smoothed_signed_delta[late], -0.1 / 151.0, 1e-12);  // 76 above, 75 below
 }
 
 // Noise on a linear profile: <Delta>_y has a floor at the mean |noise| / ref. Averaging the

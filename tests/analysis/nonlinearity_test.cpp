@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include "analysis/ensemble.hpp"
 #include "synthetic_samples.hpp"
@@ -73,7 +76,7 @@ TEST(Nonlinearity, CallerSetsTheReferenceWindow) {
   EXPECT_THROW(degree_of_nonlinearity(ensemble_average(seeds), options), std::invalid_argument);
 }
 
-TEST(Nonlinearity, CrossingInsideTheReferenceWindowIsNotReached) {
+TEST(Nonlinearity, CrossingInsideTheReferenceWindowIsUnresolved) {
   // 10% above linear until t = 800, linear after, samples every 10 up to 1000: the
   // default window [760, 1000] holds 4 nonlinear samples, so the reference is 1.016 x
   // linear and Delta drops from 0.083 to 0.016 between t = 790 and 800, inside the window.
@@ -87,10 +90,58 @@ TEST(Nonlinearity, CrossingInsideTheReferenceWindowIsNotReached) {
   }
   const auto curve = degree_of_nonlinearity(time, v_x);
   EXPECT_NEAR(curve.reference_window.t_start, 760.0, 1e-12);
-  const auto raw = linearization_time(curve.time, curve.delta);
-  ASSERT_TRUE(raw.has_value());
-  EXPECT_GT(*raw, 790.0);
-  EXPECT_FALSE(linearization_time(curve).has_value());
+  const auto t_l = linearization_time(curve);
+  ASSERT_TRUE(t_l.has_value());
+  EXPECT_GT(*t_l, 790.0);
+  EXPECT_EQ(linearization_checks(t_l, 0.0, 0.0, curve.reference_window, 0.05),
+            std::vector<Unresolved>{Unresolved::ReferenceWindow});
+  EXPECT_STREQ(unresolved_name(Unresolved::ReferenceWindow), "reference_window");
+  // The window [760, 1000] of samples 10 apart would have to start at 2 t_l > 1580: the
+  // last 25 % of a run to the returned time (checked against late_window itself).
+  const auto last = last_sample_for_reference(*t_l, time.front(), 10.0, 0.25);
+  ASSERT_TRUE(last.has_value());
+  std::vector<double> longer;
+  for (double t = time.front(); t <= *last + 1e-9; t += 10.0) longer.push_back(t);
+  EXPECT_GE(late_window(longer, 0.25).t_start, 2.0 * *t_l);
+  longer.pop_back();
+  EXPECT_LT(late_window(longer, 0.25).t_start, 2.0 * *t_l);
+  EXPECT_FALSE(last_sample_for_reference(*t_l, time.front(), 10.0, 1.0).has_value());
+  EXPECT_THROW(last_sample_for_reference(*t_l, time.front(), 0.0, 0.25), std::invalid_argument);
+}
+
+// The same step at t = 200 of a run to 1000: t_l = 200 <= 760 / 2, the reference window
+// holds only the settled profile, and the row is resolved.
+TEST(Nonlinearity, CrossingWellBeforeTheReferenceWindowIsResolved) {
+  std::vector<double> time;
+  std::vector<std::vector<double>> v_x;
+  for (int i = 1; i <= 100; ++i) {
+    time.push_back(10.0 * i);
+    std::vector<double> profile;
+    for (int b = 0; b < 26; ++b) profile.push_back((b + 0.5) * (time.back() < 200.0 ? 1.1 : 1.0));
+    v_x.push_back(profile);
+  }
+  const auto curve = degree_of_nonlinearity(time, v_x);
+  const auto t_l = linearization_time(curve);
+  ASSERT_TRUE(t_l.has_value());
+  EXPECT_NEAR(*t_l, 195.0, 1e-9);  // Delta 0.1 at t = 190, 0 at 200
+  EXPECT_TRUE(linearization_checks(t_l, 0.0, 0.0, curve.reference_window, 0.05).empty());
+  // The other two checks, each at half the threshold; a t_l not reached has no window check.
+  EXPECT_EQ(linearization_checks(t_l, 0.025, 0.01, curve.reference_window, 0.05),
+            std::vector<Unresolved>{Unresolved::NoiseFloor});
+  EXPECT_EQ(linearization_checks(std::nullopt, 0.0, 0.03, curve.reference_window, 0.05),
+            std::vector<Unresolved>{Unresolved::ReferenceDrift});
+  EXPECT_TRUE(
+      linearization_checks(990.0, 0.0, 0.0, std::nullopt, 0.05).empty());  // fixed reference
+}
+
+TEST(MeanSignedNonlinearity, IsPositiveBelowAndNegativeAboveTheReference) {
+  const std::vector<double> reference = {0.0, 1.0, 2.0, 3.0};
+  EXPECT_NEAR(mean_signed_nonlinearity({0.0, 0.9, 1.8, 0.0}, reference, 1), 0.1, 1e-14);
+  EXPECT_NEAR(mean_signed_nonlinearity({0.0, 1.1, 2.2, 0.0}, reference, 1), -0.1, 1e-14);
+  // Above in one bin, below in the other: the signed mean cancels, |Delta| does not.
+  EXPECT_NEAR(mean_signed_nonlinearity({0.0, 1.1, 1.8, 0.0}, reference, 1), 0.0, 1e-14);
+  EXPECT_NEAR(mean_nonlinearity({0.0, 1.1, 1.8, 0.0}, reference, 1), 0.1, 1e-14);
+  EXPECT_THROW(mean_signed_nonlinearity({1.0}, reference, 1), std::invalid_argument);
 }
 
 TEST(Nonlinearity, ReferenceDriftFlagsAWindowThatIsNotSteady) {
