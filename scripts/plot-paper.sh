@@ -95,7 +95,7 @@ fi
 if fetch nonlinearity_omega "/api/v1/curves/nonlinearity?phi=0.9&u=0.0727&vary=omega&vibrated_wall=top&reference=linear&$POINT"; then
   split_by "$OUT/data/nonlinearity_omega.csv" 1
   csv=$OUT/data/nonlinearity_omega.csv
-  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated, against the linear profile'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" delta_smoothed)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
+  plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated, against the linear profile'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" smoothed_delta)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
 # Figs. 8 and 9: time-averaged <dv_y^2>, phi and v_x/u profiles, u = 0.0727, one curve

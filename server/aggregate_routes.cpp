@@ -20,6 +20,7 @@
 #include "analysis/yield_stress.hpp"
 #include "json/spec_json.hpp"
 #include "packing.hpp"
+#include "sample.hpp"
 #include "spec.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -263,6 +264,15 @@ VxSeries vx_series(const std::vector<VxGroupSums>& rows, const VxTotals& totals,
   return series;
 }
 
+// Serves a point's time averages at the middle of their averaging windows
+// (averaging_midpoint): the stored rows are stamped at the end of each sample interval.
+template <typename Rows>
+Rows at_midpoints(Rows rows, const PointSummary& point) {
+  const double interval = point.spec.at("sample_interval").get<double>();
+  for (auto& row : rows) row.time = averaging_midpoint(row.time, interval);
+  return rows;
+}
+
 VxSeries vx_series(const std::vector<VxGroupSums>& rows) {
   return vx_series(rows, vx_totals(rows), std::nullopt);
 }
@@ -337,6 +347,10 @@ struct LinearizationEstimate {
   // <Delta>_y of the reference window's second half against its first (see
   // NonlinearityCurve): near the threshold the "linear" reference itself still moves.
   double reference_drift = kNaN;
+  // Why t_l stays out of the fit (empty: resolved), and for a reference window too near
+  // t_l the run end that would resolve it (an::last_sample_for_reference).
+  std::vector<an::Unresolved> unresolved;
+  std::optional<double> t_end_needed;
   std::map<std::size_t, std::optional<double>> replicates;  // by left-out group
 };
 
@@ -362,8 +376,28 @@ std::vector<double> window_mean(const VxSeries& series, double t, double smoothi
   return mean;
 }
 
+// The checks of a row (an::linearization_checks) and the run end it would need.
+void check_linearization(LinearizationEstimate& estimate, const DeltaResult& full,
+                         const DeltaOptions& options, double sample_interval) {
+  if (!full.curve) return;
+  std::optional<an::TimeWindow> window;
+  if (!options.linear_reference) window = full.curve->reference_window;  // else a fixed reference
+  estimate.unresolved = an::linearization_checks(
+      estimate.t_l, estimate.noise_floor, estimate.reference_drift, window, options.threshold);
+  if (std::find(estimate.unresolved.begin(), estimate.unresolved.end(),
+                an::Unresolved::ReferenceWindow) == estimate.unresolved.end()) {
+    return;
+  }
+  const auto last =
+      an::last_sample_for_reference(*estimate.t_l, full.curve->time.front(), sample_interval,
+                                    options.nonlinearity.reference_fraction);
+  if (last) estimate.t_end_needed = *last + 0.5 * sample_interval;  // the end of that sample
+}
+
+// rows at the midpoints of their sample intervals (at_midpoints).
 LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
-                                       const DeltaOptions& options, double u) {
+                                       const DeltaOptions& options, double u,
+                                       double sample_interval) {
   LinearizationEstimate estimate;
   estimate.seeds = seeds_of(rows);
   const VxTotals totals = vx_totals(rows);
@@ -374,6 +408,7 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
   const std::set<std::size_t> groups = groups_present(rows);
   if (groups.size() < 2) {  // nothing to leave out
     estimate.reached_fraction = kNaN;
+    check_linearization(estimate, full, options, sample_interval);
     return estimate;
   }
   // The noise floor is read where t_l is decided: at t_l, or at the last sample.
@@ -404,6 +439,7 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
     } catch (const std::invalid_argument&) {
     }
   }
+  check_linearization(estimate, full, options, sample_interval);
   return estimate;
 }
 
@@ -425,25 +461,35 @@ std::optional<an::PowerLawFit> try_fit(const std::vector<double>& u,
   }
 }
 
-// A row's t_l enters the fit when its noise floor and its reference drift both lie
-// below half the threshold: nearer the threshold, t_l is set by the noise (an upper
-// bound) or by a reference profile that still moves, not by the decay of the profile.
-bool resolved(const LinearizationEstimate& row, double threshold) {
-  const auto below = [&](double x) { return std::isnan(x) || x < 0.5 * threshold; };
-  return below(row.noise_floor) && below(row.reference_drift);
+// A row's t_l enters the fit when it passes every check (an::linearization_checks):
+// noise floor and reference drift below half the threshold, reference window starting
+// at >= an::kReferenceSeparation t_l.
+bool resolved(const LinearizationEstimate& row) {
+  return row.unresolved.empty();
+}
+
+// The failed checks as served: their names joined by ';', null when resolved.
+json unresolved_reason(const LinearizationEstimate& row) {
+  if (row.unresolved.empty()) return nullptr;
+  std::string reason;
+  for (an::Unresolved r : row.unresolved) {
+    if (!reason.empty()) reason += ';';
+    reason += an::unresolved_name(r);
+  }
+  return reason;
 }
 
 // The fit of all seeds and its jackknife errors: replicate g leaves group g out of every
 // u (the same rows in every replicate).
 std::optional<an::PowerLawFit> fit_with_errors(const std::vector<double>& u,
                                                const std::vector<LinearizationEstimate>& rows,
-                                               double t_s, double threshold) {
+                                               double t_s) {
   std::vector<std::optional<double>> t_l;
   std::vector<bool> usable;
   std::set<std::size_t> groups;
   for (const auto& row : rows) {
     t_l.push_back(row.t_l);
-    usable.push_back(resolved(row, threshold));
+    usable.push_back(resolved(row));
     for (const auto& [g, value] : row.replicates) groups.insert(g);
   }
   auto fit = try_fit(u, t_l, usable, t_s);
@@ -718,7 +764,8 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
   const auto all = all_points(store);
   std::vector<PointSummary> storage;
   const PointSummary& point = single_point(all, query.values, storage);
-  const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
+  const auto rows = at_midpoints(
+      store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); }), point);
   const double u = point.spec.at("u").get<double>();
   const double L_y = point.spec.at("L_y").get<double>();
   const double scale = u != 0.0 ? u : 1.0;
@@ -793,13 +840,16 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
   answer.body["series"] = json::array();
   answer.header = {vary};
   if (with_wall) answer.header.push_back("vibrated_wall");
-  for (const char* column : {"seeds", "time", "delta", "delta_smoothed", "t_l"}) {
-    answer.header.push_back(column);
-  }
+  const std::vector<const char*> per_time = {"delta", "smoothed_delta", "signed_delta",
+                                             "smoothed_signed_delta"};
+  answer.header.insert(answer.header.end(), {"seeds", "time"});
+  answer.header.insert(answer.header.end(), per_time.begin(), per_time.end());
+  answer.header.insert(answer.header.end(), {"t_l", "raw_t_l"});
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
-    const auto rows = store.read([&](SqliteDatabase& db) { return read_vx_groups(db, point.key); });
+    const auto rows = at_midpoints(
+        store.read([&](SqliteDatabase& db) { return read_vx_groups(db, point.key); }), point);
     const DeltaResult delta = delta_of(vx_series(rows), options, point.spec.at("u").get<double>());
     json series = {{vary, point.spec.at(vary)}};
     if (with_wall) series["vibrated_wall"] = point.spec.at("vibrated_wall");
@@ -808,14 +858,23 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
     series["seeds"] = seeds_of(rows);
     series["in_progress"] = point.in_progress;
     series["time"] = delta.curve ? json(delta.curve->time) : json::array();
-    json values = json::array(), smoothed = json::array();
+    const auto values_of = [&](const std::vector<double>& values) {
+      json served = json::array();
+      for (double d : values) served.push_back(number(d));
+      return served;
+    };
+    for (const char* name : per_time) series[name] = json::array();
     if (delta.curve) {
-      for (double d : delta.curve->delta) values.push_back(number(d));
-      for (double d : delta.curve->smoothed_delta) smoothed.push_back(number(d));
+      series["delta"] = values_of(delta.curve->delta);
+      series["smoothed_delta"] = values_of(delta.curve->smoothed_delta);
+      series["signed_delta"] = values_of(delta.curve->signed_delta);
+      series["smoothed_signed_delta"] = values_of(delta.curve->smoothed_signed_delta);
     }
-    series["delta"] = values;
-    series["smoothed_delta"] = smoothed;
     series["t_l"] = number(delta.t_l);
+    // The same threshold on the unsmoothed per-sample curve (`delta`), for comparison.
+    series["raw_t_l"] = delta.curve ? number(an::linearization_time(
+                                          delta.curve->time, delta.curve->delta, options.threshold))
+                                    : json(nullptr);
     series["reference_window"] =
         delta.curve ? json::array({delta.curve->reference_window.t_start,
                                    delta.curve->reference_window.t_end})
@@ -825,8 +884,9 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
       for (std::size_t i = 0; i < delta.curve->time.size(); ++i) {
         std::vector<json> row = {point.spec.at(vary)};
         if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
-        row.insert(row.end(),
-                   {series["seeds"], delta.curve->time[i], values[i], smoothed[i], series["t_l"]});
+        row.insert(row.end(), {series["seeds"], delta.curve->time[i]});
+        for (const char* name : per_time) row.push_back(series[name][i]);
+        row.insert(row.end(), {series["t_l"], series["raw_t_l"]});
         answer.rows.push_back(std::move(row));
       }
     }
@@ -858,8 +918,10 @@ TlTable tl_table(Store& store, const std::vector<PointSummary>& all, const Point
     return all_rows;
   });
   for (std::size_t i = 0; i < groups.size(); ++i) {
-    table.rows.push_back(
-        linearization_of(groups[i], options, table.points[i].spec.at("u").get<double>()));
+    const PointSummary& point = table.points[i];
+    table.rows.push_back(linearization_of(at_midpoints(groups[i], point), options,
+                                          point.spec.at("u").get<double>(),
+                                          point.spec.at("sample_interval").get<double>()));
   }
   return table;
 }
@@ -883,7 +945,7 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   const double t_s_fit = t_s.value_or(0.0);
   std::vector<double> u;
   for (const auto& point : table.points) u.push_back(point.spec.at("u").get<double>());
-  const auto fit = fit_with_errors(u, table.rows, t_s_fit, options.threshold);
+  const auto fit = fit_with_errors(u, table.rows, t_s_fit);
 
   Answer answer;
   answer.body["t_s"] = number(t_s);
@@ -901,6 +963,7 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
                    "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved",
                    "reference_drift"};
+  answer.header.insert(answer.header.end(), {"unresolved_reason", "t_end_needed"});
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -914,12 +977,15 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
                         {"reached_fraction", number(row.reached_fraction)},
                         {"noise_floor", number(row.noise_floor)},
                         {"reference_drift", number(row.reference_drift)},
-                        {"resolved", resolved(row, options.threshold)}};
+                        {"resolved", resolved(row)},
+                        {"unresolved_reason", unresolved_reason(row)},
+                        {"t_end_needed", number(row.t_end_needed)}};
     auto fitted = [&](const char* key) { return fit ? fit_json.at(key) : json(nullptr); };
     answer.rows.push_back({u[i], row.seeds, entry["in_progress"], entry["t_l"], entry["t_l_error"],
                            entry["t_s"], entry["reached_fraction"], fitted("A"), fitted("beta"),
                            fitted("beta_error"), fitted("u_l"), fitted("u_l_error"),
-                           entry["noise_floor"], entry["resolved"], entry["reference_drift"]});
+                           entry["noise_floor"], entry["resolved"], entry["reference_drift"],
+                           entry["unresolved_reason"], entry["t_end_needed"]});
     answer.body["rows"].push_back(entry);
     seeds.push_back(row.seeds);
     in_progress = in_progress || table.points[i].in_progress;
@@ -939,7 +1005,8 @@ Answer tl_vary_route(Store& store, const QueryParams& params, bool& csv, const s
   answer.body["rows"] = json::array();
   answer.header = {vary};
   if (vary == "b_n") answer.header.push_back("inverse_b_n");
-  for (const char* column : {"seeds", "in_progress", "t_l", "t_l_error", "noise_floor"}) {
+  for (const char* column : {"seeds", "in_progress", "t_l", "t_l_error", "noise_floor",
+                             "reference_drift", "resolved", "unresolved_reason", "t_end_needed"}) {
     answer.header.push_back(column);
   }
   std::vector<std::int64_t> seeds;
@@ -955,11 +1022,15 @@ Answer tl_vary_route(Store& store, const QueryParams& params, bool& csv, const s
     entry["t_l"] = number(row.t_l);
     entry["t_l_error"] = number(row.t_l_error);
     entry["noise_floor"] = number(row.noise_floor);
+    entry["reference_drift"] = number(row.reference_drift);
+    entry["resolved"] = resolved(row);
+    entry["unresolved_reason"] = unresolved_reason(row);
+    entry["t_end_needed"] = number(row.t_end_needed);
     std::vector<json> csv_row;
     for (const auto& column : answer.header) csv_row.push_back(entry.at(column));
     answer.rows.push_back(std::move(csv_row));
     answer.body["rows"].push_back(std::move(entry));
-    if (row.t_l && *row.t_l > 0.0) {
+    if (resolved(row) && row.t_l && *row.t_l > 0.0) {  // as the Eq. (6) fit: resolved rows only
       x.push_back(1.0 / value);
       y.push_back(*row.t_l);
     }

@@ -16,6 +16,7 @@
 #include "analysis/power_law_fit.hpp"
 #include "cluster.hpp"
 #include "json/spec_json.hpp"
+#include "sample.hpp"
 
 namespace shearflow::testing {
 namespace {
@@ -93,12 +94,17 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
       << cluster.log_tail(a) << cluster.log_tail(b);
 
   // Offline: every job's samples over HTTP, grouped by u, in seed order.
-  std::map<double, std::vector<std::vector<Sample>>> seeds_of;
+  std::map<double, std::vector<std::vector<Sample>>> seeds_of, midpoint_seeds_of;
   std::map<double, std::vector<std::uint64_t>> seed_numbers;
   for (const json& job : cluster.jobs()) {
     const ExperimentSpec spec = spec_from_json(job.at("spec"));
     std::vector<Sample> samples;
     for (const json& sample : cluster.samples(job.at("id"))) samples.push_back(sample_from_json(sample));
+    // Delta(t) and t_l are served at the middle of each sample's averaging interval.
+    std::vector<Sample> centred = samples;
+    for (Sample& sample : centred)
+      sample.time = averaging_midpoint(sample.time, spec.sample_interval);
+    midpoint_seeds_of[spec.u].push_back(std::move(centred));
     seeds_of[spec.u].push_back(std::move(samples));
     seed_numbers[spec.u].push_back(spec.seed);
   }
@@ -122,7 +128,7 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     const json& row = table.at("rows").at(i);
     EXPECT_NEAR(row.at("u").get<double>(), u, 1e-12);
     EXPECT_EQ(row.at("seeds"), kSeeds);
-    const auto& seeds = seeds_of.at(u);
+    const auto& seeds = midpoint_seeds_of.at(u);
     const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
     const auto t_l = analysis::linearization_time(curve, kThreshold);
     expect_same(row.at("t_l"), t_l, 1e-9, "t_l at u = " + std::to_string(u));
@@ -162,7 +168,9 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     }
     const double floor = analysis::nonlinearity_noise_floor(curve.reference_v_x, error, 1);
     expect_same(row.at("noise_floor"), floor, 1e-6, "noise floor at u = " + std::to_string(u));
-    const bool resolved = floor < 0.5 * kThreshold && !(curve.reference_drift >= 0.5 * kThreshold);
+    const bool resolved = analysis::linearization_checks(t_l, floor, curve.reference_drift,
+                                                         curve.reference_window, kThreshold)
+                              .empty();
     EXPECT_EQ(row.at("resolved").get<bool>(), resolved) << "u = " << u;
     expect_same(row.at("t_l_error"), jackknife_error(replicates), 1e-6,
                 "t_l_error at u = " + std::to_string(u));

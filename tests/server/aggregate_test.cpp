@@ -13,6 +13,7 @@
 #include "analysis/nonlinearity.hpp"
 #include "analysis/power_law_fit.hpp"
 #include "json/spec_json.hpp"
+#include "sample.hpp"
 #include "server_test_support.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -110,6 +111,16 @@ class AggregateTest : public ::testing::Test {
     return seeds;
   }
 
+  // Delta(t) of the seeds of u computed offline, each sample at the middle of its
+  // interval (sample_interval 1) as the routes serve it, with the routes' defaults.
+  analysis::NonlinearityCurve offline_nonlinearity(double u) {
+    auto ensemble = analysis::ensemble_average(samples_of(u));
+    for (auto& e : ensemble) e.time = averaging_midpoint(e.time, 1.0);
+    analysis::NonlinearityOptions options;
+    options.smoothing = 0.3;
+    return analysis::degree_of_nonlinearity(ensemble, options);
+  }
+
   testing::TempDatabase file;
   testing::FakeClock clock;
   std::unique_ptr<Store> store;
@@ -127,7 +138,7 @@ TEST_F(AggregateTest, IncrementalSumsEqualTheEnsembleRecomputedFromSamples) {
   EXPECT_FALSE(profiles["in_progress"].get<bool>());
   for (const auto& curve : profiles["curves"]) {
     const auto& e = ensemble.at(curve["index"].get<std::size_t>());
-    EXPECT_DOUBLE_EQ(curve["time"].get<double>(), e.time);
+    EXPECT_DOUBLE_EQ(curve["time"].get<double>(), e.time - 0.5);  // the interval's middle
     EXPECT_EQ(curve["seeds"], 3);
     for (std::size_t b = 0; b < 4; ++b) {
       // Sums against Welford means: equal to rounding (relative 1e-12).
@@ -162,7 +173,7 @@ TEST_F(AggregateTest, RebuildEqualsLiveAndLiveCountsSeedsPerIndex) {
   const json profiles = get("curves/profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
                                                 {"bin_height", "2"}, {"sample_interval", "1"},
                                                 {"u", "0.2"}, {"times", "1000"}});
-  EXPECT_DOUBLE_EQ(profiles["curves"][0]["time"].get<double>(), 40.0);  // nearest stored
+  EXPECT_DOUBLE_EQ(profiles["curves"][0]["time"].get<double>(), 39.5);  // nearest stored
   EXPECT_TRUE(profiles["in_progress"].get<bool>());
 }
 
@@ -175,15 +186,12 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
   const json table = get("tables/tl", query);
   ASSERT_EQ(table["rows"].size(), us.size());
   EXPECT_TRUE(table["t_s"].is_null());
-  std::vector<double> offline_t_l;
+  std::vector<double> offline_t_l, fit_u, fit_t_l;
   for (std::size_t i = 0; i < us.size(); ++i) {
     const json& row = table["rows"][i];
     EXPECT_DOUBLE_EQ(row["u"].get<double>(), us[i]);
     EXPECT_EQ(row["seeds"], 4);
-    const auto seeds = samples_of(us[i]);
-    analysis::NonlinearityOptions options;
-    options.smoothing = 0.3;  // the route's defaults
-    const auto curve = analysis::degree_of_nonlinearity(analysis::ensemble_average(seeds), options);
+    const auto curve = offline_nonlinearity(us[i]);
     const auto t_l = analysis::linearization_time(curve, 0.05);
     ASSERT_TRUE(t_l.has_value());
     ASSERT_FALSE(row["t_l"].is_null());
@@ -195,13 +203,27 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
     }
     EXPECT_DOUBLE_EQ(row["reached_fraction"].get<double>(), 1.0);
     EXPECT_GT(row["t_l_error"].get<double>(), 0.0);
+    if (*t_l <= 0.5 * curve.reference_window.t_start) {
+      fit_u.push_back(us[i]);
+      fit_t_l.push_back(*t_l);
+    }
   }
-  const auto fit = analysis::fit_linearization_power_law(us, offline_t_l, 0.0);
+  // u = 0.1 (tau = 23): t_l = 51 against a reference window from t = 75.5, the last 25 %
+  // of the samples 0.5 ... 99.5: unresolved, left out of the fit, and the run would have
+  // to reach t = 2 t_l / 0.75 for the window to start at 2 t_l.
+  const json& slow = table["rows"][0];
+  EXPECT_FALSE(slow["resolved"].get<bool>());
+  EXPECT_EQ(slow["unresolved_reason"], "reference_window");
+  const double needed = *analysis::last_sample_for_reference(offline_t_l[0], 0.5, 1.0, 0.25) + 0.5;
+  EXPECT_DOUBLE_EQ(slow["t_end_needed"].get<double>(), needed);
+  EXPECT_NEAR(needed, 2.0 * offline_t_l[0] / 0.75, 2.0);  // within 2 samples of the estimate
+  ASSERT_EQ(fit_u.size(), 3u);
+  const auto fit = analysis::fit_linearization_power_law(fit_u, fit_t_l, 0.0);
   ASSERT_FALSE(table["fit"].is_null());
   EXPECT_NEAR(table["fit"]["beta"].get<double>(), fit.beta, 1e-6 * std::abs(fit.beta));
   EXPECT_NEAR(table["fit"]["u_l"].get<double>(), fit.u_l, 1e-6);
   EXPECT_EQ(table["fit"]["t_s_source"], "assumed_zero");
-  EXPECT_EQ(table["fit"]["points"], 4);
+  EXPECT_EQ(table["fit"]["points"], 3);
 
   const json with_t_s = get("tables/tl", [&] {
     QueryParams q = query;
@@ -213,20 +235,58 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
 
   // The noise floor: seeds scatter v_x by 2e-3 U(-1, 1) relative, so the floor of 4
   // seeds is about sqrt(2 / pi) 1.2e-3 / sqrt(4) = 4.6e-4 (less with a window of samples).
-  for (const auto& row : table["rows"]) {
+  for (std::size_t i = 0; i < us.size(); ++i) {
+    const json& row = table["rows"][i];
     ASSERT_TRUE(row["noise_floor"].is_number()) << row.dump();
     EXPECT_GT(row["noise_floor"].get<double>(), 0.0);
     EXPECT_LT(row["noise_floor"].get<double>(), 2e-3);
-    EXPECT_TRUE(row["resolved"].get<bool>());
+    if (i == 0) continue;
+    EXPECT_TRUE(row["resolved"].get<bool>()) << row.dump();
+    EXPECT_TRUE(row["unresolved_reason"].is_null());
+    EXPECT_TRUE(row["t_end_needed"].is_null());
   }
 
-  // The nonlinearity curves carry the same t_l.
+  // The nonlinearity curves carry the same t_l, at the same (midpoint) times.
   const json curves = get("curves/nonlinearity", query);
   ASSERT_EQ(curves["series"].size(), us.size());
   for (std::size_t i = 0; i < us.size(); ++i) {
-    EXPECT_DOUBLE_EQ(curves["series"][i]["t_l"].get<double>(), table["rows"][i]["t_l"].get<double>());
-    EXPECT_EQ(curves["series"][i]["time"].size(), 100u);
+    const json& series = curves["series"][i];
+    EXPECT_DOUBLE_EQ(series["t_l"].get<double>(), table["rows"][i]["t_l"].get<double>());
+    ASSERT_EQ(series["time"].size(), 100u);
+    EXPECT_DOUBLE_EQ(series["time"][0].get<double>(), 0.5);  // sample 0 averages t in (0, 1]
+    EXPECT_DOUBLE_EQ(series["time"][99].get<double>(), 99.5);
+    const auto curve = offline_nonlinearity(us[i]);
+    EXPECT_DOUBLE_EQ(series["reference_window"][0].get<double>(), curve.reference_window.t_start);
+    const auto raw_t_l = analysis::linearization_time(curve.time, curve.delta, 0.05);
+    ASSERT_TRUE(raw_t_l.has_value());
+    EXPECT_NEAR(series["raw_t_l"].get<double>(), *raw_t_l, 1e-9 * *raw_t_l);
+    for (std::size_t k = 0; k < curve.time.size(); k += 33) {
+      EXPECT_NEAR(series["signed_delta"][k].get<double>(), curve.signed_delta[k], 1e-12);
+      EXPECT_NEAR(series["smoothed_signed_delta"][k].get<double>(), curve.smoothed_signed_delta[k],
+                  1e-12);
+    }
+    // The profile approaches linear from below (v_x = linear (1 - bump)): signed = delta.
+    EXPECT_NEAR(series["signed_delta"][10].get<double>(), series["delta"][10].get<double>(), 1e-12);
   }
+}
+
+// tl_phi and tl_bn: the same checks on their rows; the b_n slope uses resolved rows.
+TEST_F(AggregateTest, TlAgainstAnotherKeyFlagsRowsMeasuredAgainstAMovingReference) {
+  store->submit_sweep(relaxation_sweep({0.1, 0.4}, 2));
+  run_jobs();
+  const json table = get(
+      "tables/tl_phi",
+      {{"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}, {"sample_interval", "1"}, {"u", "0.1"}});
+  ASSERT_EQ(table["rows"].size(), 1u);
+  const json& row = table["rows"][0];
+  EXPECT_FALSE(row["resolved"].get<bool>());
+  EXPECT_EQ(row["unresolved_reason"], "reference_window");
+  EXPECT_GT(row["t_end_needed"].get<double>(), 100.0);
+  const json fast = get(
+      "tables/tl_phi",
+      {{"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}, {"sample_interval", "1"}, {"u", "0.4"}});
+  EXPECT_TRUE(fast["rows"][0]["resolved"].get<bool>());
+  EXPECT_TRUE(fast["rows"][0]["t_end_needed"].is_null());
 }
 
 TEST_F(AggregateTest, SteadyStressIsThePerSeedTimeAverageOverTheSecondHalf) {
@@ -392,8 +452,28 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
   EXPECT_EQ(csv.content_type, "text/csv");
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
             "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-            "noise_floor,resolved,reference_drift");
+            "noise_floor,resolved,reference_drift,unresolved_reason,t_end_needed");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
+  // The nonlinearity curves: every CSV column is a key of the JSON series, same word.
+  const QueryParams curves = {{"phi", "0.85"},
+                              {"L_y", "8"},
+                              {"aspect", "1"},
+                              {"bin_height", "2"},
+                              {"sample_interval", "1"}};
+  QueryParams as_csv = curves;
+  as_csv.emplace("format", "csv");
+  const std::string body = answer_aggregate(*store, "curves/nonlinearity", as_csv).body;
+  const std::string header = body.substr(0, body.find('\n'));
+  EXPECT_EQ(header,
+            "u,seeds,time,delta,smoothed_delta,signed_delta,smoothed_signed_delta,t_l,raw_t_l");
+  const json series = get("curves/nonlinearity", curves)["series"][0];
+  for (std::size_t begin = 0; begin < header.size();) {
+    const std::size_t end = std::min(header.find(',', begin), header.size());
+    EXPECT_TRUE(series.contains(header.substr(begin, end - begin)))
+        << header.substr(begin, end - begin);
+    begin = end + 1;
+  }
+  EXPECT_EQ(std::count(body.begin(), body.end(), '\n'), 1 + 3 * 100);
   const AggregateResponse points = answer_aggregate(*store, "points", {{"format", "csv"}});
   EXPECT_EQ(points.body.substr(0, 31), "key,seeds,completed,in_progress");
 }
