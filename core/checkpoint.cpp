@@ -113,8 +113,13 @@ ExperimentSpec get_spec(ByteReader& in) {
   return spec;
 }
 
-// Checks the envelope and returns a reader positioned at the payload.
-std::span<const std::uint8_t> payload_of(std::span<const std::uint8_t> bytes) {
+struct Payload {
+  std::uint32_t version = 0;
+  std::span<const std::uint8_t> bytes;
+};
+
+// Checks the envelope and returns the format version and the payload.
+Payload payload_of(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < kHeaderBytes + kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated (" + std::to_string(bytes.size()) +
                                 " bytes, shorter than the header)");
@@ -126,9 +131,10 @@ std::span<const std::uint8_t> payload_of(std::span<const std::uint8_t> bytes) {
   const auto version = header.get<std::uint32_t>();
   header.get<std::uint32_t>();
   const auto payload_bytes = header.get<std::uint64_t>();
-  if (version != kCheckpointFormatVersion) {
+  if (version < kOldestCheckpointFormatVersion || version > kCheckpointFormatVersion) {
     throw std::invalid_argument("checkpoint: format version " + std::to_string(version) +
-                                " is not supported (this build reads version " +
+                                " is not supported (this build reads versions " +
+                                std::to_string(kOldestCheckpointFormatVersion) + " to " +
                                 std::to_string(kCheckpointFormatVersion) + ")");
   }
   if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
@@ -142,7 +148,7 @@ std::span<const std::uint8_t> payload_of(std::span<const std::uint8_t> bytes) {
   if (stored != fnv1a64(bytes.first(bytes.size() - kTrailerBytes))) {
     throw std::invalid_argument("checkpoint: checksum mismatch (file corrupted)");
   }
-  return bytes.subspan(kHeaderBytes, payload_bytes);
+  return {version, bytes.subspan(kHeaderBytes, payload_bytes)};
 }
 
 }  // namespace
@@ -187,6 +193,10 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
                        sums.potential_energy, sums.contacts}) {
     payload.put(value);
   }
+  for (const auto* array : {&sums.phase_count, &sums.phase_sum_theta, &sums.phase_sum_theta2,
+                            &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
+    payload.put_vector(*array);
+  }
 
   ByteWriter file;
   for (char c : kMagic) file.put(c);
@@ -200,7 +210,8 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
 }
 
 SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
-  ByteReader in(payload_of(bytes));
+  const Payload payload = payload_of(bytes);
+  ByteReader in(payload.bytes);
   SimulationState state;
   state.spec = get_spec(in);
   state.step = in.get<std::uint64_t>();
@@ -231,6 +242,21 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
                         &sums.potential_energy, &sums.contacts}) {
     *value = in.get<double>();
   }
+  const int phase_bins = vibration_phase_bins(state.spec);
+  std::vector<double>* const phase_sums[] = {&sums.phase_count,      &sums.phase_sum_theta,
+                                             &sums.phase_sum_theta2, &sums.phase_sum_vy,
+                                             &sums.phase_sum_vy2,    &sums.phase_sum_theta_vy};
+  if (payload.version >= 2) {
+    for (auto* array : phase_sums) *array = in.get_vector<double>();
+  } else {
+    const std::size_t slots = sums.count.size() * static_cast<std::size_t>(phase_bins);
+    for (auto* array : phase_sums) array->assign(slots, 0.0);
+    if (phase_bins == 1) {  // one phase bin, theta = 0: the per-bin sums themselves
+      sums.phase_count = sums.count;
+      sums.phase_sum_vy = sums.sum_vy;
+      sums.phase_sum_vy2 = sums.sum_vy2;
+    }
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
@@ -240,15 +266,23 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
                     s.role.size() == n && state.x_ref.size() == n && state.y_ref.size() == n &&
                     state.walls.rest_y.size() == n - s.count(ParticleRole::Bulk) &&
                     sums.count.size() == static_cast<std::size_t>(bins);
+  for (const auto* array : {&sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
+    consistent = consistent && array->size() == sums.count.size();
+  }
+  for (const auto* array : phase_sums) {
+    consistent = consistent && array->size() == static_cast<std::size_t>(bins) *
+                                                    static_cast<std::size_t>(phase_bins);
+  }
   for (auto role : s.role) consistent = consistent && static_cast<int>(role) <= 2;
   if (!consistent) throw std::invalid_argument("checkpoint: inconsistent array sizes");
   return state;
 }
 
 CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
-  ByteReader in(payload_of(bytes));
+  const Payload payload = payload_of(bytes);
+  ByteReader in(payload.bytes);
   CheckpointInfo info;
-  info.format_version = kCheckpointFormatVersion;
+  info.format_version = payload.version;
   info.spec = get_spec(in);
   info.step = in.get<std::uint64_t>();
   info.samples_done = in.get<std::uint64_t>();

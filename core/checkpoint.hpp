@@ -26,13 +26,20 @@ struct SimulationState {
   double shear_modulus = 0.0;        // protocol shear_wave: static G of the packing
 };
 
-// Binary checkpoint, format version 1, little-endian host layout:
+// Binary checkpoint, format version 2, little-endian host layout:
 //   "SHFLCKPT" | u32 version | u32 reserved | u64 payload bytes | payload | u64 FNV-1a-64
-// of everything before it. The payload is the state, field by field.
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+// of everything before it. The payload is the state, field by field. Version 2 appends
+// the per-phase sums of SampleSums (phase_count, phase_sum_theta, phase_sum_theta2,
+// phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy) to the payload of version 1; version 1 is still
+// read (see decode_checkpoint).
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);
-// Throws std::invalid_argument for a truncated, corrupted or unknown-version file.
+// Throws std::invalid_argument for a truncated, corrupted or unknown-version file. A
+// version 1 file has no per-phase sums: without vibration they equal the per-bin sums
+// and are rebuilt exactly; with vibration they restart empty, so the first sample after
+// the resume resolves dvy2_phase over the rest of its interval only.
 SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes);
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);

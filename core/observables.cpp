@@ -5,12 +5,53 @@
 
 namespace shearflow {
 
-void SampleSums::reset(int bins) {
+int vibration_phase_bins(const ExperimentSpec& spec) {
+  return spec.vibrated_wall == VibratedWall::None ? 1 : kVibrationPhaseBins;
+}
+
+VibrationPhase vibration_phase(double omega, double time, int phase_bins) {
+  if (phase_bins <= 1) return {};
+  const double width = 2.0 * M_PI / phase_bins;
+  double phase = std::fmod(omega * time, 2.0 * M_PI);
+  if (phase < 0.0) phase += 2.0 * M_PI;
+  const int bin = std::clamp(static_cast<int>(std::floor(phase / width)), 0, phase_bins - 1);
+  return {bin, std::clamp(phase - bin * width, 0.0, width)};
+}
+
+void SampleSums::reset(int bins, int phase_bins) {
   observations = 0;
   for (auto* array : {&count, &sum_vx, &sum_vy, &sum_vy2, &area}) array->assign(bins, 0.0);
+  for (auto* array : {&phase_count, &phase_sum_theta, &phase_sum_theta2, &phase_sum_vy,
+                      &phase_sum_vy2, &phase_sum_theta_vy}) {
+    array->assign(static_cast<std::size_t>(bins) * phase_bins, 0.0);
+  }
   stress_kinetic = stress_conservative = stress_damping = 0.0;
   wall_top = wall_bottom = 0.0;
   kinetic_energy = potential_energy = contacts = 0.0;
+}
+
+double SampleSums::phase_resolved_variance(int bin, int phase_bins) const {
+  const std::size_t first = static_cast<std::size_t>(bin) * phase_bins;
+  double total = 0.0;
+  for (int p = 0; p < phase_bins; ++p) total += phase_count[first + p];
+  if (total <= 0.0) return 0.0;
+  double variance = 0.0;
+  for (int p = 0; p < phase_bins; ++p) {
+    const std::size_t i = first + p;
+    const double n = phase_count[i];
+    if (n <= 0.0) continue;
+    const double mean_vy = phase_sum_vy[i] / n;
+    double within = phase_sum_vy2[i] / n - mean_vy * mean_vy;
+    // Least-squares line in theta: take off the part of the variance it explains.
+    const double mean_theta = phase_sum_theta[i] / n;
+    const double theta_variance = phase_sum_theta2[i] / n - mean_theta * mean_theta;
+    if (theta_variance > 1e-9 * (phase_sum_theta2[i] / n)) {
+      const double covariance = phase_sum_theta_vy[i] / n - mean_theta * mean_vy;
+      within -= covariance * covariance / theta_variance;
+    }
+    variance += (n / total) * within;
+  }
+  return std::max(0.0, variance);
 }
 
 double disk_area_below(double yc, double radius, double h) {
@@ -37,12 +78,15 @@ SampleAccumulator::SampleAccumulator(const ExperimentSpec& spec, std::size_t bul
     : spec_(spec),
       bulk_count_(bulk_count),
       bins_(spec.bin_count()),
+      phase_bins_(vibration_phase_bins(spec)),
       bin_height_(spec.L_y / spec.bin_count()) {}
 
 void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
-                            const PairObservables& pairs, double top_force,
-                            double bottom_force) const {
+                            const PairObservables& pairs, double top_force, double bottom_force,
+                            double time) const {
   ++sums.observations;
+  const VibrationPhase phase = vibration_phase(spec_.omega, time, phase_bins_);
+  const double theta = phase.offset;
   double mean_vx = 0.0, mean_vy = 0.0, sum_vxvy = 0.0, kinetic = 0.0;
   for (std::size_t i = 0; i < bulk_count_; ++i) {
     const double vx = system.vx[i], vy = system.vy[i];
@@ -52,6 +96,13 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
     sums.sum_vx[bin] += vx;
     sums.sum_vy[bin] += vy;
     sums.sum_vy2[bin] += vy * vy;
+    const std::size_t slot = static_cast<std::size_t>(bin) * phase_bins_ + phase.bin;
+    sums.phase_count[slot] += 1.0;
+    sums.phase_sum_theta[slot] += theta;
+    sums.phase_sum_theta2[slot] += theta * theta;
+    sums.phase_sum_vy[slot] += vy;
+    sums.phase_sum_vy2[slot] += vy * vy;
+    sums.phase_sum_theta_vy[slot] += theta * vy;
     mean_vx += vx;
     mean_vy += vy;
     sum_vxvy += vx * vy;
@@ -104,6 +155,7 @@ Sample SampleAccumulator::finish(SampleSums& sums, std::uint64_t index, std::uin
     sample.v_x.push_back(mean_vx);
     sample.v_y.push_back(mean_vy);
     sample.dvy2.push_back(std::max(0.0, mean_vy2 - mean_vy * mean_vy));
+    sample.dvy2_phase.push_back(sums.phase_resolved_variance(bin, phase_bins_));
     sample.phi.push_back(sums.area[bin] / (observations * bin_area));
   }
   sample.shear_stress_kinetic = sums.stress_kinetic / observations;
@@ -118,7 +170,7 @@ Sample SampleAccumulator::finish(SampleSums& sums, std::uint64_t index, std::uin
   sample.kinetic_energy = sums.kinetic_energy / observations;
   sample.potential_energy = sums.potential_energy / observations;
   sample.contact_number = sums.contacts / observations;
-  sums.reset(bins_);
+  sums.reset(bins_, phase_bins_);
   return sample;
 }
 

@@ -10,15 +10,40 @@
 
 namespace shearflow {
 
+// Phase bins of the wall vibration over which <dv_y^2> is resolved: omega t mod 2 pi
+// in kVibrationPhaseBins equal parts when a wall vibrates, one bin otherwise.
+inline constexpr int kVibrationPhaseBins = 16;
+int vibration_phase_bins(const ExperimentSpec& spec);
+// The phase bin of time t, floor((omega t mod 2 pi) / (2 pi / phase_bins)), and the
+// phase offset inside it in radians, in [0, 2 pi / phase_bins); (0, 0) for one bin.
+struct VibrationPhase {
+  int bin = 0;
+  double offset = 0.0;
+};
+VibrationPhase vibration_phase(double omega, double time, int phase_bins);
+
 // Running sums over one sample interval (part of a checkpoint).
 struct SampleSums {
   std::uint64_t observations = 0;
   std::vector<double> count, sum_vx, sum_vy, sum_vy2, area;  // per bin
+  // Per bin and vibration phase bin (index bin * phase_bins + phase), theta = the phase
+  // offset inside the phase bin: the sums behind Sample::dvy2_phase.
+  std::vector<double> phase_count, phase_sum_theta, phase_sum_theta2;
+  std::vector<double> phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy;
   double stress_kinetic = 0.0, stress_conservative = 0.0, stress_damping = 0.0;
   double wall_top = 0.0, wall_bottom = 0.0;
   double kinetic_energy = 0.0, potential_energy = 0.0, contacts = 0.0;
 
-  void reset(int bins);
+  void reset(int bins, int phase_bins);
+
+  // <dv_y^2> of one bin about the mean at the same vibration phase: in each phase bin p
+  // the mean v_y is resolved as a straight line in theta (least squares; a constant when
+  // theta takes one value), and the variances about it are averaged with weights n_p / n,
+  // n = sum_p n_p. A phase bin of width 2 pi / 16 leaves of a coherent v_y = V cos(omega t)
+  // about V^2 / 2 * 3e-5 (a constant per phase bin would leave V^2 / 2 * 1.3e-2). 0 when
+  // n = 0. With one phase bin (no vibration) it is exactly <v_y^2> - <v_y>^2 of
+  // Sample::dvy2. Divides by n (as dvy2 does): low by a fraction <= 2 phase_bins / n.
+  double phase_resolved_variance(int bin, int phase_bins) const;
 };
 
 // Accumulates the observables of the paper, in bins of height L_y / bin_count, and
@@ -27,20 +52,22 @@ class SampleAccumulator {
  public:
   SampleAccumulator(const ExperimentSpec& spec, std::size_t bulk_count);
 
-  // Adds one observation of the state at the end of a step.
+  // Adds one observation of the state at the end of a step, at time `time`.
   void add(SampleSums& sums, const ParticleSystem& system, const PairObservables& pairs,
-           double top_force, double bottom_force) const;
+           double top_force, double bottom_force, double time) const;
   // The time averages of the interval; `sums` is reset for the next one.
   Sample finish(SampleSums& sums, std::uint64_t index, std::uint64_t step, double time,
                 double top_displacement) const;
 
   int bins() const { return bins_; }
+  int phase_bins() const { return phase_bins_; }
   double bin_height() const { return bin_height_; }
 
  private:
   ExperimentSpec spec_;
   std::size_t bulk_count_;
   int bins_;
+  int phase_bins_;
   double bin_height_;
 };
 

@@ -12,11 +12,15 @@ struct Sample {
   std::uint64_t step = 0;   // step at the end of the interval
   double time = 0.0;        // simulated time at the end of the interval
 
-  double bin_height = 0.0;          // actual bin height, L_y / bin count
-  std::vector<double> v_x;          // <v_x>(y)
-  std::vector<double> v_y;          // <v_y>(y)
-  std::vector<double> dvy2;         // <dv_y^2>(y) = <v_y^2> - <v_y>^2
-  std::vector<double> phi;          // packing fraction per bin (disk area inside the bin)
+  double bin_height = 0.0;   // actual bin height, L_y / bin count
+  std::vector<double> v_x;   // <v_x>(y)
+  std::vector<double> v_y;   // <v_y>(y)
+  std::vector<double> dvy2;  // <dv_y^2>(y) = <v_y^2> - <v_y>^2 over the interval
+  // <dv_y^2>(y) about the mean at the same phase of the wall vibration (16 phase bins of
+  // omega t mod 2 pi; equal to dvy2 without vibration), so that the wall's coherent
+  // in-phase motion is not counted as temperature. Empty in samples of older engines.
+  std::vector<double> dvy2_phase;
+  std::vector<double> phi;  // packing fraction per bin (disk area inside the bin)
 
   double shear_stress = 0.0;              // Eq. (4), total
   double shear_stress_kinetic = 0.0;      // Eq. (4), velocity-fluctuation part

@@ -132,7 +132,7 @@ struct Simulation::Impl {
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {
-      accumulator.add(state.sums, s, pairs, walls.top_force(s), walls.bottom_force(s));
+      accumulator.add(state.sums, s, pairs, walls.top_force(s), walls.bottom_force(s), t_new);
     }
     if (next % state.spec.steps_per_sample() == 0) {
       Sample sample = accumulator.finish(state.sums, state.samples_done, next, t_new,
@@ -161,7 +161,7 @@ Simulation::Simulation(const ExperimentSpec& spec) {
   impl_ = std::make_unique<Impl>(std::move(initial));
   Impl& impl = *impl_;
   impl.state.walls = impl.walls.initial_state(impl.state.system);
-  impl.state.sums.reset(spec.bin_count());
+  impl.state.sums.reset(spec.bin_count(), vibration_phase_bins(spec));
   impl.list.build(impl.state.system);
   impl.forces.compute(impl.state.system, impl.list);
 }

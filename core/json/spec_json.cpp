@@ -131,27 +131,30 @@ std::string canonical_spec(const ExperimentSpec& spec) {
 }
 
 json sample_to_json(const Sample& s) {
-  return json{{"index", s.index},
-              {"step", s.step},
-              {"time", s.time},
-              {"bin_height", s.bin_height},
-              {"v_x", s.v_x},
-              {"v_y", s.v_y},
-              {"dvy2", s.dvy2},
-              {"phi", s.phi},
-              {"shear_stress", s.shear_stress},
-              {"shear_stress_kinetic", s.shear_stress_kinetic},
-              {"shear_stress_conservative", s.shear_stress_conservative},
-              {"shear_stress_damping", s.shear_stress_damping},
-              {"wall_stress_top", s.wall_stress_top},
-              {"wall_stress_bottom", s.wall_stress_bottom},
-              {"top_wall_displacement", s.top_wall_displacement},
-              {"strain", s.strain},
-              {"kinetic_energy", s.kinetic_energy},
-              {"potential_energy", s.potential_energy},
-              {"contact_number", s.contact_number},
-              {"transverse_current", s.transverse_current},
-              {"shear_modulus", s.shear_modulus}};
+  json o{{"index", s.index},
+         {"step", s.step},
+         {"time", s.time},
+         {"bin_height", s.bin_height},
+         {"v_x", s.v_x},
+         {"v_y", s.v_y},
+         {"dvy2", s.dvy2},
+         {"phi", s.phi},
+         {"shear_stress", s.shear_stress},
+         {"shear_stress_kinetic", s.shear_stress_kinetic},
+         {"shear_stress_conservative", s.shear_stress_conservative},
+         {"shear_stress_damping", s.shear_stress_damping},
+         {"wall_stress_top", s.wall_stress_top},
+         {"wall_stress_bottom", s.wall_stress_bottom},
+         {"top_wall_displacement", s.top_wall_displacement},
+         {"strain", s.strain},
+         {"kinetic_energy", s.kinetic_energy},
+         {"potential_energy", s.potential_energy},
+         {"contact_number", s.contact_number},
+         {"transverse_current", s.transverse_current},
+         {"shear_modulus", s.shear_modulus}};
+  // Samples of older engines have no dvy2_phase; they keep none.
+  if (!s.dvy2_phase.empty()) o["dvy2_phase"] = s.dvy2_phase;
+  return o;
 }
 
 Sample sample_from_json(const json& o) {
@@ -173,6 +176,7 @@ Sample sample_from_json(const json& o) {
     s.v_x = o.at("v_x").get<std::vector<double>>();
     s.v_y = o.at("v_y").get<std::vector<double>>();
     s.dvy2 = o.at("dvy2").get<std::vector<double>>();
+    if (o.contains("dvy2_phase")) s.dvy2_phase = o.at("dvy2_phase").get<std::vector<double>>();
     s.phi = o.at("phi").get<std::vector<double>>();
     s.shear_stress = o.at("shear_stress").get<double>();
     s.shear_stress_kinetic = o.at("shear_stress_kinetic").get<double>();

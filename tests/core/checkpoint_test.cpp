@@ -35,6 +35,7 @@ void expect_identical(const Sample& a, const Sample& b) {
   EXPECT_EQ(a.v_x, b.v_x);
   EXPECT_EQ(a.v_y, b.v_y);
   EXPECT_EQ(a.dvy2, b.dvy2);
+  EXPECT_EQ(a.dvy2_phase, b.dvy2_phase);
   EXPECT_EQ(a.phi, b.phi);
   for (auto field : {&Sample::shear_stress, &Sample::shear_stress_kinetic,
                      &Sample::shear_stress_conservative, &Sample::shear_stress_damping,
@@ -77,6 +78,89 @@ TEST(Checkpoint, ResumeIsBitExactWithVibrationAndStressMode) {
   stress.vibrated_wall = VibratedWall::Top;
   stress.omega = 1.4;
   expect_resume_is_bit_exact(stress, 401);
+}
+
+// The running sums of a vibrated run stopped mid-interval, and its checkpoint.
+struct VibratedMidInterval {
+  ExperimentSpec spec = short_run(6.0);
+  std::vector<std::uint8_t> bytes;
+  VibratedMidInterval() {
+    spec.vibrated_wall = VibratedWall::Top;
+    spec.omega = 0.8;
+    Simulation simulation(spec);
+    simulation.advance(333, nullptr);  // sample_interval 2 = 200 steps: mid-interval
+    bytes = simulation.checkpoint();
+  }
+};
+
+TEST(Checkpoint, RoundTripKeepsThePhaseResolvedSums) {
+  const VibratedMidInterval run;
+  const SimulationState state = decode_checkpoint(run.bytes);
+  const SampleSums& sums = state.sums;
+  const std::size_t slots = sums.count.size() * kVibrationPhaseBins;
+  double counted = 0.0;
+  for (const auto* array : {&sums.phase_count, &sums.phase_sum_theta, &sums.phase_sum_theta2,
+                            &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
+    EXPECT_EQ(array->size(), slots);
+  }
+  for (double n : sums.phase_count) counted += n;
+  double binned = 0.0;
+  for (double n : sums.count) binned += n;
+  EXPECT_GT(counted, 0.0);
+  EXPECT_EQ(counted, binned);  // every observed particle in one phase bin
+  EXPECT_EQ(encode_checkpoint(state), run.bytes);
+}
+
+// A version 1 file of the same state: the payload without the six per-phase vectors
+// (its last bytes), version 1, and the checksum recomputed.
+std::vector<std::uint8_t> as_version_1(const std::vector<std::uint8_t>& bytes, std::size_t slots) {
+  const std::size_t phase_bytes = 6 * (8 + 8 * slots);
+  std::vector<std::uint8_t> old(bytes.begin(), bytes.end() - 8 - phase_bytes);
+  const std::uint32_t version = 1;
+  std::memcpy(old.data() + 8, &version, sizeof version);
+  const std::uint64_t payload = old.size() - 24;
+  std::memcpy(old.data() + 16, &payload, sizeof payload);
+  const std::uint64_t checksum = fnv1a64(old);
+  const auto* raw = reinterpret_cast<const std::uint8_t*>(&checksum);
+  old.insert(old.end(), raw, raw + sizeof checksum);
+  return old;
+}
+
+TEST(Checkpoint, Version1IsStillReadWithEmptyPhaseSumsUnderVibration) {
+  const VibratedMidInterval run;
+  const SimulationState state = decode_checkpoint(run.bytes);
+  const SimulationState old =
+      decode_checkpoint(as_version_1(run.bytes, state.sums.phase_count.size()));
+  EXPECT_EQ(old.step, state.step);
+  EXPECT_EQ(old.sums.sum_vy2, state.sums.sum_vy2);
+  EXPECT_EQ(old.sums.phase_count, std::vector<double>(state.sums.phase_count.size(), 0.0));
+  EXPECT_EQ(
+      inspect_checkpoint(as_version_1(run.bytes, state.sums.phase_count.size())).format_version,
+      1u);
+  // The run goes on from it: the interval it was in resolves dvy2_phase over its rest
+  // only; everything else, and every later sample, is the straight run's.
+  Simulation resumed =
+      Simulation::resume(run.spec, as_version_1(run.bytes, state.sums.phase_count.size()));
+  const std::vector<Sample> samples = collect(resumed);
+  Simulation straight(run.spec);
+  const std::vector<Sample> reference = collect(straight);
+  ASSERT_EQ(samples.size(), 2u);  // indices 1 (resumed mid-interval) and 2
+  ASSERT_EQ(reference.size(), 3u);
+  EXPECT_EQ(samples[0].dvy2, reference[1].dvy2);
+  EXPECT_EQ(samples[0].dvy2_phase.size(), reference[1].dvy2_phase.size());
+  expect_identical(samples[1], reference[2]);
+}
+
+TEST(Checkpoint, Version1WithoutVibrationRebuildsThePhaseSumsExactly) {
+  Simulation simulation(short_run(4.0));
+  simulation.advance(333, nullptr);
+  const auto bytes = simulation.checkpoint();
+  const SimulationState state = decode_checkpoint(bytes);
+  const SimulationState old = decode_checkpoint(as_version_1(bytes, state.sums.count.size()));
+  EXPECT_EQ(old.sums.phase_count, state.sums.phase_count);
+  EXPECT_EQ(old.sums.phase_sum_vy, state.sums.phase_sum_vy);
+  EXPECT_EQ(old.sums.phase_sum_vy2, state.sums.phase_sum_vy2);
+  EXPECT_EQ(encode_checkpoint(old), bytes);
 }
 
 TEST(Checkpoint, LaterTEndExtendsTheSameTrajectory) {
