@@ -12,9 +12,9 @@ namespace shearflow::analysis {
 
 namespace {
 
-constexpr ProfileQuantity kProfiles[] = {ProfileQuantity::VelocityX, ProfileQuantity::VelocityY,
-                                         ProfileQuantity::VelocityFluctuation,
-                                         ProfileQuantity::PackingFraction};
+constexpr ProfileQuantity kProfiles[] = {
+    ProfileQuantity::VelocityX, ProfileQuantity::VelocityY, ProfileQuantity::VelocityFluctuation,
+    ProfileQuantity::PackingFraction, ProfileQuantity::VelocityFluctuationPhase};
 constexpr ScalarQuantity kScalars[] = {ScalarQuantity::ShearStress,
                                        ScalarQuantity::ShearStressKinetic,
                                        ScalarQuantity::ShearStressConservative,
@@ -39,6 +39,8 @@ auto& profile_field(E& e, ProfileQuantity quantity) {
       return e.dvy2;
     case ProfileQuantity::PackingFraction:
       return e.phi;
+    case ProfileQuantity::VelocityFluctuationPhase:
+      return e.dvy2_phase;
   }
   throw std::invalid_argument("EnsembleSample: unknown profile quantity");
 }
@@ -83,6 +85,7 @@ struct ProfileAccumulator {
     }
     for (std::size_t b = 0; b < profile.size(); ++b) bins[b].add(profile[b]);
   }
+  std::size_t count() const { return bins.empty() ? 0 : bins[0].count(); }
   ProfileEstimate estimate() const {
     ProfileEstimate e;
     e.mean.reserve(bins.size());
@@ -106,6 +109,8 @@ const char* profile_name(ProfileQuantity q) {
       return "dvy2";
     case ProfileQuantity::PackingFraction:
       return "phi";
+    case ProfileQuantity::VelocityFluctuationPhase:
+      return "dvy2_phase";
   }
   return "profile";
 }
@@ -122,8 +127,14 @@ const std::vector<double>& profile_of(const Sample& sample, ProfileQuantity quan
       return sample.dvy2;
     case ProfileQuantity::PackingFraction:
       return sample.phi;
+    case ProfileQuantity::VelocityFluctuationPhase:
+      return sample.dvy2_phase;
   }
   throw std::invalid_argument("profile_of: unknown quantity");
+}
+
+bool is_optional(ProfileQuantity quantity) {
+  return quantity == ProfileQuantity::VelocityFluctuationPhase;
 }
 
 double scalar_of(const Sample& sample, ScalarQuantity quantity) {
@@ -166,7 +177,7 @@ std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sampl
   struct Accumulator {
     double time = 0.0;
     std::size_t seeds = 0;
-    ProfileAccumulator profiles[4];
+    ProfileAccumulator profiles[std::size(kProfiles)];
     RunningMean scalars[std::size(kScalars)];
   };
   std::map<std::uint64_t, Accumulator> by_index;
@@ -178,8 +189,9 @@ std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sampl
       if (acc.seeds == 0) acc.time = sample.time;
       ++acc.seeds;
       for (std::size_t p = 0; p < std::size(kProfiles); ++p) {
-        acc.profiles[p].add(profile_of(sample, kProfiles[p]), profile_name(kProfiles[p]),
-                            sample.index);
+        const auto& profile = profile_of(sample, kProfiles[p]);
+        if (profile.empty() && is_optional(kProfiles[p])) continue;
+        acc.profiles[p].add(profile, profile_name(kProfiles[p]), sample.index);
       }
       for (std::size_t s = 0; s < std::size(kScalars); ++s) {
         acc.scalars[s].add(scalar_of(sample, kScalars[s]));
@@ -196,7 +208,7 @@ std::vector<EnsembleSample> ensemble_average(const std::vector<std::vector<Sampl
     for (std::size_t p = 0; p < std::size(kProfiles); ++p) {
       ProfileEstimate& slot = profile_field(e, kProfiles[p]);
       slot = acc.profiles[p].estimate();
-      slot.count = acc.seeds;
+      slot.count = is_optional(kProfiles[p]) ? acc.profiles[p].count() : acc.seeds;
     }
     for (std::size_t s = 0; s < std::size(kScalars); ++s) {
       scalar_field(e, kScalars[s]) = acc.scalars[s].estimate();
@@ -239,9 +251,12 @@ ProfileEstimate time_average_profile(const std::vector<EnsembleSample>& ensemble
                                      ProfileQuantity quantity, const TimeWindow& window) {
   ProfileAccumulator acc;
   for (const auto& e : ensemble) {
-    if (window.contains(e.time)) acc.add(e.profile(quantity).mean, profile_name(quantity), e.index);
+    if (!window.contains(e.time)) continue;
+    const auto& mean = e.profile(quantity).mean;
+    if (mean.empty() && is_optional(quantity)) continue;
+    acc.add(mean, profile_name(quantity), e.index);
   }
-  if (acc.bins.empty() || acc.bins[0].count() == 0) {
+  if (acc.count() == 0) {
     throw std::invalid_argument("time_average_profile: no sample in the window [" +
                                 std::to_string(window.t_start) + ", " +
                                 std::to_string(window.t_end) + "]");
@@ -256,11 +271,12 @@ ProfileEstimate time_average_profile(const std::vector<std::vector<Sample>>& see
   for (const auto& seed : seeds) {
     ProfileAccumulator over_time;
     for (const Sample& sample : seed) {
-      if (window.contains(sample.time)) {
-        over_time.add(profile_of(sample, quantity), profile_name(quantity), sample.index);
-      }
+      if (!window.contains(sample.time)) continue;
+      const auto& profile = profile_of(sample, quantity);
+      if (profile.empty() && is_optional(quantity)) continue;
+      over_time.add(profile, profile_name(quantity), sample.index);
     }
-    if (over_time.bins.empty() || over_time.bins[0].count() == 0) continue;
+    if (over_time.count() == 0) continue;
     over_seeds.add(over_time.estimate().mean, profile_name(quantity), 0);
     ++seed_count;
   }

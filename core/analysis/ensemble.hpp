@@ -10,8 +10,19 @@
 // Ensemble averages over the seeds of one parameter point, and time averages of them.
 namespace shearflow::analysis {
 
-// The per-bin profiles a Sample carries.
-enum class ProfileQuantity { VelocityX, VelocityY, VelocityFluctuation, PackingFraction };
+// The per-bin profiles a Sample carries. VelocityFluctuation is Sample::dvy2 (variance
+// over the sample interval), VelocityFluctuationPhase Sample::dvy2_phase (about the
+// mean at the same vibration phase); the latter is optional: samples of older engines
+// lack it and are left out of its averages.
+enum class ProfileQuantity {
+  VelocityX,
+  VelocityY,
+  VelocityFluctuation,
+  PackingFraction,
+  VelocityFluctuationPhase,
+};
+// Whether a sample may lack the profile (an empty vector).
+bool is_optional(ProfileQuantity quantity);
 // The scalars a Sample carries.
 enum class ScalarQuantity {
   ShearStress,
@@ -32,13 +43,14 @@ double scalar_of(const Sample& sample, ScalarQuantity quantity);
 
 // Ensemble statistics of every sampled quantity at one sample index, over the seeds
 // that have reached it. Standard errors are the scatter between seeds / sqrt(seeds),
-// NaN with one seed.
+// NaN with one seed. An optional profile averages over the seeds whose sample has it
+// (its count), empty when none has.
 struct EnsembleSample {
   std::uint64_t index = 0;
   double time = 0.0;  // the sample time (equal for all seeds of a parameter point)
   std::size_t seeds = 0;
 
-  ProfileEstimate v_x, v_y, dvy2, phi;
+  ProfileEstimate v_x, v_y, dvy2, phi, dvy2_phase;
   Estimate shear_stress, shear_stress_kinetic, shear_stress_conservative, shear_stress_damping;
   Estimate wall_stress_top, wall_stress_bottom, top_wall_displacement, strain;
   Estimate kinetic_energy, potential_energy, contact_number;
@@ -72,8 +84,9 @@ ProfileEstimate time_average_profile(const std::vector<EnsembleSample>& ensemble
 // Time-then-ensemble average of a profile: each seed's samples inside the window are
 // time-averaged, then those per-seed averages are averaged over seeds. Seeds are
 // independent, so standard_error (between seeds / sqrt(seeds)) is honest even for
-// correlated samples; count = seeds with at least one sample in the window.
-// Throws std::invalid_argument when no seed has a sample in the window.
+// correlated samples; count = seeds with at least one sample in the window (that has
+// the profile, for an optional one). Throws std::invalid_argument when no seed has a
+// sample in the window.
 ProfileEstimate time_average_profile(const std::vector<std::vector<Sample>>& seeds,
                                      ProfileQuantity quantity, const TimeWindow& window);
 

@@ -51,5 +51,34 @@ TEST(TemperatureDifference, WithoutErrorsTheErrorIsNaN) {
   EXPECT_TRUE(std::isnan(temperature_difference(p, Wall::Top).standard_error));
 }
 
+TEST(TemperatureDifference, HotWallBinJoinsOnlyTheHotGroup) {
+  // T = b over 26 bins, hot top: hot group {25, 24, 23} -> 24, cold {1, 2} -> 1.5.
+  const ProfileEstimate p = linear_profile(0.0, 1.0, 1.0);
+  TemperatureDifferenceOptions options;
+  options.include_hot_wall_bin = true;
+  const Estimate top = temperature_difference(p, Wall::Top, options);
+  EXPECT_NEAR(top.mean, 24.0 - 1.5, 1e-12);
+  // Errors 1 per bin: sqrt(3 / 9 + 2 / 4).
+  EXPECT_NEAR(top.standard_error, std::sqrt(1.0 / 3.0 + 0.5), 1e-12);
+  // Hot bottom: hot {0, 1, 2} -> 1, cold {24, 23} -> 23.5.
+  EXPECT_NEAR(temperature_difference(p.mean, Wall::Bottom, options), 1.0 - 23.5, 1e-12);
+}
+
+TEST(TemperatureThreshold, BracketsBetweenLargestLinearAndSmallestNonlinear) {
+  const TemperatureThreshold t = temperature_threshold(
+      {{2e-4, false}, {3e-3, true}, {8e-4, false}, {1.5e-3, true}, {std::nan(""), true}});
+  ASSERT_TRUE(t.largest_linear && t.smallest_nonlinear);
+  EXPECT_NEAR(*t.largest_linear, 8e-4, 1e-18);
+  EXPECT_NEAR(*t.smallest_nonlinear, 1.5e-3, 1e-18);
+  EXPECT_TRUE(t.consistent);
+}
+
+TEST(TemperatureThreshold, OverlappingShapesAreInconsistentAndOneSideMayBeEmpty) {
+  EXPECT_FALSE(temperature_threshold({{2e-3, false}, {1e-3, true}}).consistent);
+  const TemperatureThreshold only_linear = temperature_threshold({{2e-3, false}});
+  EXPECT_TRUE(only_linear.consistent);
+  EXPECT_FALSE(only_linear.smallest_nonlinear.has_value());
+}
+
 }  // namespace
 }  // namespace shearflow::analysis
