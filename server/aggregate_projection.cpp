@@ -74,6 +74,26 @@ std::vector<double> aggregate_values(const Sample& sample) {
         sample.potential_energy, sample.contact_number}) {
     values.push_back(scalar);
   }
+  if (sample.dvy2_phase.empty()) {
+    values.insert(values.end(), bins + 1, 0.0);
+  } else {
+    if (sample.dvy2_phase.size() != bins) {
+      throw std::runtime_error("aggregates: sample " + std::to_string(sample.index) +
+                               " has profiles of different lengths");
+    }
+    values.insert(values.end(), sample.dvy2_phase.begin(), sample.dvy2_phase.end());
+    values.push_back(1.0);
+  }
+  return values;
+}
+
+std::vector<double> padded_to_layout(std::vector<double> values, std::size_t bins) {
+  const AggregateLayout layout{bins};
+  if (values.size() == layout.legacy_size()) values.resize(layout.size(), 0.0);
+  if (values.size() != layout.size()) {
+    throw std::runtime_error("aggregates: a sums vector of " + std::to_string(values.size()) +
+                             " values fits no layout of " + std::to_string(bins) + " bins");
+  }
   return values;
 }
 
@@ -178,8 +198,9 @@ void PointSumsWriter::add(const PointJob& job, const Sample& sample, const std::
   read_total.bind_all(job.point_key, index);
   if (read_total.step()) {
     seeds = read_total.column_int(0);
-    sums = from_blob(read_total.column_blob(2));
-    squares = from_blob(read_total.column_blob(3));
+    const auto stored_bins = static_cast<std::size_t>(read_total.column_int(1));
+    sums = padded_to_layout(from_blob(read_total.column_blob(2)), stored_bins);
+    squares = padded_to_layout(from_blob(read_total.column_blob(3)), stored_bins);
   }
   read_total.reset();
   add_into(sums, values, "aggregate_samples.sums");
@@ -232,7 +253,7 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
     if (row.step()) {
       steady_samples = row.column_int(0);
       steady_bins = static_cast<std::size_t>(row.column_int(1));
-      steady = from_blob(row.column_blob(2));
+      steady = padded_to_layout(from_blob(row.column_blob(2)), steady_bins);
     }
   }
 

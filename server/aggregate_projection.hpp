@@ -24,20 +24,36 @@ inline constexpr std::size_t kSeedGroups = 10;
 // The scalars of a sample, in the order they follow the profiles in a sums vector.
 inline constexpr std::size_t kAggregateScalars = 11;
 using AggregateScalar = analysis::ScalarQuantity;
-// The profiles, in order, each `bins` long.
+// The profiles, each `bins` long.
 using AggregateProfile = analysis::ProfileQuantity;
 
 // Layout of a sums (or squares) vector of a sample with `bins` bins:
-// [v_x | v_y | dvy2 | phi | 11 scalars].
+// [v_x | v_y | dvy2 | phi | 11 scalars | dvy2_phase | dvy2_phase samples].
+// dvy2_phase is optional in a sample (older engines lack it): its part holds zeros then
+// and the last entry, 1 for a sample that has it, counts the samples behind its sums.
+// Vectors written before dvy2_phase end after the scalars (legacy_size); readers pad
+// them with zeros (padded_to_layout), i.e. no sample with dvy2_phase.
 struct AggregateLayout {
   std::size_t bins = 0;
-  std::size_t size() const { return 4 * bins + kAggregateScalars; }
-  std::size_t profile(AggregateProfile p) const { return static_cast<std::size_t>(p) * bins; }
+  std::size_t legacy_size() const { return 4 * bins + kAggregateScalars; }
+  std::size_t size() const { return 5 * bins + kAggregateScalars + 1; }
+  std::size_t profile(AggregateProfile p) const {
+    return p == AggregateProfile::VelocityFluctuationPhase ? legacy_size()
+                                                           : static_cast<std::size_t>(p) * bins;
+  }
   std::size_t scalar(AggregateScalar s) const { return 4 * bins + static_cast<std::size_t>(s); }
+  // The entry that counts the samples behind a profile's sums, given the seeds (or
+  // samples) behind the others: dvy2_phase's own count, else `all`.
+  double samples_of(AggregateProfile p, const std::vector<double>& sums, double all) const {
+    return p == AggregateProfile::VelocityFluctuationPhase ? sums[size() - 1] : all;
+  }
 };
 
 // A sample's quantities in that layout.
 std::vector<double> aggregate_values(const Sample& sample);
+// A stored sums vector of `bins` bins in the current layout: a legacy one padded with
+// zeros. Throws std::runtime_error for any other length.
+std::vector<double> padded_to_layout(std::vector<double> values, std::size_t bins);
 
 // A parameter point: the spec without seed and t_end, its canonical text and key.
 struct ParameterPoint {

@@ -144,8 +144,8 @@ std::vector<EnsembleSums> read_ensemble(SqliteDatabase& db, const std::string& p
     row.time = rows.column_double(1);
     row.seeds = rows.column_int(2);
     row.bins = static_cast<std::size_t>(rows.column_int(3));
-    row.sums = from_blob(rows.column_blob(4));
-    row.squares = from_blob(rows.column_blob(5));
+    row.sums = padded_to_layout(from_blob(rows.column_blob(4)), row.bins);
+    row.squares = padded_to_layout(from_blob(rows.column_blob(5)), row.bins);
     result.push_back(std::move(row));
   }
   return result;
@@ -185,7 +185,7 @@ std::vector<SteadySums> read_steady(SqliteDatabase& db, const std::string& point
     row.job_id = rows.column_text(0);
     row.samples = rows.column_int(1);
     row.bins = static_cast<std::size_t>(rows.column_int(2));
-    row.sums = from_blob(rows.column_blob(3));
+    row.sums = padded_to_layout(from_blob(rows.column_blob(3)), row.bins);
     result.push_back(std::move(row));
   }
   return result;

@@ -544,20 +544,23 @@ std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummar
 struct SteadyEstimate {
   std::size_t seeds = 0;
   an::Estimate stress;
-  an::ProfileEstimate v_x, phi, dvy2;
+  // dvy2_phase: over the jobs whose steady samples carry it (its count), empty if none.
+  an::ProfileEstimate v_x, phi, dvy2, dvy2_phase;
 };
 
-// Mean over jobs of each job's time-averaged profile, with its standard error over jobs.
+// Mean over jobs of each job's time-averaged profile, with its standard error over jobs
+// (for dvy2_phase, each job's average over its samples that have it).
 an::ProfileEstimate steady_profile(const std::vector<SteadySums>& jobs, AggregateProfile which) {
   std::vector<an::RunningMean> bins;
   for (const auto& job : jobs) {
     if (job.samples == 0) continue;
+    const AggregateLayout layout{job.bins};
+    const double samples = layout.samples_of(which, job.sums, static_cast<double>(job.samples));
+    if (!(samples > 0.0)) continue;
     if (bins.empty()) bins.resize(job.bins);
     if (bins.size() != job.bins) continue;
-    const std::size_t first = AggregateLayout{job.bins}.profile(which);
-    for (std::size_t b = 0; b < job.bins; ++b) {
-      bins[b].add(job.sums[first + b] / static_cast<double>(job.samples));
-    }
+    const std::size_t first = layout.profile(which);
+    for (std::size_t b = 0; b < job.bins; ++b) bins[b].add(job.sums[first + b] / samples);
   }
   an::ProfileEstimate estimate;
   for (const auto& bin : bins) {
@@ -582,6 +585,7 @@ SteadyEstimate steady_of(const std::vector<SteadySums>& jobs) {
   estimate.v_x = steady_profile(jobs, AggregateProfile::VelocityX);
   estimate.phi = steady_profile(jobs, AggregateProfile::PackingFraction);
   estimate.dvy2 = steady_profile(jobs, AggregateProfile::VelocityFluctuation);
+  estimate.dvy2_phase = steady_profile(jobs, AggregateProfile::VelocityFluctuationPhase);
   return estimate;
 }
 
@@ -737,8 +741,9 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
     centres.push_back((static_cast<double>(b) + 0.5) / static_cast<double>(bins));
   }
   answer.body["y_over_L_y"] = centres;
-  answer.header = {"time", "seeds", "y_over_L_y", "v_x_over_u", "v_x_over_u_error",
-                   "phi", "phi_error", "dvy2", "dvy2_error"};
+  answer.header = {"time",       "seeds",           "y_over_L_y", "v_x_over_u", "v_x_over_u_error",
+                   "phi",        "phi_error",       "dvy2",       "dvy2_error", "phase_seeds",
+                   "dvy2_phase", "dvy2_phase_error"};
   if (rows.empty()) return answer;
   if (asked.empty()) {
     for (double fraction : {0.025, 0.05, 0.1, 1.0}) asked.push_back(fraction * rows.back().time);
@@ -752,13 +757,19 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
     const EnsembleSums& row = *nearest;
     const AggregateLayout layout{row.bins};
     const double n = static_cast<double>(row.seeds);
-    json curve = {{"time", row.time}, {"index", row.index}, {"seeds", row.seeds}};
+    const double phase_seeds =
+        layout.samples_of(AggregateProfile::VelocityFluctuationPhase, row.sums, n);
+    json curve = {{"time", row.time},
+                  {"index", row.index},
+                  {"seeds", row.seeds},
+                  {"phase_seeds", phase_seeds}};
     auto profile = [&](AggregateProfile p, double divide, const char* name) {
+      const double count = layout.samples_of(p, row.sums, n);
       json mean = json::array(), error = json::array();
       for (std::size_t b = 0; b < row.bins; ++b) {
         const std::size_t i = layout.profile(p) + b;
-        mean.push_back(number(mean_of(row.sums[i], n) / divide));
-        error.push_back(number(error_of(row.sums[i], row.squares[i], n) / divide));
+        mean.push_back(number(mean_of(row.sums[i], count) / divide));
+        error.push_back(number(error_of(row.sums[i], row.squares[i], count) / divide));
       }
       curve[name] = mean;
       curve[std::string(name) + "_error"] = error;
@@ -766,10 +777,12 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
     profile(AggregateProfile::VelocityX, scale, "v_x_over_u");
     profile(AggregateProfile::PackingFraction, 1.0, "phi");
     profile(AggregateProfile::VelocityFluctuation, 1.0, "dvy2");
+    profile(AggregateProfile::VelocityFluctuationPhase, 1.0, "dvy2_phase");
     for (std::size_t b = 0; b < row.bins; ++b) {
       answer.rows.push_back({row.time, row.seeds, centres[b], curve["v_x_over_u"][b],
                              curve["v_x_over_u_error"][b], curve["phi"][b], curve["phi_error"][b],
-                             curve["dvy2"][b], curve["dvy2_error"][b]});
+                             curve["dvy2"][b], curve["dvy2_error"][b], phase_seeds,
+                             curve["dvy2_phase"][b], curve["dvy2_phase_error"][b]});
     }
     answer.body["curves"].push_back(std::move(curve));
   }
@@ -1064,35 +1077,116 @@ Answer strain_route(Store& store, const QueryParams& params, bool& csv) {
   return answer;
 }
 
+// The steady profile's shape for Delta T_0: <Delta>_y of the steady <v_x(y)>_t against
+// the linear profile u y / L_y at the bin centres, and its noise floor.
+struct SteadyShape {
+  double nonlinearity = kNaN;
+  double noise_floor = kNaN;
+  std::optional<bool> nonlinear;  // unset: u = 0 or not resolved (floor >= threshold / 2)
+};
+
+SteadyShape steady_shape(const SteadyEstimate& steady, double u, const DeltaOptions& options) {
+  SteadyShape shape;
+  const std::size_t bins = steady.v_x.mean.size();
+  if (u == 0.0 || bins == 0) return shape;
+  std::vector<double> linear;
+  for (std::size_t b = 0; b < bins; ++b) {
+    linear.push_back(u * (static_cast<double>(b) + 0.5) / static_cast<double>(bins));
+  }
+  const std::size_t excluded = options.nonlinearity.excluded_bins;
+  try {
+    shape.nonlinearity = an::mean_nonlinearity(steady.v_x.mean, linear, excluded);
+    shape.noise_floor = an::nonlinearity_noise_floor(linear, steady.v_x.standard_error, excluded);
+  } catch (const std::invalid_argument&) {
+    return shape;  // too few bins
+  }
+  if (shape.noise_floor < 0.5 * options.threshold) {
+    shape.nonlinear = shape.nonlinearity >= options.threshold;
+  }
+  return shape;
+}
+
+json threshold_json(const an::TemperatureThreshold& threshold) {
+  return {{"largest_linear", number(threshold.largest_linear)},
+          {"smallest_nonlinear", number(threshold.smallest_nonlinear)},
+          {"consistent", threshold.consistent}};
+}
+
+// Delta T per vibrated point from both temperature definitions (dvy2: variance over each
+// sample interval; dvy2_phase: about the mean at the same vibration phase), each with
+// and without the hot wall's own bin, and the Delta T_0 bracket from the steady profiles'
+// shapes.
 Answer delta_t_route(Store& store, const QueryParams& params, bool& csv) {
-  const PointQuery query = parse_point_query(params, {"format"});
+  const PointQuery query = parse_point_query(params, {"format", "threshold", "excluded_bins"});
   csv = wants_csv(query);
   require_key(query, "phi");
+  const DeltaOptions options = delta_options(query);
   const std::set<std::string> varied = varied_keys(query, "omega");
   const auto points = select_points(all_points(store), query.values, varied, "omega");
   if (points.empty()) no_match(query.values, varied);
   Answer answer;
   answer.body["rows"] = json::array();
-  answer.header = {"omega", "vibrated_wall", "delta_T", "delta_T_error", "seeds", "in_progress"};
+  answer.header = {"omega",
+                   "vibrated_wall",
+                   "delta_T",
+                   "delta_T_error",
+                   "seeds",
+                   "in_progress",
+                   "delta_T_with_wall_bin",
+                   "delta_T_with_wall_bin_error",
+                   "phase_seeds",
+                   "delta_T_phase",
+                   "delta_T_phase_error",
+                   "delta_T_phase_with_wall_bin",
+                   "delta_T_phase_with_wall_bin_error",
+                   "nonlinearity",
+                   "nonlinearity_noise_floor",
+                   "shape"};
   std::vector<std::int64_t> seeds;
+  std::vector<an::ProfileShapePoint> shapes_old, shapes_phase;
   bool in_progress = false;
   for (const auto& point : points) {
     const SteadyEstimate steady = steady_of(store, point);
-    an::Estimate delta{kNaN, kNaN, steady.seeds};
-    if (steady.seeds > 0) {
+    const VibratedWall wall =
+        parse_vibrated_wall(point.spec.at("vibrated_wall").get<std::string>());
+    auto difference = [&](const an::ProfileEstimate& profile, bool with_wall_bin) {
+      an::Estimate delta{kNaN, kNaN, profile.count};
+      if (profile.count == 0 || profile.mean.empty()) return delta;
+      an::TemperatureDifferenceOptions choice;
+      choice.include_hot_wall_bin = with_wall_bin;
       try {
-        const VibratedWall wall =
-            parse_vibrated_wall(point.spec.at("vibrated_wall").get<std::string>());
-        delta = an::temperature_difference(steady.dvy2, an::hot_wall(wall));
-      } catch (const std::invalid_argument&) {
+        delta = an::temperature_difference(profile, an::hot_wall(wall), choice);
+      } catch (const std::invalid_argument&) {  // too few bins
       }
+      return delta;
+    };
+    const an::Estimate old_delta = difference(steady.dvy2, false);
+    const an::Estimate old_with_bin = difference(steady.dvy2, true);
+    const an::Estimate phase_delta = difference(steady.dvy2_phase, false);
+    const an::Estimate phase_with_bin = difference(steady.dvy2_phase, true);
+    const SteadyShape shape = steady_shape(steady, point.spec.at("u").get<double>(), options);
+    if (shape.nonlinear) {
+      shapes_old.push_back({old_delta.mean, *shape.nonlinear});
+      shapes_phase.push_back({phase_delta.mean, *shape.nonlinear});
     }
-    const json entry = {{"omega", point.spec.at("omega")},
-                        {"vibrated_wall", point.spec.at("vibrated_wall")},
-                        {"delta_T", number(delta.mean)},
-                        {"delta_T_error", number(delta.standard_error)},
-                        {"seeds", steady.seeds},
-                        {"in_progress", point.in_progress}};
+    const json entry = {
+        {"omega", point.spec.at("omega")},
+        {"vibrated_wall", point.spec.at("vibrated_wall")},
+        {"delta_T", number(old_delta.mean)},
+        {"delta_T_error", number(old_delta.standard_error)},
+        {"seeds", steady.seeds},
+        {"in_progress", point.in_progress},
+        {"delta_T_with_wall_bin", number(old_with_bin.mean)},
+        {"delta_T_with_wall_bin_error", number(old_with_bin.standard_error)},
+        {"phase_seeds", steady.dvy2_phase.count},
+        {"delta_T_phase", number(phase_delta.mean)},
+        {"delta_T_phase_error", number(phase_delta.standard_error)},
+        {"delta_T_phase_with_wall_bin", number(phase_with_bin.mean)},
+        {"delta_T_phase_with_wall_bin_error", number(phase_with_bin.standard_error)},
+        {"nonlinearity", number(shape.nonlinearity)},
+        {"nonlinearity_noise_floor", number(shape.noise_floor)},
+        {"shape",
+         shape.nonlinear ? json(*shape.nonlinear ? "nonlinear" : "linear") : json("unresolved")}};
     std::vector<json> row;
     for (const auto& column : answer.header) row.push_back(entry.at(column));
     answer.rows.push_back(std::move(row));
@@ -1100,6 +1194,10 @@ Answer delta_t_route(Store& store, const QueryParams& params, bool& csv) {
     seeds.push_back(static_cast<std::int64_t>(steady.seeds));
     in_progress = in_progress || point.in_progress;
   }
+  answer.body["threshold"] = options.threshold;
+  answer.body["delta_T_0"] = {
+      {"dvy2_phase", threshold_json(an::temperature_threshold(shapes_phase))},
+      {"dvy2", threshold_json(an::temperature_threshold(shapes_old))}};
   summarise(answer.body, seeds, in_progress);
   return answer;
 }
@@ -1122,8 +1220,9 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
   answer.header = {vary};
   if (with_wall) answer.header.push_back("vibrated_wall");
   if (vary != "u") answer.header.push_back("u");
-  for (const char* column : {"seeds", "y_over_L_y", "v_x_over_u", "v_x_over_u_error", "phi",
-                             "phi_error", "dvy2", "dvy2_error"}) {
+  for (const char* column :
+       {"seeds", "y_over_L_y", "v_x_over_u", "v_x_over_u_error", "phi", "phi_error", "dvy2",
+        "dvy2_error", "phase_seeds", "dvy2_phase", "dvy2_phase_error"}) {
     answer.header.push_back(column);
   }
   std::vector<std::int64_t> seeds;
@@ -1132,8 +1231,13 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
     const SteadyEstimate steady = steady_of(store, point);
     const double u = point.spec.at("u").get<double>();
     const double scale = u != 0.0 ? u : 1.0;
-    json curve = {{vary, point.spec.at(vary)}, {"u", u}, {"point", point.spec}, {"key", point.key},
-                  {"seeds", steady.seeds}, {"in_progress", point.in_progress}};
+    json curve = {{vary, point.spec.at(vary)},
+                  {"u", u},
+                  {"point", point.spec},
+                  {"key", point.key},
+                  {"seeds", steady.seeds},
+                  {"phase_seeds", steady.dvy2_phase.count},
+                  {"in_progress", point.in_progress}};
     if (with_wall) curve["vibrated_wall"] = point.spec.at("vibrated_wall");
     const std::size_t bins = steady.v_x.mean.size();
     json centres = json::array();
@@ -1141,11 +1245,13 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
       centres.push_back((static_cast<double>(b) + 0.5) / static_cast<double>(bins));
     }
     curve["y_over_L_y"] = centres;
+    // A profile no job has (dvy2_phase of older samples) is all null.
     auto put = [&](const an::ProfileEstimate& profile, double divide, const std::string& name) {
+      const bool present = profile.mean.size() == bins;
       json mean = json::array(), error = json::array();
       for (std::size_t b = 0; b < bins; ++b) {
-        mean.push_back(number(profile.mean[b] / divide));
-        error.push_back(number(profile.standard_error[b] / divide));
+        mean.push_back(present ? number(profile.mean[b] / divide) : json(nullptr));
+        error.push_back(present ? number(profile.standard_error[b] / divide) : json(nullptr));
       }
       curve[name] = mean;
       curve[name + "_error"] = error;
@@ -1153,6 +1259,7 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
     put(steady.v_x, scale, "v_x_over_u");
     put(steady.phi, 1.0, "phi");
     put(steady.dvy2, 1.0, "dvy2");
+    put(steady.dvy2_phase, 1.0, "dvy2_phase");
     for (std::size_t b = 0; b < bins; ++b) {
       std::vector<json> row = {point.spec.at(vary)};
       if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
@@ -1162,6 +1269,8 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
                                "dvy2_error"}) {
         row.push_back(curve[name][b]);
       }
+      row.push_back(steady.dvy2_phase.count);
+      for (const char* name : {"dvy2_phase", "dvy2_phase_error"}) row.push_back(curve[name][b]);
       answer.rows.push_back(std::move(row));
     }
     seeds.push_back(static_cast<std::int64_t>(steady.seeds));

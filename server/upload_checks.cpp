@@ -48,6 +48,8 @@ void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec,
   require_profile(sample.v_x, bins, position, "v_x");
   require_profile(sample.v_y, bins, position, "v_y");
   require_profile(sample.dvy2, bins, position, "dvy2");
+  // Optional: samples of engines before dvy2_phase lack it.
+  if (!sample.dvy2_phase.empty()) require_profile(sample.dvy2_phase, bins, position, "dvy2_phase");
   require_profile(sample.phi, bins, position, "phi");
   const std::uint64_t step = (sample.index + 1) * spec.steps_per_sample();
   if (sample.step != step) {

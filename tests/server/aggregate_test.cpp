@@ -63,6 +63,9 @@ Sample relaxing_sample(double u, std::uint64_t seed, std::uint64_t index) {
     s.v_y.push_back(1e-4 * scatter(seed, index, 10 + b));
     s.dvy2.push_back(1e-4 * (1.0 + y) * (1.0 + 0.1 * scatter(seed, index, 20 + b)));
     s.phi.push_back(0.85 + 0.01 * scatter(seed, index, 30 + b));
+    // Even seeds stand for an engine before dvy2_phase: their samples lack it.
+    if (seed % 2 == 1)
+      s.dvy2_phase.push_back(0.5 * s.dvy2.back() * (1.0 + 0.1 * scatter(seed, index, 50 + b)));
   }
   s.shear_stress = 1e-3 * std::sqrt(u) * (1.0 + 0.05 * scatter(seed, index, 40));
   s.strain = u * s.time / 8.0;
@@ -138,6 +141,9 @@ TEST_F(AggregateTest, IncrementalSumsEqualTheEnsembleRecomputedFromSamples) {
       EXPECT_NEAR(curve["phi_error"][b].get<double>(), e.phi.standard_error[b],
                   1e-7 * e.phi.standard_error[b]);
       EXPECT_NEAR(curve["dvy2"][b].get<double>(), e.dvy2.mean[b], 1e-16);
+      // dvy2_phase: the mean over the seeds that carry it (not over all 3).
+      EXPECT_EQ(curve["phase_seeds"].get<std::size_t>(), e.dvy2_phase.count);
+      EXPECT_NEAR(curve["dvy2_phase"][b].get<double>(), e.dvy2_phase.mean[b], 1e-16);
     }
   }
 }
@@ -274,12 +280,28 @@ TEST_F(AggregateTest, SteadyProfilesAreTheSeedMeanOfEachSeedsSecondHalfAverage) 
         << "bin " << b;
     EXPECT_NEAR(curve["dvy2"][b].get<double>(), dvy2.mean[b], 1e-12 * dvy2.mean[b]) << "bin " << b;
   }
-  const AggregateResponse csv = answer_aggregate(
-      *store, "curves/steady_profiles",
-      {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"}, {"bin_height", "2"}, {"sample_interval", "1"},
-       {"vary", "u"}, {"format", "csv"}});
+  // dvy2_phase over the seeds whose samples carry it only.
+  const auto dvy2_phase = analysis::time_average_profile(
+      seeds, analysis::ProfileQuantity::VelocityFluctuationPhase, second_half);
+  EXPECT_EQ(curve["phase_seeds"].get<std::size_t>(), dvy2_phase.count);
+  EXPECT_GT(dvy2_phase.count, 0u);
+  EXPECT_LT(dvy2_phase.count, 3u);
+  for (std::size_t b = 0; b < dvy2_phase.mean.size(); ++b) {
+    EXPECT_NEAR(curve["dvy2_phase"][b].get<double>(), dvy2_phase.mean[b],
+                1e-12 * dvy2_phase.mean[b])
+        << "bin " << b;
+  }
+  const AggregateResponse csv = answer_aggregate(*store, "curves/steady_profiles",
+                                                 {{"phi", "0.85"},
+                                                  {"L_y", "8"},
+                                                  {"aspect", "1"},
+                                                  {"bin_height", "2"},
+                                                  {"sample_interval", "1"},
+                                                  {"vary", "u"},
+                                                  {"format", "csv"}});
   EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
-            "u,seeds,y_over_L_y,v_x_over_u,v_x_over_u_error,phi,phi_error,dvy2,dvy2_error");
+            "u,seeds,y_over_L_y,v_x_over_u,v_x_over_u_error,phi,phi_error,dvy2,dvy2_error,"
+            "phase_seeds,dvy2_phase,dvy2_phase_error");
 }
 
 // A quick look (t_end 50, seeds 1..3) and the full run (t_end 100, seeds 1..2) of one

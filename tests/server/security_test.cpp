@@ -321,6 +321,31 @@ TEST(UploadChecks, ANonFiniteValueInASampleIsRefusedNamingIt) {
   EXPECT_THROW(check_sample_fits_job(sample, spec, 0), UnprocessableError);
 }
 
+TEST(UploadChecks, Dvy2PhaseIsOptionalButCheckedWhenGiven) {
+  const ExperimentSpec spec = spec_from_json(json{{"phi", 0.85},
+                                                  {"L_y", 8.0},
+                                                  {"aspect", 1.0},
+                                                  {"bin_height", 2.0},
+                                                  {"t_end", 1.0},
+                                                  {"sample_interval", 0.25},
+                                                  {"seed", 1}});
+  Sample sample = sample_from_json(testing::fake_sample(0));
+  ASSERT_TRUE(sample.dvy2_phase.empty());  // as from an engine before dvy2_phase
+  EXPECT_NO_THROW(check_sample_fits_job(sample, spec, 0));
+  sample.dvy2_phase = sample.dvy2;
+  EXPECT_NO_THROW(check_sample_fits_job(sample, spec, 0));
+  EXPECT_EQ(sample_from_json(sample_to_json(sample)).dvy2_phase, sample.dvy2);
+  sample.dvy2_phase.pop_back();
+  try {
+    check_sample_fits_job(sample, spec, 1);
+    FAIL() << "a short dvy2_phase was accepted";
+  } catch (const UnprocessableError& error) {
+    EXPECT_EQ(error.code(), "sample_mismatch");
+    EXPECT_NE(std::string(error.what()).find("samples[1].dvy2_phase has 3 bins"), std::string::npos)
+        << error.what();
+  }
+}
+
 TEST_F(Uploads, IndicesOutOfOrderOrStepsThatDoNotFitAre422) {
   json samples = testing::fake_samples(0, 3);
   std::swap(samples[1], samples[2]);  // 0, 2, 1: a gap at once
