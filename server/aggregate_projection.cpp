@@ -346,6 +346,10 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
   db.prepare("UPDATE point_jobs SET t_end = ? WHERE job_id = ?").bind_all(t_end, job_id).run();
   const PointJob job = point_job(db, job_id);
   db.prepare("DELETE FROM job_steady_sums WHERE job_id = ?").bind_all(job_id).run();
+  // A yield run's late window (the last quarter of the run) moves too.
+  db.prepare("DELETE FROM job_strains WHERE job_id = ?").bind_all(job_id).run();
+  std::optional<analysis::YieldRun> strain;
+  if (job.stress_mode) strain = read_job_strain(db, job_id, t_end);
 
   auto rows = db.prepare("SELECT data FROM samples WHERE job_id = ? ORDER BY sample_index");
   rows.bind_all(job_id);
@@ -354,6 +358,7 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
   std::size_t steady_bins = 0;
   while (rows.step()) {
     const Sample sample = sample_from_json(json::parse(rows.column_text(0)));
+    if (strain) strain->add(sample.time, sample.strain);
     if (sample.time < 0.5 * t_end) continue;
     const std::vector<double> values = aggregate_values(sample);
     if (!steady) {
@@ -363,6 +368,7 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
     add_into(*steady, values, "job_steady_sums.sums");
     ++steady_samples;
   }
+  if (strain && strain->samples > 0) write_job_strain(db, job_id, job, *strain);
   if (!steady) return;
   db.prepare(
         "INSERT INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
