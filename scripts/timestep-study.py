@@ -7,10 +7,14 @@ Usage: scripts/timestep-study.py URL OUT_DIR [--dt 0.005,0.01,0.02,0.04,0.05]
 For every dt and u of examples/studies/timestep.json it reads, from the server's
 aggregate routes, the steady <sigma_xy>_t (virial and wall stress), the steady profiles
 v_x/u, phi, <dv_y^2> and t_l of <Delta(t)>_y, each with its error and seed count, and
-compares each dt with the smallest: z = (a - b) / sqrt(err_a^2 + err_b^2) for the
-scalars, chi^2 per bin for the profiles (the central bins, as <Delta>_y uses them).
-A dt agrees when every |z| < 2 and every profile's chi^2 / bins < 2 (p ~ 0.01 for 24
-bins). The chosen dt is the largest that agrees, and every smaller one agrees too.
+compares each dt with the smallest: z = (a - b) / (sqrt(2) err) for the scalars and
+chi^2 per bin for the profiles (the central bins, as <Delta>_y uses them), where err is
+the standard error pooled over the dt of the study (the root mean square of each dt's
+error at that u and bin): the seed-to-seed scatter is the physics', the same at every
+dt, and a few seeds estimate it far better pooled than one dt at a time.
+A dt agrees when every |z| < 3 and every profile's chi^2 / bins < 2 (p ~ 0.002 for 24
+bins): the study makes about 30 comparisons, and at |z| < 2 a dt that has converged
+would fail one of them by chance three times in four. The chosen dt is the largest that agrees, and every smaller one agrees too.
 Writes OUT_DIR/timestep_scalars.csv and OUT_DIR/timestep_profiles.csv and prints the
 table in Markdown. Only the Python standard library.
 """
@@ -29,11 +33,16 @@ def get(url):
         return json.load(answer)
 
 
-def z_score(a, ea, b, eb):
-    if a is None or b is None or ea is None or eb is None:
+def z_score(a, b, error):
+    if a is None or b is None or error is None or not error > 0:
         return None
-    scale = math.hypot(ea, eb)
-    return (a - b) / scale if scale > 0 else None
+    return (a - b) / (math.sqrt(2.0) * error)
+
+
+def pooled(errors):
+    """Root mean square of the errors that exist (None when none does)."""
+    known = [e for e in errors if e is not None]
+    return math.sqrt(sum(e * e for e in known) / len(known)) if known else None
 
 
 def fmt(value, digits=4):
@@ -81,27 +90,28 @@ def main():
             row = scalars.get((dt, u))
             if row is None or ref is None:
                 continue
-            z = {key: z_score(row.get(key), row.get(key + "_error"), ref.get(key),
-                              ref.get(key + "_error"))
+            z = {key: z_score(row.get(key), ref.get(key),
+                              pooled([scalars.get((d, u), {}).get(key + "_error") for d in dts]))
                  for key in ("stress", "wall_stress", "t_l")}
             chi2 = {}
             curve = profiles.get((dt, u))
             if curve is not None and ref_profile is not None:
                 for key in ("v_x_over_u", "phi", "dvy2"):
                     a, ea = curve[key], curve[key + "_error"]
-                    b, eb = ref_profile[key], ref_profile[key + "_error"]
+                    b = ref_profile[key]
                     terms = []
                     for i in range(1, min(len(a), len(b)) - 1):  # one bin left out at each wall
-                        if None in (a[i], ea[i], b[i], eb[i]):
+                        error = pooled([profiles[(d, u)][key + "_error"][i]
+                                        for d in dts if (d, u) in profiles
+                                        and len(profiles[(d, u)][key + "_error"]) > i])
+                        if None in (a[i], b[i]) or error is None or not error > 0:
                             continue
-                        scale = ea[i] ** 2 + eb[i] ** 2
-                        if scale > 0:
-                            terms.append((a[i] - b[i]) ** 2 / scale)
+                        terms.append((a[i] - b[i]) ** 2 / (2.0 * error * error))
                     chi2[key] = sum(terms) / len(terms) if terms else None
                     for i in range(len(a)):
                         profile_rows.append([dt, u, key, curve["y_over_L_y"][i], a[i], ea[i]])
             agrees = dt == reference_dt or (
-                all(v is not None and abs(v) < 2 for v in z.values() if v is not None)
+                all(abs(v) < 3 for v in z.values() if v is not None)
                 and all(v is not None and v < 2 for v in chi2.values()))
             verdict[(dt, u)] = agrees
             scalar_rows.append([dt, u, row.get("seeds"), row.get("stress"), row.get("stress_error"),
@@ -122,6 +132,8 @@ def main():
         for row in profile_rows:
             out.write(",".join(fmt(v, 8) if isinstance(v, float) else str(v) for v in row) + "\n")
 
+    print("in progress: " + (", ".join(f"dt {d:g} u {u:g}" for (d, u), r in sorted(scalars.items())
+                                      if r.get("in_progress")) or "none"))
     print("| dt | u | seeds | <sigma_xy>_t (virial) | z | wall stress | z | t_l | z "
           "| chi2/bin v_x, phi, dvy2 | agrees with dt = %g |" % reference_dt)
     print("|---|---|---|---|---|---|---|---|---|---|---|")
