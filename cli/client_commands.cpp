@@ -27,6 +27,7 @@ struct ClientOptions {
   std::string sweep_id;    // jobs --sweep
   std::string state;       // jobs --state
   std::string sweep_file;  // submit's positional argument
+  std::vector<std::string> job_ids;  // retry's positional arguments
   int seeds = 0;           // submit --seeds N: replaces the file's seed count (0: keep it)
   bool raw_json = false;   // --json: print the server's answer as it came
 };
@@ -57,7 +58,8 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
         throw std::invalid_argument("--seeds '" + text + "' must be a positive integer");
       }
       options.seeds = seeds;
-    }
+    } else if (!flag.starts_with("-") && positional == "JOB_ID")
+      options.job_ids.push_back(flag);
     else if (!flag.starts_with("-") && !positional.empty() && options.sweep_file.empty())
       options.sweep_file = flag;
     else throw std::invalid_argument("unknown argument '" + flag + "'");
@@ -68,7 +70,7 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
   if (options.server_url.empty()) {
     throw std::invalid_argument("--server URL is required (or set SHEARFLOW_SERVER)");
   }
-  if (!positional.empty() && options.sweep_file.empty()) {
+  if (!positional.empty() && positional != "JOB_ID" && options.sweep_file.empty()) {
     throw std::invalid_argument(positional + " is required");
   }
   return options;
@@ -183,6 +185,43 @@ int submit_command(int argc, char** argv) {
   std::printf("sweep %s: %s jobs created, %s already existed\n",
               text_of(answer, "sweep_id", text_of(answer, "id")).c_str(),
               text_of(answer, "created", "0").c_str(), text_of(answer, "existing", "0").c_str());
+  if (answer.contains("hint")) {
+    std::string hint = text_of(answer, "hint");
+    const std::string placeholder = "--server URL";
+    if (const auto at = hint.find(placeholder); at != std::string::npos) {
+      hint.replace(at, placeholder.size(), "--server " + options.server_url);
+    }
+    std::printf("%s\n", hint.c_str());
+  }
+  return 0;
+}
+
+int retry_command(int argc, char** argv) {
+  const ClientOptions options = parse_client_options(argc, argv, "JOB_ID");
+  if (options.sweep_id.empty() && options.job_ids.empty()) {
+    throw std::invalid_argument("name the jobs to retry: --sweep ID or JOB_ID ...");
+  }
+  json request = json::object();
+  if (!options.sweep_id.empty()) request["sweep"] = options.sweep_id;
+  if (!options.job_ids.empty()) request["job_ids"] = options.job_ids;
+  const char* token = std::getenv("SHEARFLOW_ADMIN_TOKEN");
+  if (!token || !*token)
+    std::fprintf(stderr, "shearflow retry: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
+  HttpClient client(options.server_url, token ? token : "");
+  const json answer = expect_json(client.post_json("/api/v1/jobs/retry", request.dump()), "retry");
+  if (options.raw_json) {
+    std::printf("%s\n", answer.dump(2).c_str());
+    return 0;
+  }
+  for (const json& job_id : list_of(answer, "job_ids")) {
+    std::printf("%s queued again\n", job_id.get<std::string>().c_str());
+  }
+  for (const json& job : list_of(answer, "skipped")) {
+    std::printf("%s skipped: it is %s, not failed or cancelled\n", text_of(job, "job_id").c_str(),
+                text_of(job, "state").c_str());
+  }
+  std::printf("%s jobs queued again, %zu skipped\n", text_of(answer, "retried", "0").c_str(),
+              list_of(answer, "skipped").size());
   return 0;
 }
 

@@ -114,6 +114,26 @@ std::string optional_string(const json& body, const std::string& key) {
   return body.contains(key) ? require_string(body, key) : std::string();
 }
 
+// The jobs a retry names: {"sweep": ID} and/or {"job_ids": [ID, ...]}.
+RetryRequest read_retry_request(const json& body) {
+  RetryRequest request;
+  if (body.contains("sweep")) request.sweep_id = require_string(body, "sweep");
+  if (!body.contains("job_ids")) return request;
+  const json& ids = body.at("job_ids");
+  if (!ids.is_array()) {
+    throw std::invalid_argument("'job_ids' = " + ids.dump().substr(0, 60) +
+                                " must be a list of job ids");
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (!ids[i].is_string()) {
+      throw std::invalid_argument("'job_ids'[" + std::to_string(i) +
+                                  "] = " + ids[i].dump().substr(0, 60) + " must be a string");
+    }
+    request.job_ids.push_back(ids[i].get<std::string>());
+  }
+  return request;
+}
+
 // A non-negative integer from the query string, or `fallback` when absent.
 std::int64_t query_int(const httplib::Request& req, const std::string& key, std::int64_t fallback) {
   if (!req.has_param(key.c_str())) return fallback;
@@ -247,14 +267,20 @@ struct HttpApi::Impl {
       require_within(requested_job_count(request), options.limits.max_jobs_per_sweep,
                      "sweep: jobs (grid points x seeds)", "--max-jobs-per-sweep");
       const SubmitResult result = store.submit_sweep(request);
-      send_json(res, result.created > 0 || result.sweep_created ? 201 : 200,
-                json{{"sweep_id", result.sweep_id},
-                     {"sweep_created", result.sweep_created},
-                     {"created", result.created},
-                     {"existing", result.existing},
-                     {"extended", result.extended},
-                     {"jobs", result.job_ids.size()},
-                     {"job_ids", result.job_ids}});
+      json answer{{"sweep_id", result.sweep_id},   {"sweep_created", result.sweep_created},
+                  {"created", result.created},     {"existing", result.existing},
+                  {"extended", result.extended},   {"failed", result.failed},
+                  {"cancelled", result.cancelled}, {"jobs", result.job_ids.size()},
+                  {"job_ids", result.job_ids}};
+      if (result.failed + result.cancelled > 0) {
+        // Resubmitting never reruns them (the jobs exist); say what does.
+        answer["hint"] = std::to_string(result.failed) + " of the sweep's jobs failed and " +
+                         std::to_string(result.cancelled) +
+                         " were cancelled; `shearflow retry --server URL --sweep " +
+                         result.sweep_id +
+                         "` puts them back in the queue, to resume from their last checkpoint";
+      }
+      send_json(res, result.created > 0 || result.sweep_created ? 201 : 200, answer);
     }));
     server.Get("/api/v1/sweeps", wrap([this](const auto&, auto& res) {
       json list = json::array();
@@ -319,6 +345,19 @@ struct HttpApi::Impl {
     server.Get(jobs + "/configuration", wrap([this](const auto& req, auto& res) {
       send_json(res, 200, configuration_json(store, req.matches[1]));
     }));
+    server.Post(
+        "/api/v1/jobs/retry", wrap([this](const auto& req, auto& res) {
+          require(req, TokenScope::Admin);
+          const RetryResult result = store.retry_jobs(read_retry_request(parse_body(req)));
+          json skipped = json::array();
+          for (const RetrySkipped& job : result.skipped) {
+            skipped.push_back(json{{"job_id", job.job_id}, {"state", to_string(job.state)}});
+          }
+          send_json(res, 200,
+                    json{{"retried", result.retried.size()},
+                         {"job_ids", result.retried},
+                         {"skipped", skipped}});
+        }));
     server.Post(jobs + "/cancel", wrap([this](const auto& req, auto& res) {
       require(req, TokenScope::Admin);
       const json body = parse_body(req);

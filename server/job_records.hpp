@@ -32,7 +32,7 @@ struct JobRecord {
   std::string id;
   JobState state = JobState::Queued;
   std::int64_t attempt = 0;          // fencing token of the latest lease
-  std::int64_t failed_attempts = 0;  // expired leases and reported failures
+  std::int64_t failed_attempts = 0;  // reported failures, and expired leases without progress
   std::optional<std::string> worker;
   std::optional<double> lease_expires_at;
   nlohmann::json spec;
@@ -92,7 +92,26 @@ struct SubmitResult {
   std::int64_t created = 0;   // jobs new to the store
   std::int64_t existing = 0;  // jobs that were already there (from this or another sweep)
   std::int64_t extended = 0;  // of those, jobs whose t_end this submission made later
+  std::int64_t failed = 0;    // of the sweep's jobs, those failed for good (see retry_jobs)
+  std::int64_t cancelled = 0;  // of the sweep's jobs, those cancelled
   std::vector<std::string> job_ids;
+};
+
+// Which jobs POST /api/v1/jobs/retry names: a sweep's jobs, listed ids, or both.
+struct RetryRequest {
+  std::optional<std::string> sweep_id;
+  std::vector<std::string> job_ids;
+};
+
+// A job the retry left alone (it was neither failed nor cancelled), with its state.
+struct RetrySkipped {
+  std::string job_id;
+  JobState state = JobState::Queued;
+};
+
+struct RetryResult {
+  std::vector<std::string> retried;  // back in the queue, in request order
+  std::vector<RetrySkipped> skipped;
 };
 
 struct SampleUploadResult {

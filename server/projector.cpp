@@ -22,6 +22,15 @@ void touch(SqliteDatabase& db, const Event& event) {
   db.prepare("UPDATE jobs SET updated_at = ? WHERE job_id = ?").bind_all(event.time, job_of(event)).run();
 }
 
+// The event stored something new for the job (samples, a checkpoint): its attempt
+// advanced the job, so losing that attempt's lease is not a failure.
+void mark_progress(SqliteDatabase& db, const Event& event) {
+  if (!event.attempt) return;
+  db.prepare("UPDATE jobs SET progress_attempt = MAX(progress_attempt, ?) WHERE job_id = ?")
+      .bind_all(*event.attempt, job_of(event))
+      .run();
+}
+
 void apply_sweep_submitted(SqliteDatabase& db, const Event& event) {
   const json& payload = event.payload;
   db.prepare(
@@ -107,6 +116,7 @@ void apply_samples_stored(SqliteDatabase& db, const Event& event) {
                 last.at("time").get<double>(), last.at("step").get<std::uint64_t>(), event.time,
                 job_of(event))
       .run();
+  mark_progress(db, event);
 }
 
 void apply_checkpoint_stored(SqliteDatabase& db, const Event& event) {
@@ -123,18 +133,37 @@ void apply_checkpoint_stored(SqliteDatabase& db, const Event& event) {
                 event.attempt.value_or(0), event.time)
       .run();
   touch(db, event);
+  mark_progress(db, event);
 }
 
+// When an attempt that ended without finishing the job counts toward --max-attempts.
+enum class AttemptCount {
+  Never = 0,           // released after a signal or an extension: the worker stopped cleanly
+  UnlessProgress = 1,  // the lease expired: counts only if the attempt stored nothing new
+  Always = 2,          // the worker reported a failure
+};
+
 // The lease ended without the job finishing: back to the queue.
-void apply_back_to_queue(SqliteDatabase& db, const Event& event, bool counts_as_failure) {
+void apply_back_to_queue(SqliteDatabase& db, const Event& event, AttemptCount count) {
   const std::optional<std::string> reason =
       event.payload.contains("reason") ? std::optional(event.payload.at("reason").get<std::string>())
                                        : std::nullopt;
   db.prepare(
         "UPDATE jobs SET state = 'queued', worker = NULL, lease_expires_at = NULL, "
-        "failed_attempts = failed_attempts + ?, last_error = COALESCE(?, last_error), "
-        "updated_at = ? WHERE job_id = ?")
-      .bind_all(counts_as_failure ? 1 : 0, reason, event.time, job_of(event))
+        "failed_attempts = failed_attempts + CASE ?1 WHEN 2 THEN 1 WHEN 1 THEN "
+        "(progress_attempt IS NOT ?2) ELSE 0 END, last_error = COALESCE(?3, last_error), "
+        "updated_at = ?4 WHERE job_id = ?5")
+      .bind_all(static_cast<int>(count), event.attempt, reason, event.time, job_of(event))
+      .run();
+}
+
+// An operator put a failed or cancelled job back in the queue with a fresh count of
+// failed attempts; the next lease resumes from its latest checkpoint.
+void apply_job_retried(SqliteDatabase& db, const Event& event) {
+  db.prepare(
+        "UPDATE jobs SET state = 'queued', worker = NULL, lease_expires_at = NULL, "
+        "failed_attempts = 0, finished_at = NULL, updated_at = ? WHERE job_id = ?")
+      .bind_all(event.time, job_of(event))
       .run();
 }
 
@@ -189,9 +218,10 @@ void Projector::apply(SqliteDatabase& db, const Event& event) {
     return AggregateProjection::apply_samples_stored(db, event);
   }
   if (type == "checkpoint_stored") return apply_checkpoint_stored(db, event);
-  if (type == "lease_released") return apply_back_to_queue(db, event, false);
-  if (type == "lease_expired") return apply_back_to_queue(db, event, true);
-  if (type == "attempt_failed") return apply_back_to_queue(db, event, true);
+  if (type == "lease_released") return apply_back_to_queue(db, event, AttemptCount::Never);
+  if (type == "lease_expired") return apply_back_to_queue(db, event, AttemptCount::UnlessProgress);
+  if (type == "attempt_failed") return apply_back_to_queue(db, event, AttemptCount::Always);
+  if (type == "job_retried") return apply_job_retried(db, event);
   if (type == "job_completed") return apply_job_completed(db, event);
   if (type == "job_failed") return apply_finished(db, event, "failed");
   if (type == "job_cancelled") return apply_finished(db, event, "cancelled");

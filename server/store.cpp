@@ -1,5 +1,6 @@
 #include "store.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -97,7 +98,8 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   migrate_schema(db_, embedded_migrations());
   // Version 2 added the aggregate projections, version 3 counts each seed once in
   // them, version 4 adds the strain of each yield run: fill them anew from the events.
-  if (before >= 1 && before <= 3) rebuild_projections();
+  // Version 5 counts an attempt that stored something new as progress, not a failure.
+  if (before >= 1 && before <= 4) rebuild_projections();
   // The aggregate routes read thousands of rows a request: keep them in memory (64 MiB
   // page cache, the file memory-mapped) rather than pread page by page.
   db_.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");
@@ -213,12 +215,15 @@ JobRecord Store::require_current_lease(const std::string& job_id, std::int64_t a
   return job;
 }
 
-void Store::give_up_if_exhausted(const JobRecord& job, const std::string& last_reason,
+void Store::give_up_if_exhausted(const std::string& job_id, const std::string& last_reason,
                                  double now) {
-  if (job.failed_attempts + 1 < options_.max_attempts) return;
+  // The projector has just applied the attempt's end and counted it (or not: an attempt
+  // that stored new samples or a checkpoint is progress, not a failure).
+  const JobRecord job = require_job(job_id);
+  if (job.failed_attempts < options_.max_attempts) return;
   append({"job_failed", std::nullopt, job.id, job.attempt,
-          json{{"reason", "gave up after " + std::to_string(job.failed_attempts + 1) +
-                              " failed attempts (max attempts " +
+          json{{"reason", "gave up after " + std::to_string(job.failed_attempts) +
+                              " failed attempts without progress (max attempts " +
                               std::to_string(options_.max_attempts) + "); last: " + last_reason}}},
          now);
 }
@@ -238,7 +243,7 @@ SubmitResult Store::submit_sweep(const json& request) {
   SqliteTransaction transaction(db_);
   SubmitResult result;
   result.sweep_id = sweep.id;
-  auto existing = db_.prepare("SELECT spec, t_end FROM jobs WHERE job_id = ?");
+  auto existing = db_.prepare("SELECT spec, t_end, state FROM jobs WHERE job_id = ?");
   std::vector<const SweepJob*> new_jobs;
   std::vector<const SweepJob*> extended_jobs;
   for (const SweepJob& job : sweep.jobs) {
@@ -252,6 +257,9 @@ SubmitResult Store::submit_sweep(const json& request) {
       // A later t_end continues the stored trajectory; an earlier one is already covered.
       if (job.spec.t_end > existing.column_double(1)) extended_jobs.push_back(&job);
       ++result.existing;
+      const JobState state = parse_job_state(existing.column_text(2));
+      if (state == JobState::Failed) ++result.failed;
+      if (state == JobState::Cancelled) ++result.cancelled;
     } else {
       new_jobs.push_back(&job);
     }
@@ -311,7 +319,7 @@ std::int64_t Store::expire_leases_locked(double now) {
                                job.worker.value_or("?") + ") expired at " +
                                format_time(job.lease_expires_at.value_or(0.0));
     append({"lease_expired", std::nullopt, job.id, job.attempt, json{{"reason", reason}}}, now);
-    give_up_if_exhausted(job, reason, now);
+    give_up_if_exhausted(job.id, reason, now);
   }
   return static_cast<std::int64_t>(expired.size());
 }
@@ -520,9 +528,9 @@ void Store::fail(const std::string& job_id, std::int64_t attempt, const std::str
   std::lock_guard lock(mutex_);
   const double now = clock_();
   SqliteTransaction transaction(db_);
-  const JobRecord job = require_current_lease(job_id, attempt, now);
+  require_current_lease(job_id, attempt, now);
   append({"attempt_failed", std::nullopt, job_id, attempt, json{{"reason", stated}}}, now);
-  give_up_if_exhausted(job, stated, now);
+  give_up_if_exhausted(job_id, stated, now);
   transaction.commit();
 }
 
@@ -569,6 +577,46 @@ std::int64_t Store::cancel_sweep(const std::string& sweep_id, const std::string&
   }
   transaction.commit();
   return static_cast<std::int64_t>(open.size());
+}
+
+RetryResult Store::retry_jobs(const RetryRequest& request) {
+  if (!request.sweep_id && request.job_ids.empty()) {
+    throw std::invalid_argument("retry: name a 'sweep' or a non-empty list of 'job_ids'");
+  }
+  std::lock_guard lock(mutex_);
+  const double now = clock_();
+  SqliteTransaction transaction(db_);
+  std::vector<std::string> named;
+  if (request.sweep_id) {
+    auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+    known.bind_all(*request.sweep_id);
+    if (!known.step()) throw NotFoundError("sweep '" + *request.sweep_id + "' does not exist");
+    auto rows = db_.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
+    rows.bind_all(*request.sweep_id);
+    while (rows.step()) named.push_back(rows.column_text(0));
+  }
+  named.insert(named.end(), request.job_ids.begin(), request.job_ids.end());
+  std::vector<JobRecord> jobs;
+  std::vector<std::string> seen;
+  for (const std::string& job_id : named) {
+    if (std::find(seen.begin(), seen.end(), job_id) != seen.end()) continue;
+    seen.push_back(job_id);
+    jobs.push_back(require_job(job_id));  // all ids checked before the first write
+  }
+  RetryResult result;
+  for (const JobRecord& job : jobs) {
+    if (job.state != JobState::Failed && job.state != JobState::Cancelled) {
+      result.skipped.push_back({job.id, job.state});
+      continue;
+    }
+    append(
+        {"job_retried", request.sweep_id, job.id, job.attempt,
+         json{{"previous_state", to_string(job.state)}, {"failed_attempts", job.failed_attempts}}},
+        now);
+    result.retried.push_back(job.id);
+  }
+  transaction.commit();
+  return result;
 }
 
 // ---------------------------------------------------------------------------------

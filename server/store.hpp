@@ -17,7 +17,7 @@ namespace shearflow {
 
 struct StoreOptions {
   double lease_seconds = 60.0;  // a lease lasts this long past the last lease/heartbeat
-  int max_attempts = 5;         // expired or failed attempts before a job is failed
+  int max_attempts = 5;         // attempts failed without progress before a job is failed for good
 };
 
 // Totals for /metrics.
@@ -56,6 +56,10 @@ class Store {
   void release(const std::string& job_id, std::int64_t attempt);
   void cancel_job(const std::string& job_id, const std::string& reason);
   std::int64_t cancel_sweep(const std::string& sweep_id, const std::string& reason);
+  // Puts the named failed or cancelled jobs back in the queue (event job_retried, failed
+  // attempts reset); they resume from their latest checkpoint. Other jobs are skipped.
+  // An unknown sweep or job id throws NotFoundError naming it, before any write.
+  RetryResult retry_jobs(const RetryRequest& request);
   // Puts every job whose lease has expired back in the queue (or fails it after
   // max_attempts); returns how many leases expired.
   std::int64_t expire_leases();
@@ -103,7 +107,8 @@ class Store {
   JobRecord require_job(const std::string& job_id);
   JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
   std::int64_t expire_leases_locked(double now);
-  void give_up_if_exhausted(const JobRecord& job, const std::string& last_reason, double now);
+  // Fails the job for good once max_attempts of its attempts failed without progress.
+  void give_up_if_exhausted(const std::string& job_id, const std::string& last_reason, double now);
   // Whether the job's t_end was extended after its current lease was granted.
   bool extended_during_lease(const std::string& job_id);
   void drop_unreferenced_blobs();

@@ -19,7 +19,10 @@ TEST(SchemaMigrator, EmbedsNumberedMigrationsInOrder) {
   ASSERT_FALSE(migrations.empty());
   for (std::size_t i = 0; i < migrations.size(); ++i) {
     EXPECT_EQ(migrations[i].version, static_cast<int>(i) + 1);
-    EXPECT_NE(migrations[i].sql.find("CREATE"), std::string_view::npos) << migrations[i].name;
+    // Each file made it in whole enough to hold a schema statement.
+    const bool changes_schema = migrations[i].sql.find("CREATE") != std::string_view::npos ||
+                                migrations[i].sql.find("ALTER TABLE") != std::string_view::npos;
+    EXPECT_TRUE(changes_schema) << migrations[i].name;
   }
   EXPECT_EQ(migrations[0].name, "0001_init.sql");
 }

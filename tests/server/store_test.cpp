@@ -243,6 +243,147 @@ std::vector<std::uint8_t> real_checkpoint(const json& spec_json, std::uint64_t s
   return simulation.checkpoint();
 }
 
+// Leases the job again and lets that lease expire after `work` ran under it.
+template <typename Work>
+std::int64_t attempt_then_expire(Store& store, FakeClock& clock, const std::string& job_id,
+                                 Work work) {
+  const auto lease = store.lease("w");
+  EXPECT_TRUE(lease && lease->job_id == job_id);
+  work(lease->attempt);
+  clock.now += 31.0;
+  EXPECT_EQ(store.expire_leases(), 1);
+  return lease->attempt;
+}
+
+TEST_F(StoreTest, ExpiredAttemptsThatStoredSomethingNewNeverFailTheJob) {
+  store->submit_sweep(testing::small_sweep());  // max attempts 3
+  const std::string job_id = store->lease("w")->job_id;
+  clock.now += 31.0;
+  store->expire_leases();                              // attempt 1: nothing stored, counts
+  for (std::uint64_t index = 0; index < 3; ++index) {  // attempts 2-4: one new sample each
+    attempt_then_expire(*store, clock, job_id, [&](std::int64_t attempt) {
+      store->store_samples(job_id, attempt, fake_samples(0, index + 1));  // old ones again too
+    });
+  }
+  const JobRecord after_samples = store->job(job_id);
+  EXPECT_EQ(after_samples.state, JobState::Queued);
+  EXPECT_EQ(after_samples.failed_attempts, 1);
+  const auto checkpoint = real_checkpoint(after_samples.spec, 75);        // after the 3 samples
+  attempt_then_expire(*store, clock, job_id, [&](std::int64_t attempt) {  // 5: a checkpoint
+    store->store_samples(job_id, attempt, fake_samples(0, 3));
+    EXPECT_TRUE(store->store_checkpoint(job_id, attempt, checkpoint).stored);
+  });
+  EXPECT_EQ(store->job(job_id).failed_attempts, 1);
+
+  const auto last = store->lease("w");
+  EXPECT_EQ(last->attempt, 6);
+  ASSERT_TRUE(last->checkpoint);
+  EXPECT_EQ(last->checkpoint->step, 75u);
+  store->store_samples(job_id, last->attempt, fake_samples(3, 4));
+  store->complete(job_id, last->attempt);
+  EXPECT_EQ(store->job(job_id).state, JobState::Completed);
+
+  const std::string live = store->projection_dump();
+  store->rebuild_projections();
+  EXPECT_EQ(store->projection_dump(), live);
+}
+
+TEST_F(StoreTest, ExpiredAttemptsWithoutProgressFailTheJobAtMaxAttempts) {
+  store->submit_sweep(testing::small_sweep());  // max attempts 3
+  const std::string job_id = store->lease("w")->job_id;
+  const auto checkpoint = real_checkpoint(store->job(job_id).spec, 50);
+  // Attempt 1 gets as far as sample 1 and a checkpoint, then dies: progress, no count.
+  store->store_samples(job_id, 1, fake_samples(0, 2));
+  store->store_checkpoint(job_id, 1, checkpoint);
+  clock.now += 31.0;
+  store->expire_leases();
+  EXPECT_EQ(store->job(job_id).failed_attempts, 0);
+  // A poison job: every later attempt dies at the same step, sending only what is stored.
+  auto same_again = [&](std::int64_t attempt) {
+    EXPECT_EQ(store->store_samples(job_id, attempt, fake_samples(0, 2)).duplicates, 2);
+    EXPECT_FALSE(store->store_checkpoint(job_id, attempt, checkpoint).stored);
+    store->heartbeat(job_id, attempt, 60, 0.6);
+  };
+  attempt_then_expire(*store, clock, job_id, same_again);
+  attempt_then_expire(*store, clock, job_id, same_again);
+  EXPECT_EQ(store->job(job_id).state, JobState::Queued);
+  EXPECT_EQ(store->job(job_id).failed_attempts, 2);
+  attempt_then_expire(*store, clock, job_id, same_again);
+  const JobRecord job = store->job(job_id);
+  EXPECT_EQ(job.state, JobState::Failed);
+  EXPECT_EQ(job.failed_attempts, 3);
+  ASSERT_TRUE(job.last_error);
+  EXPECT_NE(job.last_error->find("3 failed attempts without progress"), std::string::npos)
+      << *job.last_error;
+
+  const std::string live = store->projection_dump();
+  store->rebuild_projections();
+  EXPECT_EQ(store->projection_dump(), live);
+}
+
+TEST_F(StoreTest, AReportedFailureCountsEvenAfterProgress) {
+  store->submit_sweep(testing::small_sweep());
+  const auto lease = store->lease("w");
+  store->store_samples(lease->job_id, 1, fake_samples(0, 1));
+  store->fail(lease->job_id, 1, "diverged");
+  EXPECT_EQ(store->job(lease->job_id).failed_attempts, 1);
+}
+
+TEST_F(StoreTest, RetryPutsFailedAndCancelledJobsBackToResumeFromTheirCheckpoint) {
+  const SubmitResult sweep = store->submit_sweep(testing::small_sweep());
+  open(1);  // one failure fails a job
+  const auto first = store->lease("w");
+  const std::string failed_id = first->job_id;
+  store->store_samples(failed_id, 1, fake_samples(0, 2));
+  store->store_checkpoint(failed_id, 1, real_checkpoint(first->spec, 50));
+  store->fail(failed_id, 1, "segfault");
+  ASSERT_EQ(store->job(failed_id).state, JobState::Failed);
+  const std::string cancelled_id = sweep.job_ids[1];
+  store->cancel_job(cancelled_id, "by mistake");
+
+  const SubmitResult again = store->submit_sweep(testing::small_sweep());
+  EXPECT_EQ(again.failed, 1);
+  EXPECT_EQ(again.cancelled, 1);
+
+  const RetryResult result = store->retry_jobs({sweep.sweep_id, {}});
+  EXPECT_EQ(result.retried, (std::vector<std::string>{failed_id, cancelled_id}));
+  ASSERT_EQ(result.skipped.size(), 2u);  // the other two are queued
+  EXPECT_EQ(result.skipped[0].state, JobState::Queued);
+  const JobRecord job = store->job(failed_id);
+  EXPECT_EQ(job.state, JobState::Queued);
+  EXPECT_EQ(job.failed_attempts, 0);
+  EXPECT_FALSE(job.finished_at);
+  EXPECT_EQ(store->job_events(failed_id).back().type, "job_retried");
+
+  const auto resumed = store->lease("w");
+  EXPECT_EQ(resumed->job_id, failed_id);
+  EXPECT_EQ(resumed->attempt, 2);
+  EXPECT_EQ(resumed->samples_stored, 2u);
+  ASSERT_TRUE(resumed->checkpoint);
+  EXPECT_EQ(resumed->checkpoint->step, 50u);
+  EXPECT_EQ(store->lease("w")->job_id, cancelled_id);
+
+  const std::string live = store->projection_dump();
+  store->rebuild_projections();
+  EXPECT_EQ(store->projection_dump(), live);
+}
+
+TEST_F(StoreTest, RetryOfAnUnknownJobIsNotFoundNamingItAndWritesNothing) {
+  const SubmitResult sweep = store->submit_sweep(testing::small_sweep());
+  store->cancel_job(sweep.job_ids[0], "");
+  const auto events = event_count();
+  try {
+    store->retry_jobs({std::nullopt, {sweep.job_ids[0], "no-such-job"}});
+    FAIL() << "an unknown job id was accepted";
+  } catch (const NotFoundError& error) {
+    EXPECT_NE(std::string(error.what()).find("'no-such-job'"), std::string::npos) << error.what();
+  }
+  EXPECT_THROW(store->retry_jobs({std::string("no-such-sweep"), {}}), NotFoundError);
+  EXPECT_THROW(store->retry_jobs({}), std::invalid_argument);
+  EXPECT_EQ(event_count(), events);
+  EXPECT_EQ(store->job(sweep.job_ids[0]).state, JobState::Cancelled);
+}
+
 TEST_F(StoreTest, StoresAValidCheckpointOnceAndOnlyAfterItsSamples) {
   store->submit_sweep(testing::small_sweep());
   const auto lease = store->lease("w");
