@@ -1,20 +1,23 @@
 // shearflow-server: parses flags and wires the store, the lease sweeper and the HTTP API.
+#include <arpa/inet.h>
+#include <pthread.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <optional>
-#include <arpa/inet.h>
-#include <pthread.h>
-#include <unistd.h>
 #include <string>
 #include <thread>
 
 #include "http_api.hpp"
 #include "lease_sweeper.hpp"
 #include "progress_meter.hpp"
+#include "sqlite_db.hpp"
 #include "store.hpp"
 #include "sweep_expansion.hpp"
 #include "token_auth.hpp"
@@ -29,6 +32,7 @@ constexpr const char* kUsage =
     "                        [--max-body-bytes N] [--max-jobs-per-sweep N]\n"
     "                        [--max-samples-per-batch N] [--max-checkpoint-bytes N]\n"
     "       shearflow-server --db PATH --rebuild-projections\n"
+    "       shearflow-server backup --db PATH --out COPY  (online, while the server runs)\n"
     "Tokens come from SHEARFLOW_ADMIN_TOKEN / SHEARFLOW_WORKER_TOKEN or the files. Reads\n"
     "are open unless a read token is set (SHEARFLOW_READ_TOKEN or --read-token-file);\n"
     "then every GET of /api and /metrics needs the read, admin or worker token.\n"
@@ -166,9 +170,38 @@ std::optional<std::string> optional_token(const std::optional<std::string>& file
   return std::nullopt;
 }
 
+// `shearflow-server backup --db PATH --out COPY`: a consistent copy of the live database.
+int backup_main(int argc, char** argv) {
+  std::string db;
+  std::string out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if ((flag == "--db" || flag == "--out") && i + 1 < argc) {
+      (flag == "--db" ? db : out) = argv[++i];
+    } else {
+      usage_error("backup: unknown or incomplete argument '" + flag + "'");
+    }
+  }
+  if (db.empty() || out.empty()) usage_error("backup needs --db PATH and --out COPY");
+  try {
+    const auto started = std::chrono::steady_clock::now();
+    const shearflow::BackupReport report = shearflow::backup_database(db, out);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::cout << "backed up " << db << " to " << out << ": " << report.pages << " pages, "
+              << report.bytes << " bytes in " << report.steps << " steps, " << seconds
+              << " s; quick_check ok" << std::endl;
+    return 0;
+  } catch (const std::exception& error) {
+    std::cerr << "shearflow-server backup: " << error.what() << std::endl;
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "backup") return backup_main(argc - 1, argv + 1);
   const Flags flags = parse_flags(argc, argv);
   try {
     shearflow::Store store(flags.db, {flags.lease_seconds, flags.max_attempts});

@@ -1,9 +1,14 @@
 #include "sqlite_db.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 #include "store_errors.hpp"
 
@@ -203,6 +208,137 @@ SqliteTransaction::~SqliteTransaction() {
 void SqliteTransaction::commit() {
   db_.exec("COMMIT");
   done_ = true;
+}
+
+namespace {
+
+// A raw connection for the backup, closed on every path out.
+struct BackupConnection {
+  BackupConnection(const std::string& path, int flags, const char* role) {
+    const int code = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+    if (code != SQLITE_OK) {
+      const std::string message = db ? sqlite3_errmsg(db) : sqlite3_errstr(code);
+      sqlite3_close(db);
+      throw std::runtime_error(std::string("backup: cannot open the ") + role + " '" + path +
+                               "': " + message);
+    }
+    sqlite3_extended_result_codes(db, 1);
+    if (sqlite3_busy_timeout(db, 5000) != SQLITE_OK) {
+      throw std::runtime_error("backup: cannot set busy timeout on '" + path + "'");
+    }
+  }
+  ~BackupConnection() { sqlite3_close_v2(db); }
+  BackupConnection(const BackupConnection&) = delete;
+  BackupConnection& operator=(const BackupConnection&) = delete;
+
+  void exec(const std::string& sql) {
+    char* error = nullptr;
+    const int code = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
+    if (code != SQLITE_OK) {
+      const std::string message = error ? error : sqlite3_errstr(code);
+      sqlite3_free(error);
+      throw_sqlite_error(code, "backup: " + message + " (in: " + sql + ")");
+    }
+  }
+  std::string text(const std::string& sql) {
+    sqlite3_stmt* statement = nullptr;
+    int code = sqlite3_prepare_v2(db, sql.c_str(), -1, &statement, nullptr);
+    std::string value;
+    if (code == SQLITE_OK) {
+      code = sqlite3_step(statement);
+      if (code == SQLITE_ROW) {
+        const auto* row = sqlite3_column_text(statement, 0);
+        value = row ? reinterpret_cast<const char*>(row) : "";
+        code = SQLITE_OK;
+      }
+    }
+    sqlite3_finalize(statement);
+    if (code != SQLITE_OK && code != SQLITE_DONE) {
+      throw_sqlite_error(code, "backup: " + std::string(sqlite3_errmsg(db)) + " (in: " + sql + ")");
+    }
+    return value;
+  }
+
+  sqlite3* db = nullptr;
+};
+
+// Makes the rename of `path` durable: fsync of the folder that holds it.
+void sync_parent_folder(const std::filesystem::path& path) {
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) throw std::runtime_error("backup: cannot open folder '" + folder.string() + "'");
+  const int synced = ::fsync(fd);
+  ::close(fd);
+  if (synced != 0) throw std::runtime_error("backup: cannot sync folder '" + folder.string() + "'");
+}
+
+}  // namespace
+
+BackupReport backup_database(const std::string& source, const std::string& destination,
+                             BackupOptions options) {
+  namespace fs = std::filesystem;
+  if (options.pages_per_step < 1) {
+    throw std::invalid_argument("backup: pages per step = " +
+                                std::to_string(options.pages_per_step) + " must be at least 1");
+  }
+  if (!fs::exists(source)) {
+    throw std::invalid_argument("backup: --db '" + source + "' does not exist");
+  }
+  if (fs::exists(destination)) {
+    throw std::invalid_argument("backup: --out '" + destination +
+                                "' exists already; refusing to overwrite it");
+  }
+  if (fs::weakly_canonical(source) == fs::weakly_canonical(destination)) {
+    throw std::invalid_argument("backup: --out '" + destination + "' is the database itself");
+  }
+  const std::string partial = destination + ".partial";
+  for (const char* suffix : {"", "-journal", "-wal", "-shm"}) fs::remove(partial + suffix);
+
+  BackupReport report;
+  {
+    BackupConnection from(source, SQLITE_OPEN_READWRITE, "database");
+    // Pin one snapshot for the whole copy: in WAL mode a reader never blocks the writer,
+    // and with its read transaction open every step copies from the same snapshot (the
+    // backup restarts only when it sees the source change between its own transactions).
+    from.exec("BEGIN");
+    from.text("SELECT COUNT(*) FROM sqlite_master");
+    BackupConnection to(partial, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, "copy");
+    sqlite3_backup* backup = sqlite3_backup_init(to.db, "main", from.db, "main");
+    if (!backup) {
+      throw_sqlite_error(sqlite3_errcode(to.db),
+                         "backup: cannot start: " + std::string(sqlite3_errmsg(to.db)));
+    }
+    int code = SQLITE_OK;
+    while (true) {
+      code = sqlite3_backup_step(backup, options.pages_per_step);
+      ++report.steps;
+      if (code == SQLITE_DONE) break;
+      if (code != SQLITE_OK && code != SQLITE_BUSY && code != SQLITE_LOCKED) break;
+      std::this_thread::sleep_for(std::chrono::duration<double>(options.pause_seconds));
+    }
+    report.pages = sqlite3_backup_pagecount(backup);
+    sqlite3_backup_finish(backup);
+    if (code != SQLITE_DONE) {
+      throw_sqlite_error(code, "backup: step failed: " + std::string(sqlite3_errstr(code)));
+    }
+    from.exec("COMMIT");
+    const std::string check = to.text("PRAGMA quick_check");
+    if (check != "ok") throw std::runtime_error("backup: the copy fails quick_check: " + check);
+    // One self-contained file (no -wal beside it); the server opening it switches to WAL.
+    if (to.text("PRAGMA journal_mode=DELETE") != "delete") {
+      throw std::runtime_error("backup: cannot switch the copy '" + partial + "' to one file");
+    }
+  }
+  const int fd = ::open(partial.c_str(), O_RDONLY);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("backup: cannot sync the copy '" + partial + "'");
+  }
+  ::close(fd);
+  fs::rename(partial, destination);
+  sync_parent_folder(destination);
+  report.bytes = static_cast<std::int64_t>(fs::file_size(destination));
+  return report;
 }
 
 }  // namespace shearflow

@@ -107,4 +107,27 @@ class SqliteTransaction {
   bool done_ = false;
 };
 
+// How an online backup copies: `pages_per_step` pages a step, `pause_seconds` between
+// steps, so the copy reads the source gently while the server goes on writing.
+struct BackupOptions {
+  int pages_per_step = 256;  // 1 MiB of 4 KiB pages
+  double pause_seconds = 0.002;
+};
+
+struct BackupReport {
+  std::int64_t pages = 0;  // pages in the copy
+  std::int64_t steps = 0;  // sqlite3_backup_step calls
+  std::int64_t bytes = 0;  // size of the copy
+};
+
+// Copies the live database at `source` (written meanwhile by a server) to the new file
+// `destination` with SQLite's online backup API. The copy is the source as of the start
+// of the backup: a read transaction holds that WAL snapshot across the steps, so the
+// writer is never blocked and the backup never restarts. The copy is written to
+// DESTINATION.partial, checked (PRAGMA quick_check), switched to a single file
+// (journal_mode DELETE), synced and renamed into place. Refuses to overwrite an existing
+// `destination` and to create a missing `source` (std::invalid_argument).
+BackupReport backup_database(const std::string& source, const std::string& destination,
+                             BackupOptions options = {});
+
 }  // namespace shearflow
