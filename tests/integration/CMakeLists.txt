@@ -5,7 +5,7 @@ if(NOT TARGET shearflow_worker OR NOT TARGET shearflow-server)
 endif()
 
 add_executable(integration_tests child_process.cpp cluster.cpp service_test.cpp fault_test.cpp
-  boundary_test.cpp)
+  boundary_test.cpp operations_test.cpp)
 target_link_libraries(integration_tests PRIVATE shearflow_worker GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE
   SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
@@ -42,6 +42,9 @@ shearflow_integration_suite_test(Fault SlowServerKilledDuringUploadsManyTimesLos
 shearflow_integration_suite_test(Fault SlowServerDownForAWhileWorkersSpoolRetryAndCatchUpWithoutDuplicates slow)
 shearflow_integration_suite_test(Fault AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand)
 shearflow_integration_suite_test(Fault TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers slow)
+shearflow_integration_suite_test(Operations SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillCompletesBitExactly slow)
+shearflow_integration_suite_test(Operations ACancelledJobIsRetriedWithTheCliAndResumesFromItsCheckpointBitExactly)
+shearflow_integration_suite_test(Operations ABackupUnderLoadHoldsEveryAcknowledgedSampleAndRebuildsIdentically)
 shearflow_integration_suite_test(Boundary ANonLoopbackAddressNeedsAllowRemote)
 shearflow_integration_suite_test(Boundary TokensNeverReachTheLogs)
 
