@@ -312,7 +312,8 @@ TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   const json job = cluster.job(job_id);
   EXPECT_EQ(job.at("state"), "completed");
   EXPECT_EQ(job.at("attempt"), 2);
-  EXPECT_EQ(job.at("failed_attempts"), 1) << "only the expiry counts";
+  EXPECT_EQ(job.at("failed_attempts"), 0)
+      << "the expired attempt stored samples and a checkpoint: progress, not a failure";
   // After the expiry, no event carries attempt 1.
   bool expired = false;
   const json events = cluster.get(path + "/events");
