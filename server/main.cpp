@@ -193,7 +193,7 @@ int backup_main(int argc, char** argv) {
               << " s; quick_check ok" << std::endl;
     return 0;
   } catch (const std::exception& error) {
-    std::cerr << "shearflow-server backup: " << error.what() << std::endl;
+    std::cerr << "shearflow-server " << error.what() << std::endl;  // "backup: ..."
     return 1;
   }
 }
