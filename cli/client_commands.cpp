@@ -24,6 +24,7 @@ using worker::HttpResponse;
 
 struct ClientOptions {
   std::string server_url;
+  std::string ca_cert_file;  // --ca-cert: PEM CAs trusted for https:// ("": the system's)
   std::string sweep_id;    // jobs --sweep
   std::string state;       // jobs --state
   std::string sweep_file;  // submit's positional argument
@@ -42,6 +43,7 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
       return argv[++i];
     };
     if (flag == "--server") options.server_url = value();
+    else if (flag == "--ca-cert") options.ca_cert_file = value();
     else if (flag == "--sweep") options.sweep_id = value();
     else if (flag == "--state") options.state = value();
     else if (flag == "--json") options.raw_json = true;
@@ -174,7 +176,7 @@ int submit_command(int argc, char** argv) {
   if (options.seeds > 0 && sweep.is_object()) sweep["seeds"] = options.seeds;
   const char* token = std::getenv("SHEARFLOW_ADMIN_TOKEN");
   if (!token || !*token) std::fprintf(stderr, "shearflow submit: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
-  HttpClient client(options.server_url, token ? token : "");
+  HttpClient client(options.server_url, token ? token : "", options.ca_cert_file);
   const json answer = expect_json(client.post_json("/api/v1/sweeps", sweep.dump()), "submit");
   if (options.raw_json) {
     std::printf("%s\n", answer.dump(2).c_str());
@@ -188,7 +190,7 @@ int submit_command(int argc, char** argv) {
 
 int status_command(int argc, char** argv) {
   const ClientOptions options = parse_client_options(argc, argv, "");
-  HttpClient client(options.server_url);
+  HttpClient client(options.server_url, "", options.ca_cert_file);
   const json status = expect_json(client.get("/api/v1/status"), "status");
   if (options.raw_json) {
     std::printf("%s\n", status.dump(2).c_str());
@@ -249,7 +251,7 @@ int status_command(int argc, char** argv) {
 
 int jobs_command(int argc, char** argv) {
   const ClientOptions options = parse_client_options(argc, argv, "");
-  HttpClient client(options.server_url);
+  HttpClient client(options.server_url, "", options.ca_cert_file);
   std::string path = "/api/v1/jobs";
   std::string query;
   if (!options.sweep_id.empty()) query += "sweep=" + options.sweep_id;

@@ -30,6 +30,9 @@ void print_usage() {
   for (const auto& command : kSubcommands) {
     std::fprintf(stderr, "  %-8s %s\n", command.name, command.summary);
   }
+  std::fprintf(stderr,
+               "\nThe server commands take https:// URLs, and --ca-cert FILE (PEM) to trust\n"
+               "a private CA instead of the system's trust store.\n");
 }
 
 }  // namespace

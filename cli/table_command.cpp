@@ -98,11 +98,11 @@ void print_aligned(const std::vector<std::vector<std::string>>& rows) {
 
 }  // namespace
 
-// shearflow table KIND --server URL [--csv] [--KEY VALUE ...]: every --KEY VALUE but
-// --server goes into the query (spec keys such as --phi, --b_n, --u, --omega, and route
-// options such as --vary, --threshold, --t_s).
+// shearflow table KIND --server URL [--ca-cert FILE] [--csv] [--KEY VALUE ...]: every
+// --KEY VALUE but --server and --ca-cert goes into the query (spec keys such as --phi, --b_n, --u,
+// --omega, and route options such as --vary, --threshold, --t_s).
 int table_command(int argc, char** argv) {
-  std::string kind, server_url, query;
+  std::string kind, server_url, ca_cert_file, query;
   bool csv = false;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
@@ -113,6 +113,8 @@ int table_command(int argc, char** argv) {
       const std::string value = argv[++i];
       if (flag == "--server") {
         server_url = value;
+      } else if (flag == "--ca-cert") {
+        ca_cert_file = value;
       } else {
         query += (query.empty() ? "" : "&") + url_encoded(flag.substr(2)) + "=" + url_encoded(value);
       }
@@ -131,7 +133,7 @@ int table_command(int argc, char** argv) {
   }
   if (server_url.empty()) throw std::invalid_argument("--server URL is required (or set SHEARFLOW_SERVER)");
 
-  worker::HttpClient client(server_url);
+  worker::HttpClient client(server_url, "", ca_cert_file);
   const std::string path =
       "/api/v1/tables/" + kind + "?" + query + (query.empty() ? "" : "&") + "format=csv";
   const worker::HttpResponse response = client.get(path);

@@ -12,6 +12,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3         # server: the embedded event store (sqlite3 CLI for tests)
   nlohmann-json3-dev             # JSON at the edges (specs, samples, HTTP bodies)
   libcpp-httplib-dev             # HTTP server and client (server, worker, CLI)
+  libssl-dev openssl             # HTTPS between hosts (OpenSSL); the CLI makes certificates (tests)
   libgtest-dev libgmock-dev      # unit and integration tests
   libbenchmark-dev               # micro-benchmarks
   lammps                         # the peer that `shearflow bench` runs against

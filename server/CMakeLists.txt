@@ -1,5 +1,7 @@
 # The job server: event store and projections over SQLite, HTTP API over cpp-httplib.
 find_package(SQLite3 REQUIRED)
+# HTTPS (--tls-cert, --tls-key): the certificate checks call OpenSSL directly.
+find_package(OpenSSL 1.1.1 REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is a compiled library; its .pc file carries the defines
 # (OpenSSL, zlib, brotli support) that its ABI was built with.
@@ -22,6 +24,7 @@ add_library(shearflow_server STATIC
   status_report.cpp
   store.cpp
   sweep_expansion.cpp
+  tls_certificate.cpp
   token_auth.cpp
   upload_checks.cpp
 )
@@ -29,7 +32,7 @@ target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
   PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_schema nlohmann_json::nlohmann_json
          Threads::Threads
-  PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB)
+  PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto)
 
 add_executable(shearflow-server main.cpp)
 target_link_libraries(shearflow-server PRIVATE shearflow_server)

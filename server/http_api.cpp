@@ -131,13 +131,32 @@ std::int64_t query_int(const httplib::Request& req, const std::string& key, std:
 
 struct HttpApi::Impl {
   Impl(Store& store_in, ProgressMeter& meter_in, TokenAuth auth_in, HttpApiOptions options_in)
-      : store(store_in), meter(meter_in), auth(std::move(auth_in)), options(std::move(options_in)) {}
+      : store(store_in),
+        meter(meter_in),
+        auth(std::move(auth_in)),
+        options(std::move(options_in)),
+        owned_server(make_server(options.tls)),
+        server(*owned_server) {}
+
+  // An HTTPS server (TLS 1.2 or later) when `tls` is given, else plain HTTP.
+  static std::unique_ptr<httplib::Server> make_server(const std::optional<TlsFiles>& tls) {
+    if (!tls) return std::make_unique<httplib::Server>();
+    auto secure = std::make_unique<httplib::SSLServer>(tls->certificate_file.c_str(),
+                                                       tls->private_key_file.c_str());
+    if (!secure->is_valid()) {
+      throw std::runtime_error("OpenSSL refused --tls-cert '" + tls->certificate_file +
+                               "' with --tls-key '" + tls->private_key_file + "'");
+    }
+    SSL_CTX_set_min_proto_version(secure->ssl_context(), TLS1_2_VERSION);
+    return secure;
+  }
 
   Store& store;
   ProgressMeter& meter;
   TokenAuth auth;
   HttpApiOptions options;
-  httplib::Server server;
+  std::unique_ptr<httplib::Server> owned_server;
+  httplib::Server& server;  // owned_server, an httplib::SSLServer under TLS
   std::atomic<bool> serving{false};
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> serve_returned{false};

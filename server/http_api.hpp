@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "tls_certificate.hpp"
 #include "token_auth.hpp"
 
 namespace shearflow {
@@ -26,10 +27,13 @@ struct RequestLimits {
 struct HttpApiOptions {
   std::optional<std::string> web_root;  // static files served under /
   RequestLimits limits;
+  std::optional<TlsFiles> tls;  // HTTPS with these files; plain HTTP when absent
 };
 
 // The HTTP API of docs/API.md over cpp-httplib (kept out of this header). Every
 // handler runs through one wrapper mapping exceptions to {"error": {code, message}}.
+// With `tls` it speaks only HTTPS on its port (check_tls_files first: the constructor
+// throws std::runtime_error if OpenSSL still refuses the files).
 class HttpApi {
  public:
   HttpApi(Store& store, ProgressMeter& meter, TokenAuth auth, HttpApiOptions options = {});

@@ -26,6 +26,7 @@ constexpr const char* kUsage =
     "                        [--max-attempts N] [--admin-token-file FILE]\n"
     "                        [--worker-token-file FILE] [--read-token-file FILE]\n"
     "                        [--web-root DIR] [--allow-remote]\n"
+    "                        [--tls-cert FILE --tls-key FILE]\n"
     "                        [--max-body-bytes N] [--max-jobs-per-sweep N]\n"
     "                        [--max-samples-per-batch N] [--max-checkpoint-bytes N]\n"
     "       shearflow-server --db PATH --rebuild-projections\n"
@@ -33,7 +34,8 @@ constexpr const char* kUsage =
     "are open unless a read token is set (SHEARFLOW_READ_TOKEN or --read-token-file);\n"
     "then every GET of /api and /metrics needs the read, admin or worker token.\n"
     "--listen defaults to 127.0.0.1:8080; port 0 picks a free port. An address other\n"
-    "than loopback also needs --allow-remote.\n"
+    "than loopback also needs --allow-remote; serve it over HTTPS (--tls-cert and\n"
+    "--tls-key, PEM files), or the tokens cross the network in clear text.\n"
     "Limits (413 beyond): body 64 MiB, 100000 jobs per sweep (at most), 10000 samples\n"
     "per batch, checkpoint 64 MiB.\n";
 
@@ -48,6 +50,8 @@ struct Flags {
   std::optional<std::string> read_token_file;
   std::optional<std::string> web_root;
   bool allow_remote = false;
+  std::optional<std::string> tls_cert_file;
+  std::optional<std::string> tls_key_file;
   shearflow::RequestLimits limits;
   bool rebuild = false;
 };
@@ -125,6 +129,10 @@ Flags parse_flags(int argc, char** argv) {
       flags.web_root = value();
     } else if (flag == "--allow-remote") {
       flags.allow_remote = true;
+    } else if (flag == "--tls-cert") {
+      flags.tls_cert_file = value();
+    } else if (flag == "--tls-key") {
+      flags.tls_key_file = value();
     } else if (flag == "--max-body-bytes") {
       flags.limits.max_body_bytes = parse_limit(flag, value(), 1LL << 40);
     } else if (flag == "--max-jobs-per-sweep") {
@@ -144,6 +152,10 @@ Flags parse_flags(int argc, char** argv) {
     }
   }
   if (flags.db.empty()) usage_error("--db PATH is required");
+  if (flags.tls_cert_file.has_value() != flags.tls_key_file.has_value()) {
+    usage_error(flags.tls_cert_file ? "--tls-cert needs --tls-key FILE too"
+                                    : "--tls-key needs --tls-cert FILE too");
+  }
   if (!flags.rebuild && !flags.allow_remote && !is_loopback_host(flags.host)) {
     usage_error("--listen " + flags.host + " is not a loopback address: it would let other " +
                 "machines reach the server; add --allow-remote if that is meant");
@@ -170,6 +182,23 @@ std::optional<std::string> optional_token(const std::optional<std::string>& file
 
 int main(int argc, char** argv) {
   const Flags flags = parse_flags(argc, argv);
+  std::optional<shearflow::TlsFiles> tls;
+  if (flags.tls_cert_file && !flags.rebuild) {
+    tls = shearflow::TlsFiles{*flags.tls_cert_file, *flags.tls_key_file};
+    try {
+      const std::string warning = shearflow::check_tls_files(*tls);
+      if (!warning.empty()) std::cerr << "shearflow-server: warning: " << warning << std::endl;
+    } catch (const std::invalid_argument& error) {
+      std::cerr << "shearflow-server: " << error.what() << "; nothing started" << std::endl;
+      return 2;
+    }
+  } else if (flags.allow_remote && !flags.rebuild) {
+    std::cerr << "shearflow-server: WARNING: --allow-remote without --tls-cert/--tls-key: the\n"
+                 "  admin and worker tokens, and every sample, cross the network in clear text;\n"
+                 "  anyone on the path can read them and submit or upload as you. Serve HTTPS\n"
+                 "  (README, \"TLS between hosts\") unless the network is private and trusted.\n"
+              << std::flush;
+  }
   try {
     shearflow::Store store(flags.db, {flags.lease_seconds, flags.max_attempts});
     if (flags.rebuild) {
@@ -193,7 +222,7 @@ int main(int argc, char** argv) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
     shearflow::ProgressMeter meter;
-    shearflow::HttpApi api(store, meter, std::move(auth), {flags.web_root, flags.limits});
+    shearflow::HttpApi api(store, meter, std::move(auth), {flags.web_root, flags.limits, tls});
     const int port = api.bind(flags.host, flags.port);
     shearflow::LeaseSweeper sweeper(store, std::min(1.0, flags.lease_seconds / 4.0));
     std::atomic<bool> signalled{false};
@@ -204,7 +233,8 @@ int main(int argc, char** argv) {
       std::cerr << "shearflow-server: signal " << received << ", stopping" << std::endl;
       api.stop();
     });
-    std::cout << "listening on http://" << flags.host << ":" << port << std::endl;
+    std::cout << "listening on " << (tls ? "https://" : "http://") << flags.host << ":" << port
+              << std::endl;
     api.serve();
     // serve() also returns if the accept loop failed; wake the signal thread so it ends.
     if (!signalled.exchange(true)) kill(getpid(), SIGTERM);

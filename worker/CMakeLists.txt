@@ -4,6 +4,8 @@ find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is a compiled library; its .pc file carries the feature
 # defines (OpenSSL, zlib, brotli) that the header must see to match the library's ABI.
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# https:// URLs and --ca-cert: the client checks the CA file with OpenSSL.
+find_package(OpenSSL 1.1.1 REQUIRED)
 
 add_library(shearflow_worker STATIC
   backoff.cpp
@@ -18,7 +20,7 @@ add_library(shearflow_worker STATIC
 target_include_directories(shearflow_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_worker
   PUBLIC shearflow_core shearflow_core_json nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+  PRIVATE PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 
 add_executable(shearflow-worker main.cpp)
 target_link_libraries(shearflow-worker PRIVATE shearflow_worker)

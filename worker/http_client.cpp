@@ -1,8 +1,13 @@
 #include "http_client.hpp"
 
 #include <httplib.h>
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+#include <openssl/x509_vfy.h>
 
 #include <chrono>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace shearflow::worker {
@@ -11,6 +16,7 @@ namespace {
 struct ParsedUrl {
   std::string scheme_host_port;  // what httplib::Client takes
   std::string path_prefix;       // "" or "/prefix", without a trailing '/'
+  bool https = false;
 };
 
 ParsedUrl parse_base_url(const std::string& url) {
@@ -26,6 +32,7 @@ ParsedUrl parse_base_url(const std::string& url) {
   const auto host_start = scheme_end + 3;
   const auto path_start = url.find('/', host_start);
   ParsedUrl parsed;
+  parsed.https = scheme == "https";
   parsed.scheme_host_port = url.substr(0, path_start);
   if (parsed.scheme_host_port.size() == host_start) {
     throw std::invalid_argument("server URL '" + url + "' has no host");
@@ -39,6 +46,19 @@ ParsedUrl parse_base_url(const std::string& url) {
   return parsed;
 }
 
+// Throws unless `path` is a readable file with at least one PEM certificate.
+void check_ca_cert_file(const std::string& path) {
+  FILE* file = std::fopen(path.c_str(), "r");
+  if (!file) throw std::invalid_argument("--ca-cert '" + path + "': cannot be read");
+  X509* certificate = PEM_read_X509(file, nullptr, nullptr, nullptr);
+  std::fclose(file);
+  ERR_clear_error();
+  if (!certificate) {
+    throw std::invalid_argument("--ca-cert '" + path + "': holds no PEM certificate");
+  }
+  X509_free(certificate);
+}
+
 std::pair<time_t, time_t> split_seconds(double seconds) {
   const auto whole = static_cast<time_t>(seconds);
   return {whole, static_cast<time_t>((seconds - static_cast<double>(whole)) * 1e6)};
@@ -48,7 +68,10 @@ std::pair<time_t, time_t> split_seconds(double seconds) {
 
 struct HttpClient::Impl {
   Impl(const ParsedUrl& url, std::string token)
-      : client(url.scheme_host_port), path_prefix(url.path_prefix), bearer_token(std::move(token)) {}
+      : client(url.scheme_host_port),
+        path_prefix(url.path_prefix),
+        bearer_token(std::move(token)),
+        https(url.https) {}
 
   httplib::Headers headers() const {
     httplib::Headers result;
@@ -58,8 +81,17 @@ struct HttpClient::Impl {
 
   HttpResponse finish(const httplib::Result& result, const char* method, const std::string& path) {
     if (!result) {
-      throw HttpTransportError(std::string(method) + " " + path + ": " +
-                               httplib::to_string(result.error()));
+      std::string reason = httplib::to_string(result.error());
+      if (result.error() == httplib::Error::SSLServerVerification) {
+        const long verify = client.get_openssl_verify_result();
+        reason = std::string("the server's TLS certificate was not accepted (") +
+                 (verify == X509_V_OK ? "it does not name this host"
+                                      : X509_verify_cert_error_string(verify)) +
+                 "); --ca-cert names a CA to trust";
+      } else if (result.error() == httplib::Error::SSLConnection) {
+        reason = "TLS handshake failed (does the server speak https?)";
+      }
+      throw HttpTransportError(std::string(method) + " " + path + ": " + reason);
     }
     HttpResponse response;
     response.status = result->status;
@@ -71,11 +103,22 @@ struct HttpClient::Impl {
   httplib::Client client;
   std::string path_prefix;
   std::string bearer_token;
+  bool https;
 };
 
-HttpClient::HttpClient(const std::string& base_url, std::string bearer_token)
+HttpClient::HttpClient(const std::string& base_url, std::string bearer_token,
+                       const std::string& ca_cert_file)
     : base_url_(base_url),
       impl_(std::make_unique<Impl>(parse_base_url(base_url), std::move(bearer_token))) {
+  if (!ca_cert_file.empty()) {
+    if (!impl_->https) {
+      throw std::invalid_argument("--ca-cert '" + ca_cert_file +
+                                  "' needs an https:// server URL, not '" + base_url + "'");
+    }
+    check_ca_cert_file(ca_cert_file);
+    impl_->client.set_ca_cert_path(ca_cert_file);
+  }
+  impl_->client.enable_server_certificate_verification(true);
   impl_->client.set_keep_alive(false);
   set_timeouts(3.0, 60.0);
 }

@@ -23,12 +23,17 @@ class HttpTransportError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A small blocking HTTP/1.1 client for one server (base URL "http://host:port[/prefix]"),
-// sending an optional bearer token with every request. Hides cpp-httplib.
+// A small blocking HTTP/1.1 client for one server (base URL "http(s)://host:port[/prefix]"),
+// sending an optional bearer token with every request. Hides cpp-httplib. Over https://
+// it checks the server's certificate and host name against the system's trust store, or
+// only against the CA certificates in `ca_cert_file` (PEM; the `--ca-cert` flag) when set.
 class HttpClient {
  public:
-  // Throws std::invalid_argument for a URL that is not http(s)://host[:port][/prefix].
-  explicit HttpClient(const std::string& base_url, std::string bearer_token = {});
+  // Throws std::invalid_argument for a URL that is not http(s)://host[:port][/prefix],
+  // and naming --ca-cert for a CA file that cannot be read, holds no PEM certificate, or
+  // comes with an http:// URL.
+  explicit HttpClient(const std::string& base_url, std::string bearer_token = {},
+                      const std::string& ca_cert_file = {});
   ~HttpClient();
   HttpClient(HttpClient&&) noexcept;
   HttpClient& operator=(HttpClient&&) noexcept;

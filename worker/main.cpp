@@ -15,12 +15,14 @@ void print_usage() {
                "usage: shearflow-worker --server URL [--once] [--spool DIR]\n"
                "                        [--checkpoint-interval SECONDS] [--upload-interval "
                "SECONDS]\n"
-               "                        [--name NAME]\n"
+               "                        [--name NAME] [--ca-cert FILE]\n"
                "The worker token is read from SHEARFLOW_WORKER_TOKEN.\n"
                "  --once                 exit after one job, or at once when none is queued\n"
                "  --spool DIR            pending uploads (default ./shearflow-spool)\n"
                "  --checkpoint-interval  wall-clock seconds between checkpoints (default 60)\n"
                "  --upload-interval      wall-clock seconds between sample batches (default 3)\n"
+               "  --ca-cert FILE         PEM CA certificates to trust for an https:// server\n"
+               "                         (default: the system's trust store)\n"
                "SIGTERM, SIGINT, SIGUSR1: checkpoint, release the lease, exit 0.\n");
 }
 
@@ -59,6 +61,8 @@ int main(int argc, char** argv) {
         options.upload_interval = parse_seconds("--upload-interval", value());
       } else if (flag == "--name") {
         options.worker_name = value();
+      } else if (flag == "--ca-cert") {
+        options.ca_cert_file = value();
       } else if (flag == "--help" || flag == "-h") {
         print_usage();
         return 0;

@@ -20,7 +20,7 @@ std::string default_worker_name() {
 
 Worker::Worker(WorkerOptions options)
     : options_(std::move(options)),
-      api_(HttpClient(options_.server_url, options_.token),
+      api_(HttpClient(options_.server_url, options_.token, options_.ca_cert_file),
            options_.worker_name.empty() ? default_worker_name() : options_.worker_name),
       progress_(stderr, options_.progress_interval) {}
 

@@ -8,6 +8,7 @@ namespace shearflow::worker {
 // What shearflow-worker is told on its command line and in its environment.
 struct WorkerOptions {
   std::string server_url;
+  std::string ca_cert_file;  // --ca-cert: PEM CAs trusted for https:// ("": the system's)
   std::string token;                       // SHEARFLOW_WORKER_TOKEN
   std::filesystem::path spool_directory;   // pending uploads, one directory per attempt
   std::string worker_name;                 // "hostname:pid" unless set

@@ -5,7 +5,7 @@ if(NOT TARGET shearflow_worker OR NOT TARGET shearflow-server)
 endif()
 
 add_executable(integration_tests child_process.cpp cluster.cpp service_test.cpp fault_test.cpp
-  boundary_test.cpp)
+  boundary_test.cpp tls_test.cpp)
 target_link_libraries(integration_tests PRIVATE shearflow_worker GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE
   SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
@@ -44,6 +44,11 @@ shearflow_integration_suite_test(Fault AZombieWorkerThatKeepsUploadingIsRefusedA
 shearflow_integration_suite_test(Fault TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers slow)
 shearflow_integration_suite_test(Boundary ANonLoopbackAddressNeedsAllowRemote)
 shearflow_integration_suite_test(Boundary TokensNeverReachTheLogs)
+# HTTPS between hosts (tls_test.cpp): certificates made with the openssl CLI.
+shearflow_integration_suite_test(Tls ASweepCompletesOverHttpsWithAWorkerAndTheCli)
+shearflow_integration_suite_test(Tls AClientThatDoesNotTrustTheCertificateIsRefusedAndPlainHttpGetsNoAnswer)
+shearflow_integration_suite_test(Tls BadCertificateOrKeyFilesStopTheServerNamingTheFlagAndTheFile)
+shearflow_integration_suite_test(Tls AllowRemoteWithoutTlsWarnsThatTokensCrossInClearText)
 
 # The aggregate routes end to end (a real sweep; the t_l table against core/analysis).
 add_executable(integration_aggregate_tests child_process.cpp cluster.cpp aggregate_e2e_test.cpp)

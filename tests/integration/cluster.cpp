@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -38,6 +39,24 @@ json tiny_sweep(const std::string& name, const std::vector<double>& u, int seeds
               {"seeds", seeds}};
 }
 
+CertificateFiles make_self_signed_certificate(const fs::path& directory, const std::string& name) {
+  const CertificateFiles files{directory / (name + ".crt"), directory / (name + ".key")};
+  const std::string command =
+      "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 2 -subj "
+      "/CN=localhost -addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout '" +
+      files.key.string() + "' -out '" + files.certificate.string() + "' > '" +
+      (directory / (name + ".openssl.log")).string() + "' 2>&1";
+  if (std::system(command.c_str()) != 0) {
+    throw std::runtime_error("openssl req failed (is the openssl CLI installed?): " + command);
+  }
+  return files;
+}
+
+void Cluster::use_tls() {
+  if (port_ != 0) throw std::logic_error("use_tls() must come before the first start_server()");
+  tls_ = make_self_signed_certificate(work_, "server");
+}
+
 Cluster::Cluster(const std::string& test_name)
     : work_(fs::path(SHEARFLOW_TEST_WORK_DIR) / test_name) {
   fs::remove_all(work_);
@@ -55,10 +74,15 @@ void Cluster::start_server(const std::vector<std::string>& extra_flags) {
   if (server_ && server_->running()) throw std::logic_error("server already running");
   if (port_ == 0) {
     port_ = free_loopback_port();
-    url_ = "http://127.0.0.1:" + std::to_string(port_);
+    url_ = (tls_.certificate.empty() ? "http://127.0.0.1:" : "https://127.0.0.1:") +
+           std::to_string(port_);
   }
   std::vector<std::string> argv = {binary("shearflow-server"), "--db", db().string(), "--listen",
                                    "127.0.0.1:" + std::to_string(port_)};
+  if (!tls_.certificate.empty()) {
+    argv.insert(argv.end(),
+                {"--tls-cert", tls_.certificate.string(), "--tls-key", tls_.key.string()});
+  }
   argv.insert(argv.end(), extra_flags.begin(), extra_flags.end());
   ++server_starts_;
   server_ = std::make_unique<ChildProcess>(
@@ -78,6 +102,7 @@ ChildProcess& Cluster::start_worker(const std::string& name,
                                     const std::vector<std::string>& extra_flags) {
   std::vector<std::string> argv = {binary("shearflow-worker"), "--server", url_, "--spool",
                                    spool_of(name).string(), "--name", name};
+  if (!tls_.certificate.empty()) argv.insert(argv.end(), {"--ca-cert", tls_.certificate.string()});
   argv.insert(argv.end(), extra_flags.begin(), extra_flags.end());
   workers_.push_back(std::make_unique<ChildProcess>(
       argv, std::map<std::string, std::string>{{"SHEARFLOW_WORKER_TOKEN", kWorkerToken}},

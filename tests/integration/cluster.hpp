@@ -13,8 +13,20 @@
 
 namespace shearflow::testing {
 
+// A certificate and its private key, PEM files.
+struct CertificateFiles {
+  std::filesystem::path certificate;
+  std::filesystem::path key;
+};
+
+// A self-signed certificate (its own CA) for localhost and 127.0.0.1, made with the
+// openssl CLI as DIRECTORY/NAME.crt and DIRECTORY/NAME.key (an EC P-256 key).
+CertificateFiles make_self_signed_certificate(const std::filesystem::path& directory,
+                                              const std::string& name);
+
 // A real shearflow-server on a loopback port plus the worker processes of one test,
-// each with its own working directory and log files under `work`.
+// each with its own working directory and log files under `work`. After use_tls() it
+// serves HTTPS only and every client and worker of the cluster trusts its certificate.
 class Cluster {
  public:
   static constexpr const char* kAdminToken = "test-admin-token";
@@ -26,6 +38,10 @@ class Cluster {
   // Starts the server (again, on the same port and database after a kill) and waits
   // until /healthz answers.
   void start_server(const std::vector<std::string>& extra_flags = {});
+  // HTTPS from the next start_server on (call before the first): a self-signed
+  // certificate in work(), passed as --tls-cert/--tls-key and to clients as --ca-cert.
+  void use_tls();
+  const std::filesystem::path& ca_cert() const { return tls_.certificate; }
   ChildProcess& server() { return *server_; }
   // Starts a worker; `name` names its spool and log.
   ChildProcess& start_worker(const std::string& name, const std::vector<std::string>& extra_flags);
@@ -35,9 +51,13 @@ class Cluster {
   const std::filesystem::path& work() const { return work_; }
   std::filesystem::path db() const { return work_ / "shearflow.db"; }
 
-  worker::HttpClient admin() const { return worker::HttpClient(url_, kAdminToken); }
-  worker::HttpClient worker_client() const { return worker::HttpClient(url_, kWorkerToken); }
-  worker::HttpClient anonymous() const { return worker::HttpClient(url_); }
+  worker::HttpClient admin() const { return client_with(kAdminToken); }
+  worker::HttpClient worker_client() const { return client_with(kWorkerToken); }
+  worker::HttpClient anonymous() const { return client_with(""); }
+  // A client of this cluster's server sending `token` (trusting its CA under TLS).
+  worker::HttpClient client_with(const std::string& token) const {
+    return worker::HttpClient(url_, token, tls_.certificate.string());
+  }
 
   // GET that must answer 200 with JSON.
   nlohmann::json get(const std::string& path) const;
@@ -60,6 +80,7 @@ class Cluster {
   std::filesystem::path work_;
   int port_ = 0;
   std::string url_;
+  CertificateFiles tls_;  // empty paths: plain HTTP
   std::unique_ptr<ChildProcess> server_;
   std::vector<std::unique_ptr<ChildProcess>> workers_;
   int server_starts_ = 0;
