@@ -39,12 +39,14 @@ json tiny_sweep(const std::string& name, const std::vector<double>& u, int seeds
               {"seeds", seeds}};
 }
 
-CertificateFiles make_self_signed_certificate(const fs::path& directory, const std::string& name) {
+CertificateFiles make_self_signed_certificate(const fs::path& directory, const std::string& name,
+                                              const std::string& subject_alt_name) {
   const CertificateFiles files{directory / (name + ".crt"), directory / (name + ".key")};
   const std::string command =
       "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 2 -subj "
-      "/CN=localhost -addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout '" +
-      files.key.string() + "' -out '" + files.certificate.string() + "' > '" +
+      "/CN=" +
+      name + " -addext subjectAltName=" + subject_alt_name + " -keyout '" + files.key.string() +
+      "' -out '" + files.certificate.string() + "' > '" +
       (directory / (name + ".openssl.log")).string() + "' 2>&1";
   if (std::system(command.c_str()) != 0) {
     throw std::runtime_error("openssl req failed (is the openssl CLI installed?): " + command);

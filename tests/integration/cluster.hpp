@@ -19,10 +19,11 @@ struct CertificateFiles {
   std::filesystem::path key;
 };
 
-// A self-signed certificate (its own CA) for localhost and 127.0.0.1, made with the
-// openssl CLI as DIRECTORY/NAME.crt and DIRECTORY/NAME.key (an EC P-256 key).
-CertificateFiles make_self_signed_certificate(const std::filesystem::path& directory,
-                                              const std::string& name);
+// A self-signed certificate (its own CA) for the hosts in `subject_alt_name`, made with
+// the openssl CLI as DIRECTORY/NAME.crt and DIRECTORY/NAME.key (an EC P-256 key).
+CertificateFiles make_self_signed_certificate(
+    const std::filesystem::path& directory, const std::string& name,
+    const std::string& subject_alt_name = "DNS:localhost,IP:127.0.0.1");
 
 // A real shearflow-server on a loopback port plus the worker processes of one test,
 // each with its own working directory and log files under `work`. After use_tls() it

@@ -114,6 +114,25 @@ TEST(Tls, AClientThatDoesNotTrustTheCertificateIsRefusedAndPlainHttpGetsNoAnswer
   EXPECT_NE(transport_failure([&] { plain.get("/healthz"); }), "");
   EXPECT_NE(transport_failure([&] { plain.post_json("/api/v1/sweeps", "{}"); }), "");
 
+  // A trusted certificate that names another host is refused too.
+  const CertificateFiles elsewhere =
+      make_self_signed_certificate(cluster.work(), "elsewhere", "DNS:elsewhere.example");
+  const int elsewhere_port = free_loopback_port();
+  ChildProcess elsewhere_server(
+      {binary("shearflow-server"), "--db", (cluster.work() / "elsewhere.db").string(), "--listen",
+       "127.0.0.1:" + std::to_string(elsewhere_port), "--tls-cert", elsewhere.certificate.string(),
+       "--tls-key", elsewhere.key.string()},
+      kTokens, cluster.work() / "elsewhere.log");
+  ASSERT_TRUE(wait_until(
+      [&] { return elsewhere_server.log().find("listening on https://") != std::string::npos; },
+      20.0))
+      << elsewhere_server.log();
+  worker::HttpClient misnamed("https://127.0.0.1:" + std::to_string(elsewhere_port), "",
+                              elsewhere.certificate.string());
+  const std::string misnamed_refusal = transport_failure([&] { misnamed.get("/healthz"); });
+  EXPECT_NE(misnamed_refusal.find("not accepted (it does not name this host)"), std::string::npos)
+      << misnamed_refusal;
+
   // The server served on: a client that trusts its CA is answered.
   EXPECT_EQ(cluster.anonymous().get("/healthz").status, 200);
   EXPECT_EQ(cluster.server().log().find(Cluster::kAdminToken), std::string::npos);
