@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 
 #include "fault_support.hpp"
@@ -180,6 +181,32 @@ TEST(Tls, BadCertificateOrKeyFilesStopTheServerNamingTheFlagAndTheFile) {
     EXPECT_EQ(server.log().find("listening"), std::string::npos) << server.log();
     EXPECT_FALSE(fs::exists(db)) << "the server opened its database: " << server.log();
   }
+}
+
+TEST(Tls, AnExpiredCertificateStartsWithAWarningAndClientsRefuseIt) {
+  Cluster cluster(current_test_name());
+  const CertificateFiles fresh = make_self_signed_certificate(cluster.work(), "fresh");
+  // The same key and names, re-signed to end a day before it begins.
+  const fs::path expired = cluster.work() / "expired.crt";
+  const std::string command = "openssl x509 -in '" + fresh.certificate.string() + "' -key '" +
+                              fresh.key.string() + "' -days -1 -out '" + expired.string() +
+                              "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const int port = free_loopback_port();
+  ChildProcess server({binary("shearflow-server"), "--db", (cluster.work() / "a.db").string(),
+                       "--listen", "127.0.0.1:" + std::to_string(port), "--tls-cert",
+                       expired.string(), "--tls-key", fresh.key.string()},
+                      kTokens, cluster.work() / "server.log");
+  ASSERT_TRUE(wait_until(
+      [&] { return server.log().find("listening on https://") != std::string::npos; }, 20.0))
+      << server.log();
+  EXPECT_NE(server.log().find("warning: the certificate --tls-cert '" + expired.string() +
+                              "' has expired"),
+            std::string::npos)
+      << server.log();
+  worker::HttpClient client("https://127.0.0.1:" + std::to_string(port), "", expired.string());
+  const std::string refused = transport_failure([&] { client.get("/healthz"); });
+  EXPECT_NE(refused.find("not accepted (certificate has expired)"), std::string::npos) << refused;
 }
 
 TEST(Tls, AllowRemoteWithoutTlsWarnsThatTokensCrossInClearText) {
