@@ -144,6 +144,11 @@ TEST(Tls, BadCertificateOrKeyFilesStopTheServerNamingTheFlagAndTheFile) {
   const CertificateFiles good = make_self_signed_certificate(cluster.work(), "good");
   const CertificateFiles other = make_self_signed_certificate(cluster.work(), "other");
   const std::string missing = (cluster.work() / "missing.pem").string();
+  const fs::path encrypted = cluster.work() / "encrypted.key";
+  const std::string encrypt = "openssl pkey -in '" + good.key.string() +
+                              "' -aes256 -passout pass:secret -out '" + encrypted.string() +
+                              "' 2>&1";
+  ASSERT_EQ(std::system(encrypt.c_str()), 0) << encrypt;
   const fs::path garbage = cluster.work() / "garbage.pem";
   std::ofstream(garbage)
       << "-----BEGIN CERTIFICATE-----\nnot base64 at all\n-----END CERTIFICATE-----\n";
@@ -160,6 +165,8 @@ TEST(Tls, BadCertificateOrKeyFilesStopTheServerNamingTheFlagAndTheFile) {
        {"--tls-cert '" + garbage.string() + "': not a PEM certificate"}},
       {{"--tls-cert", good.certificate.string(), "--tls-key", good.certificate.string()},
        {"--tls-key '" + good.certificate.string() + "': not an unencrypted PEM private key"}},
+      {{"--tls-cert", good.certificate.string(), "--tls-key", encrypted.string()},
+       {"--tls-key '" + encrypted.string() + "': not an unencrypted PEM private key"}},
       {{"--tls-cert", good.certificate.string(), "--tls-key", other.key.string()},
        {"--tls-key '" + other.key.string() + "' does not belong to the certificate --tls-cert '" +
         good.certificate.string() + "'"}},
@@ -181,6 +188,43 @@ TEST(Tls, BadCertificateOrKeyFilesStopTheServerNamingTheFlagAndTheFile) {
     EXPECT_EQ(server.log().find("listening"), std::string::npos) << server.log();
     EXPECT_FALSE(fs::exists(db)) << "the server opened its database: " << server.log();
   }
+}
+
+// Runs a shell command of the openssl CLI; fails the test if it fails.
+void openssl(const std::string& arguments) {
+  const std::string command = "openssl " + arguments + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+TEST(Tls, ACertificateSignedByAPrivateCaIsTrustedThroughTheCa) {
+  Cluster cluster(current_test_name());
+  const std::string dir = cluster.work().string() + "/";
+  const CertificateFiles ca = make_self_signed_certificate(cluster.work(), "lab-ca", "DNS:lab-ca");
+  openssl("req -new -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -subj /CN=node -keyout '" +
+          dir + "node.key' -out '" + dir + "node.csr'");
+  std::ofstream(dir + "node.ext") << "subjectAltName=DNS:localhost,IP:127.0.0.1\n";
+  openssl("x509 -req -in '" + dir + "node.csr' -CA '" + ca.certificate.string() + "' -CAkey '" +
+          ca.key.string() + "' -CAcreateserial -days 2 -extfile '" + dir + "node.ext' -out '" +
+          dir + "node.crt'");
+  {  // The server's certificate, then the CA's: the chain it presents.
+    std::ifstream node(dir + "node.crt"), authority(ca.certificate);
+    std::ofstream(dir + "chain.crt") << node.rdbuf() << authority.rdbuf();
+  }
+  const int port = free_loopback_port();
+  ChildProcess server({binary("shearflow-server"), "--db", dir + "a.db", "--listen",
+                       "127.0.0.1:" + std::to_string(port), "--tls-cert", dir + "chain.crt",
+                       "--tls-key", dir + "node.key"},
+                      kTokens, cluster.work() / "server.log");
+  ASSERT_TRUE(wait_until(
+      [&] { return server.log().find("listening on https://") != std::string::npos; }, 20.0))
+      << server.log();
+  worker::HttpClient through_ca("https://127.0.0.1:" + std::to_string(port), "",
+                                ca.certificate.string());
+  EXPECT_EQ(through_ca.get("/healthz").status, 200);
+  // Trusting the node's certificate alone is not enough: the chain must end in a trusted root.
+  worker::HttpClient leaf_only("https://127.0.0.1:" + std::to_string(port), "", dir + "node.crt");
+  const std::string refused = transport_failure([&] { leaf_only.get("/healthz"); });
+  EXPECT_NE(refused.find("not accepted"), std::string::npos) << refused;
 }
 
 TEST(Tls, AnExpiredCertificateStartsWithAWarningAndClientsRefuseIt) {
