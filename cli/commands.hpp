@@ -11,5 +11,6 @@ int submit_command(int argc, char** argv);  // shearflow submit
 int status_command(int argc, char** argv);  // shearflow status
 int jobs_command(int argc, char** argv);    // shearflow jobs
 int table_command(int argc, char** argv);   // shearflow table
+int slurm_command(int argc, char** argv);   // shearflow slurm
 
 }  // namespace shearflow::cli

@@ -18,9 +18,12 @@ const Subcommand kSubcommands[] = {
     {"export", shearflow::cli::export_command,
      "write the prepared configuration: --spec SPEC.json --format lammps|xyz --out FILE"},
     {"bench", shearflow::cli::bench_command, "time the standard system against LAMMPS [--json]"},
-    {"submit", shearflow::cli::submit_command, "submit a sweep: --server URL SWEEP.json [--seeds N]"},
+    {"submit", shearflow::cli::submit_command,
+     "submit a sweep: --server URL SWEEP.json [--seeds N]"},
     {"status", shearflow::cli::status_command, "show the server's status: --server URL"},
     {"jobs", shearflow::cli::jobs_command, "list jobs: --server URL [--sweep ID]"},
+    {"slurm", shearflow::cli::slurm_command,
+     "the sbatch line for a worker array sized to the queue: --server URL [--submit]"},
     {"table", shearflow::cli::table_command,
      "print an aggregate table: tl|tl_phi|tl_bn|stress|delta_t|ts --server URL --phi X [--csv]"},
 };

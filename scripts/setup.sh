@@ -16,6 +16,7 @@ PACKAGES=(
   libbenchmark-dev               # micro-benchmarks
   lammps                         # the peer that `shearflow bench` runs against
   curl gnuplot-nox               # scripts/plot-paper.sh: the paper's figures as PNG
+  slurm-wlm munge                # tests/slurm: workers as a real Slurm job array
 )
 
 missing=()

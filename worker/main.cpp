@@ -15,12 +15,14 @@ void print_usage() {
                "usage: shearflow-worker --server URL [--once] [--spool DIR]\n"
                "                        [--checkpoint-interval SECONDS] [--upload-interval "
                "SECONDS]\n"
-               "                        [--name NAME]\n"
+               "                        [--name NAME] [--exit-when-idle SECONDS]\n"
                "The worker token is read from SHEARFLOW_WORKER_TOKEN.\n"
                "  --once                 exit after one job, or at once when none is queued\n"
                "  --spool DIR            pending uploads (default ./shearflow-spool)\n"
                "  --checkpoint-interval  wall-clock seconds between checkpoints (default 60)\n"
                "  --upload-interval      wall-clock seconds between sample batches (default 3)\n"
+               "  --exit-when-idle       exit 0 once the server has had no job for this worker\n"
+               "                         for SECONDS (since it started or its last job ended)\n"
                "SIGTERM, SIGINT, SIGUSR1: checkpoint, release the lease, exit 0.\n");
 }
 
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
         options.checkpoint_interval = parse_seconds("--checkpoint-interval", value());
       } else if (flag == "--upload-interval") {
         options.upload_interval = parse_seconds("--upload-interval", value());
+      } else if (flag == "--exit-when-idle") {
+        options.exit_when_idle = parse_seconds("--exit-when-idle", value());
       } else if (flag == "--name") {
         options.worker_name = value();
       } else if (flag == "--help" || flag == "-h") {

@@ -25,9 +25,9 @@ Worker::Worker(WorkerOptions options)
       progress_(stderr, options_.progress_interval) {}
 
 void Worker::nap(double seconds) const {
-  const auto until = Backoff::Clock::now() +
-                     std::chrono::duration_cast<Backoff::Clock::duration>(
-                         std::chrono::duration<double>(std::max(0.0, seconds)));
+  const auto until =
+      Backoff::Clock::now() + std::chrono::duration_cast<Backoff::Clock::duration>(
+                                  std::chrono::duration<double>(std::max(0.0, seconds)));
   while (!stop_requested() && Backoff::Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -50,6 +50,8 @@ int Worker::run() {
   progress_.note(api_.worker_name() + " pulling jobs from " + api_.base_url());
   bool reported_unreachable = false;
   bool left_undelivered = false;
+  // When a job was last leased or finished: the start of the current idle spell.
+  auto busy_until = Backoff::Clock::now();
   try {
     deliver_leftovers();
     while (!stop_requested()) {
@@ -81,20 +83,27 @@ int Worker::run() {
           progress_.note("no job queued");
           break;
         }
+        const double idle_seconds =
+            std::chrono::duration<double>(Backoff::Clock::now() - busy_until).count();
+        if (options_.exit_when_idle > 0.0 && idle_seconds >= options_.exit_when_idle) {
+          progress_.note("no job leased for " + std::to_string(static_cast<long>(idle_seconds)) +
+                         " s; leaving (--exit-when-idle)");
+          break;
+        }
         nap(options_.idle_poll_interval);
         continue;
       }
-      progress_.note("leased job " + lease->job_id + " (attempt " +
-                     std::to_string(lease->attempt) + ")");
+      progress_.note("leased job " + lease->job_id + " (attempt " + std::to_string(lease->attempt) +
+                     ")");
       JobRunner runner(api_, options_, *lease, backoff_, progress_);
       const JobOutcome outcome = runner.run();
       left_undelivered = outcome == JobOutcome::Undelivered;
+      busy_until = Backoff::Clock::now();
       if (options_.once || stop_requested()) break;
       deliver_leftovers();
     }
   } catch (const ServerError& error) {
-    progress_.note(std::string("fatal: ") + error.what() +
-                   " (check SHEARFLOW_WORKER_TOKEN)");
+    progress_.note(std::string("fatal: ") + error.what() + " (check SHEARFLOW_WORKER_TOKEN)");
     return 2;
   }
   progress_.note(stop_requested() ? "stopped on signal " + std::to_string(stop_signal_number())

@@ -13,7 +13,8 @@ class Worker {
  public:
   explicit Worker(WorkerOptions options);
 
-  // Runs until a stop signal, or after one job with --once. Returns the exit status:
+  // Runs until a stop signal, after one job with --once, or once idle for
+  // --exit-when-idle seconds. Returns the exit status:
   // 0 done or stopped cleanly, 1 uploads left undelivered, 2 the token was refused.
   int run();
 

@@ -5,7 +5,7 @@ if(NOT TARGET shearflow_worker OR NOT TARGET shearflow-server)
 endif()
 
 add_executable(integration_tests child_process.cpp cluster.cpp service_test.cpp fault_test.cpp
-  boundary_test.cpp)
+  boundary_test.cpp idle_exit_test.cpp)
 target_link_libraries(integration_tests PRIVATE shearflow_worker GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE
   SHEARFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
@@ -44,6 +44,8 @@ shearflow_integration_suite_test(Fault AZombieWorkerThatKeepsUploadingIsRefusedA
 shearflow_integration_suite_test(Fault TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers slow)
 shearflow_integration_suite_test(Boundary ANonLoopbackAddressNeedsAllowRemote)
 shearflow_integration_suite_test(Boundary TokensNeverReachTheLogs)
+shearflow_integration_suite_test(IdleExit AWorkerWithExitWhenIdleFinishesTheQueueThenLeavesWithStatus0)
+shearflow_integration_suite_test(IdleExit AWorkerOnAnEmptyQueueLeavesAfterItsIdleSeconds)
 
 # The aggregate routes end to end (a real sweep; the t_l table against core/analysis).
 add_executable(integration_aggregate_tests child_process.cpp cluster.cpp aggregate_e2e_test.cpp)
