@@ -124,9 +124,10 @@ class Slurm : public ::testing::Test {
 
   // sbatch of the project's script with `options`; the array job's id.
   std::string submit_array(const std::string& options) {
-    const auto result = shell("sbatch --parsable --chdir='" + cluster_->work().string() +
-                              "' --output='" + (cluster_->work() / "slurm-%A_%a.out").string() +
-                              "' " + options + " '" + kScript.string() + "' " + cluster_->url());
+    const auto result =
+        shell("sbatch --parsable --chdir='" + cluster_->work().string() + "' --output='" +
+              (cluster_->work() / "slurm-%A_%a.out").string() + "' --open-mode=append " + options +
+              " '" + kScript.string() + "' " + cluster_->url());
     if (result.status != 0) throw std::runtime_error("sbatch failed: " + result.output);
     const std::string id = trimmed(result.output).substr(0, trimmed(result.output).find(';'));
     arrays_.push_back(id);
@@ -160,6 +161,15 @@ class Slurm : public ::testing::Test {
     }
     return logs;
   }
+  // The worker named in each job_leased event, in order.
+  std::vector<std::string> leasing_workers(const std::string& job_id) const {
+    std::vector<std::string> workers;
+    const json answer = cluster_->get("/api/v1/jobs/" + job_id + "/events");
+    for (const json& event : answer.at("events")) {
+      if (event.at("type") == "job_leased") workers.push_back(event.at("payload").at("worker"));
+    }
+    return workers;
+  }
   int samples_stored(const std::string& job_id) const {
     return cluster_->job(job_id).at("samples_stored").get<int>();
   }
@@ -190,8 +200,9 @@ TEST_F(Slurm, AnArrayFromShearflowSlurmFinishesTheSweepBitExactlyAndLeavesWhenId
   ASSERT_TRUE(poll_until([&] { return all_jobs_completed(*cluster_); }, 300.0)) << task_logs();
   for (const json& job : cluster_->jobs()) {
     const std::string job_id = job.at("id");
-    EXPECT_TRUE(job.at("worker").get<std::string>().starts_with("slurm-" + array_id + "-"))
-        << job.dump();
+    for (const std::string& worker : leasing_workers(job_id)) {
+      EXPECT_TRUE(worker.starts_with("slurm-" + array_id + "-")) << worker;
+    }
     expect_samples_stored_once(*cluster_, cluster_->job(job_id));
     expect_bit_identical_to_uninterrupted_run(*cluster_, job_id);
   }
@@ -203,7 +214,7 @@ TEST_F(Slurm, AnArrayFromShearflowSlurmFinishesTheSweepBitExactlyAndLeavesWhenId
 }
 
 TEST_F(Slurm, ATaskSentUsr1CheckpointsReleasesRequeuesItselfAndTheJobResumesBitExactly) {
-  const json submitted = cluster_->submit(tiny_sweep("slurm usr1", {0.364}, 1, 2000.0));
+  const json submitted = cluster_->submit(tiny_sweep("slurm usr1", {0.364}, 1, 20000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
   const std::string array_id = submit_array("--array=1-1");
   const std::string task = array_id + "_1";
@@ -229,7 +240,9 @@ TEST_F(Slurm, ATaskSentUsr1CheckpointsReleasesRequeuesItselfAndTheJobResumesBitE
   ASSERT_TRUE(poll_until([&] { return cluster_->job(job_id).at("state") == "completed"; }, 300.0))
       << task_logs();
   const json finished = cluster_->job(job_id);
-  EXPECT_EQ(finished.at("worker"), "slurm-" + array_id + "-1-r1") << finished.dump();
+  const std::vector<std::string> first_then_requeued = {"slurm-" + array_id + "-1-r0",
+                                                        "slurm-" + array_id + "-1-r1"};
+  EXPECT_EQ(leasing_workers(job_id), first_then_requeued);
   EXPECT_EQ(task_field(task, "Restarts"), "1") << task_logs();
   EXPECT_NE(task_logs().find("resumed from checkpoint"), std::string::npos) << task_logs();
   expect_samples_stored_once(*cluster_, finished);
