@@ -44,6 +44,16 @@ int positive_integer(const std::string& flag, const std::string& text) {
   return value;
 }
 
+void print_slurm_usage() {
+  std::fprintf(stderr,
+               "usage: shearflow slurm --server URL [--max-tasks N] [--time-limit MINUTES]\n"
+               "                       [--script PATH] [--submit]\n"
+               "Prints the sbatch line for a job array of workers: one task a queued or\n"
+               "running job, at most --max-tasks (default 100), each with --time-limit\n"
+               "minutes (default 1440) and SIGUSR1 early enough to checkpoint. --submit runs\n"
+               "it; --script defaults to scripts/slurm-workers.sbatch.\n");
+}
+
 SlurmOptions parse_slurm_options(int argc, char** argv) {
   SlurmOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -52,18 +62,22 @@ SlurmOptions parse_slurm_options(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument("flag " + flag + " needs a value");
       return argv[++i];
     };
-    if (flag == "--server")
+    if (flag == "--server") {
       options.server_url = value();
-    else if (flag == "--max-tasks")
+    } else if (flag == "--max-tasks") {
       options.max_tasks = positive_integer(flag, value());
-    else if (flag == "--time-limit")
+    } else if (flag == "--time-limit") {
       options.time_limit_minutes = positive_integer(flag, value());
-    else if (flag == "--script")
+    } else if (flag == "--script") {
       options.script = value();
-    else if (flag == "--submit")
+    } else if (flag == "--submit") {
       options.submit = true;
-    else
+    } else if (flag == "--help" || flag == "-h") {
+      print_slurm_usage();
+      std::exit(0);
+    } else {
       throw std::invalid_argument("unknown argument '" + flag + "'");
+    }
   }
   if (options.server_url.empty()) {
     if (const char* url = std::getenv("SHEARFLOW_SERVER")) options.server_url = url;
@@ -94,7 +108,13 @@ std::string shell_quoted(const std::string& word) {
     return word;
   }
   std::string quoted = "'";
-  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  for (const char c : word) {
+    if (c == '\'') {
+      quoted += "'\\''";
+    } else {
+      quoted += c;
+    }
+  }
   return quoted + "'";
 }
 
@@ -150,7 +170,10 @@ int slurm_command(int argc, char** argv) {
   const auto words =
       sbatch_line(tasks, options.time_limit_minutes, options.script, options.server_url);
   std::string line;
-  for (const std::string& word : words) line += (line.empty() ? "" : " ") + shell_quoted(word);
+  for (const std::string& word : words) {
+    if (!line.empty()) line += ' ';
+    line += shell_quoted(word);
+  }
   std::printf("%s\n", line.c_str());
   if (!options.submit) return 0;
   std::fflush(stdout);
