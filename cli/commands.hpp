@@ -12,5 +12,6 @@ int retry_command(int argc, char** argv);   // shearflow retry
 int status_command(int argc, char** argv);  // shearflow status
 int jobs_command(int argc, char** argv);    // shearflow jobs
 int table_command(int argc, char** argv);   // shearflow table
+int slurm_command(int argc, char** argv);   // shearflow slurm
 
 }  // namespace shearflow::cli

@@ -24,6 +24,8 @@ const Subcommand kSubcommands[] = {
      "queue failed/cancelled jobs again: --server URL [--sweep ID] [JOB_ID ...]"},
     {"status", shearflow::cli::status_command, "show the server's status: --server URL"},
     {"jobs", shearflow::cli::jobs_command, "list jobs: --server URL [--sweep ID]"},
+    {"slurm", shearflow::cli::slurm_command,
+     "the sbatch line for a worker array sized to the queue: --server URL [--submit]"},
     {"table", shearflow::cli::table_command,
      "print an aggregate table: tl|tl_phi|tl_bn|stress|delta_t|ts --server URL --phi X [--csv]"},
 };

@@ -15,7 +15,7 @@ void print_usage() {
                "usage: shearflow-worker --server URL [--once] [--spool DIR]\n"
                "                        [--checkpoint-interval SECONDS] [--upload-interval "
                "SECONDS]\n"
-               "                        [--name NAME] [--ca-cert FILE]\n"
+               "                        [--name NAME] [--ca-cert FILE] [--exit-when-idle SECONDS]\n"
                "The worker token is read from SHEARFLOW_WORKER_TOKEN.\n"
                "  --once                 exit after one job, or at once when none is queued\n"
                "  --spool DIR            pending uploads (default ./shearflow-spool)\n"
@@ -23,6 +23,8 @@ void print_usage() {
                "  --upload-interval      wall-clock seconds between sample batches (default 3)\n"
                "  --ca-cert FILE         PEM CA certificates to trust for an https:// server\n"
                "                         (default: the system's trust store)\n"
+               "  --exit-when-idle       exit 0 once the server has had no job for this worker\n"
+               "                         for SECONDS (since it started or its last job ended)\n"
                "SIGTERM, SIGINT, SIGUSR1: checkpoint, release the lease, exit 0.\n");
 }
 
@@ -59,6 +61,8 @@ int main(int argc, char** argv) {
         options.checkpoint_interval = parse_seconds("--checkpoint-interval", value());
       } else if (flag == "--upload-interval") {
         options.upload_interval = parse_seconds("--upload-interval", value());
+      } else if (flag == "--exit-when-idle") {
+        options.exit_when_idle = parse_seconds("--exit-when-idle", value());
       } else if (flag == "--name") {
         options.worker_name = value();
       } else if (flag == "--ca-cert") {
