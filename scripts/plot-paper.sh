@@ -3,11 +3,11 @@
 # routes, as CSV) into PNG files, with gnuplot.
 # Usage: scripts/plot-paper.sh URL OUT_DIR [POINT_QUERY]
 #   POINT_QUERY: extra spec keys of the points (default: the paper's geometry and
-#   sampling, "L_y=72.7&aspect=0.25&sample_interval=20")
+#   sampling and time step, "L_y=72.7&aspect=0.25&sample_interval=20&dt=0.04")
 set -euo pipefail
 URL=${1:?usage: plot-paper.sh URL OUT_DIR [POINT_QUERY]}
 OUT=${2:?usage: plot-paper.sh URL OUT_DIR [POINT_QUERY]}
-POINT=${3:-L_y=72.7&aspect=0.25&sample_interval=20}
+POINT=${3:-L_y=72.7&aspect=0.25&sample_interval=20&dt=0.04}
 mkdir -p "$OUT/data"
 command -v gnuplot >/dev/null || { echo "plot-paper: gnuplot is missing (apt-get install gnuplot-nox)" >&2; exit 1; }
 
