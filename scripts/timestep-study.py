@@ -1,22 +1,25 @@
 #!/usr/bin/env python3
-"""The timestep study (docs/REPRODUCTION.md, "Time step"), read from a shearflow server.
+"""The timestep study (docs/REPRODUCTION.md, "The time step"), read from a shearflow server.
 
-Usage: scripts/timestep-study.py URL OUT_DIR [--dt 0.005,0.01,0.02,0.04,0.05]
-                                 [--u 0.0727,0.364] [--phi 0.9]
+Usage: scripts/timestep-study.py URL OUT_DIR [--sweep ID]
 
-For every dt and u of examples/studies/timestep.json it reads, from the server's
-aggregate routes, the steady <sigma_xy>_t (virial and wall stress), the steady profiles
-v_x/u, phi, <dv_y^2> and t_l of <Delta(t)>_y, each with its error and seed count, and
-compares each dt with the smallest: z = (a - b) / (sqrt(2) err) for the scalars and
-chi^2 per bin for the profiles (the central bins, as <Delta>_y uses them), where err is
-the standard error pooled over the dt of the study (the root mean square of each dt's
-error at that u and bin): the seed-to-seed scatter is the physics', the same at every
-dt, and a few seeds estimate it far better pooled than one dt at a time.
-A dt agrees when every |z| < 3 and every profile's chi^2 / bins < 2 (p ~ 0.002 for 24
-bins): the study makes about 30 comparisons, and at |z| < 2 a dt that has converged
-would fail one of them by chance three times in four. The chosen dt is the largest that agrees, and every smaller one agrees too.
-Writes OUT_DIR/timestep_scalars.csv and OUT_DIR/timestep_profiles.csv and prints the
-table in Markdown. Only the Python standard library.
+Reads the jobs of the study's sweep (examples/studies/timestep.json; by default the sweep
+of that name) and each job's samples up to the sweep's t_end, so that a job extended
+later by another sweep (the ensemble at the chosen dt shares its trajectories) is
+compared over the same run length as the others. Per dt and u, over the seeds:
+- the steady <sigma_xy>_t (virial, Eq. 4) and wall stress |F_x| / L_x (mean of the two
+  walls), each seed's average over t >= t_end / 2, as the server's steady state;
+- the steady profiles v_x/u, phi and <dv_y^2> over the same window;
+- t_l: the last time <Delta(t)>_y of the ensemble profile, averaged over t +- 15 % (the
+  server's default smoothing), is above 0.05, against the reference of the last 25 % of
+  the run, one bin left out at each wall; its error is a leave-one-seed-out jackknife.
+Each dt is compared with the smallest: z = (a - b) / (sqrt(2) err) for the scalars and
+chi^2 per bin for the profiles (central bins), err the standard error pooled over the
+study's dt (the root mean square of each dt's error): the seed scatter is the physics',
+the same at every dt, and six seeds estimate it better pooled. A dt agrees when every
+|z| < 3 and every chi^2 / bin < 2: the study makes about 30 comparisons, and at |z| < 2
+a dt that has converged would fail one by chance three times in four.
+Writes OUT_DIR/timestep.csv and prints the table in Markdown. Standard library only.
 """
 import argparse
 import json
@@ -25,24 +28,67 @@ import os
 import sys
 import urllib.request
 
-POINT = "L_y=72.7&aspect=0.25&sample_interval=20&b_n=0.0375"
+THRESHOLD = 0.05
+SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
+REFERENCE_FRACTION = 0.25
 
 
 def get(url):
-    with urllib.request.urlopen(url, timeout=120) as answer:
+    with urllib.request.urlopen(url, timeout=300) as answer:
         return json.load(answer)
 
 
-def z_score(a, b, error):
-    if a is None or b is None or error is None or not error > 0:
+def mean(values):
+    return sum(values) / len(values)
+
+
+def standard_error(values):
+    n = len(values)
+    if n < 2:
         return None
-    return (a - b) / (math.sqrt(2.0) * error)
+    m = mean(values)
+    return math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
 def pooled(errors):
-    """Root mean square of the errors that exist (None when none does)."""
     known = [e for e in errors if e is not None]
     return math.sqrt(sum(e * e for e in known) / len(known)) if known else None
+
+
+def linearization_time(seeds, t_end):
+    """t_l of the ensemble of `seeds` (lists of (time, v_x profile)), or None."""
+    times = [t for t, _ in seeds[0]]
+    count = min(len(s) for s in seeds)
+    times = times[:count]
+    profiles = [[mean([s[i][1][b] for s in seeds]) for b in range(len(seeds[0][0][1]))]
+                for i in range(count)]
+    reference_start = (1 - REFERENCE_FRACTION) * times[-1]
+    late = [p for t, p in zip(times, profiles) if t >= reference_start]
+    reference = [mean([p[b] for p in late]) for b in range(len(late[0]))]
+    central = range(1, len(reference) - 1)
+    last_above = None
+    for i, t in enumerate(times):
+        window = [p for s, p in zip(times, profiles) if abs(s - t) <= 0.5 * SMOOTHING * t]
+        smoothed = [mean([p[b] for p in window]) for b in range(len(reference))]
+        delta = mean([abs(1 - smoothed[b] / reference[b]) for b in central if reference[b] != 0])
+        if delta > THRESHOLD:
+            last_above = i
+    if last_above is None or last_above + 1 >= len(times):
+        return None
+    return times[last_above + 1]
+
+
+def jackknife(seeds, estimate):
+    full = estimate(seeds)
+    if full is None or len(seeds) < 2:
+        return full, None
+    replicates = [estimate(seeds[:k] + seeds[k + 1:]) for k in range(len(seeds))]
+    replicates = [r for r in replicates if r is not None]
+    if len(replicates) < 2:
+        return full, None
+    m = mean(replicates)
+    g = len(replicates)
+    return full, math.sqrt((g - 1) / g * sum((r - m) ** 2 for r in replicates))
 
 
 def fmt(value, digits=4):
@@ -53,94 +99,100 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("url")
     parser.add_argument("out")
-    parser.add_argument("--dt", default="0.005,0.01,0.02,0.04,0.05")
-    parser.add_argument("--u", default="0.0727,0.364")
-    parser.add_argument("--phi", default="0.9")
+    parser.add_argument("--sweep", help="sweep id (default: the sweep named 'timestep study...')")
     args = parser.parse_args()
-    dts = sorted(float(x) for x in args.dt.split(","))
-    us = [float(x) for x in args.u.split(",")]
-    base = f"{args.url.rstrip('/')}/api/v1"
-    os.makedirs(args.out, exist_ok=True)
+    api = f"{args.url.rstrip('/')}/api/v1"
+    sweeps = get(f"{api}/sweeps")["sweeps"]
+    sweep = next(s for s in sweeps if (s.get("id") == args.sweep if args.sweep
+                                      else s["name"].startswith("timestep study")))
+    sweep_id = sweep["id"]
+    t_end = get(f"{api}/sweeps/{sweep_id}")
+    t_end = (t_end.get("request") or {}).get("base", {}).get("t_end") or 20000.0
+    jobs = get(f"{api}/jobs?sweep={sweep_id}&limit=1000")["jobs"]
 
-    scalars = {}  # (dt, u) -> dict
-    profiles = {}  # (dt, u) -> steady curve
-    for dt in dts:
-        query = f"phi={args.phi}&dt={dt}&{POINT}"
-        stress = get(f"{base}/tables/stress?{query}&vary=u")
-        tl = get(f"{base}/tables/tl?{query}&omega=0")
-        steady = get(f"{base}/curves/steady_profiles?{query}&vary=u")
-        for row in stress["rows"]:
-            scalars.setdefault((dt, row["u"]), {}).update(
-                seeds=row["seeds"], in_progress=row["in_progress"], stress=row["stress"],
-                stress_error=row["stress_error"], wall_stress=row.get("wall_stress"),
-                wall_stress_error=row.get("wall_stress_error"))
-        for row in tl["rows"]:
-            scalars.setdefault((dt, row["u"]), {}).update(
-                t_l=row["t_l"], t_l_error=row["t_l_error"], resolved=row.get("resolved"),
-                noise_floor=row.get("noise_floor"))
-        for curve in steady["curves"]:
-            profiles[(dt, curve["u"])] = curve
+    runs = {}  # (dt, u) -> list of per-seed dicts
+    for job in jobs:
+        spec = job["spec"]
+        samples = get(f"{api}/jobs/{job['id']}/samples?from=0&to=100000")["samples"]
+        samples = [s for s in samples if s["time"] <= t_end + 1e-9]
+        if not samples or samples[-1]["time"] < t_end - 1e-9:
+            continue  # not run to the study's t_end yet
+        steady = [s for s in samples if s["time"] >= 0.5 * t_end]
+        u = spec["u"]
+        seed = {
+            "stress": mean([s["shear_stress"] for s in steady]),
+            "wall_stress": mean([0.5 * (abs(s["wall_stress_top"]) + abs(s["wall_stress_bottom"]))
+                                 for s in steady]),
+            "v_x_over_u": [mean([s["v_x"][b] for s in steady]) / u for b in range(len(steady[0]["v_x"]))],
+            "phi": [mean([s["phi"][b] for s in steady]) for b in range(len(steady[0]["phi"]))],
+            "dvy2": [mean([s["dvy2"][b] for s in steady]) for b in range(len(steady[0]["dvy2"]))],
+            "curve": [(s["time"] - 0.5 * spec["sample_interval"], s["v_x"]) for s in samples],
+        }
+        runs.setdefault((spec["dt"], u), []).append(seed)
 
+    dts = sorted({dt for dt, _ in runs})
+    us = sorted({u for _, u in runs})
+    table = {}
+    for key, seeds in runs.items():
+        row = {"seeds": len(seeds)}
+        for name in ("stress", "wall_stress"):
+            values = [s[name] for s in seeds]
+            row[name], row[name + "_error"] = mean(values), standard_error(values)
+        for name in ("v_x_over_u", "phi", "dvy2"):
+            bins = len(seeds[0][name])
+            row[name] = [mean([s[name][b] for s in seeds]) for b in range(bins)]
+            row[name + "_error"] = [standard_error([s[name][b] for s in seeds]) for b in range(bins)]
+        row["t_l"], row["t_l_error"] = jackknife([s["curve"] for s in seeds],
+                                                 lambda group: linearization_time(group, t_end))
+        table[key] = row
+
+    rows, verdict = [], {}
     reference_dt = dts[0]
-    scalar_rows, profile_rows, verdict = [], [], {}
     for u in us:
-        ref = scalars.get((reference_dt, u))
-        ref_profile = profiles.get((reference_dt, u))
+        ref = table.get((reference_dt, u))
         for dt in dts:
-            row = scalars.get((dt, u))
+            row = table.get((dt, u))
             if row is None or ref is None:
                 continue
-            z = {key: z_score(row.get(key), ref.get(key),
-                              pooled([scalars.get((d, u), {}).get(key + "_error") for d in dts]))
-                 for key in ("stress", "wall_stress", "t_l")}
+            z = {}
+            for name in ("stress", "wall_stress", "t_l"):
+                error = pooled([table[(d, u)][name + "_error"] for d in dts if (d, u) in table])
+                z[name] = (None if row[name] is None or ref[name] is None or not error
+                           else (row[name] - ref[name]) / (math.sqrt(2) * error))
             chi2 = {}
-            curve = profiles.get((dt, u))
-            if curve is not None and ref_profile is not None:
-                for key in ("v_x_over_u", "phi", "dvy2"):
-                    a, ea = curve[key], curve[key + "_error"]
-                    b = ref_profile[key]
-                    terms = []
-                    for i in range(1, min(len(a), len(b)) - 1):  # one bin left out at each wall
-                        error = pooled([profiles[(d, u)][key + "_error"][i]
-                                        for d in dts if (d, u) in profiles
-                                        and len(profiles[(d, u)][key + "_error"]) > i])
-                        if None in (a[i], b[i]) or error is None or not error > 0:
-                            continue
-                        terms.append((a[i] - b[i]) ** 2 / (2.0 * error * error))
-                    chi2[key] = sum(terms) / len(terms) if terms else None
-                    for i in range(len(a)):
-                        profile_rows.append([dt, u, key, curve["y_over_L_y"][i], a[i], ea[i]])
-            agrees = dt == reference_dt or (
-                all(abs(v) < 3 for v in z.values() if v is not None)
-                and all(v is not None and v < 2 for v in chi2.values()))
+            for name in ("v_x_over_u", "phi", "dvy2"):
+                terms = []
+                for b in range(1, len(row[name]) - 1):
+                    error = pooled([table[(d, u)][name + "_error"][b] for d in dts if (d, u) in table])
+                    if error:
+                        terms.append((row[name][b] - ref[name][b]) ** 2 / (2 * error * error))
+                chi2[name] = sum(terms) / len(terms) if terms else None
+            agrees = dt == reference_dt or (all(abs(v) < 3 for v in z.values() if v is not None)
+                                            and all(v is not None and v < 2 for v in chi2.values()))
             verdict[(dt, u)] = agrees
-            scalar_rows.append([dt, u, row.get("seeds"), row.get("stress"), row.get("stress_error"),
-                                z["stress"], row.get("wall_stress"), row.get("wall_stress_error"),
-                                z["wall_stress"], row.get("t_l"), row.get("t_l_error"), z["t_l"],
-                                chi2.get("v_x_over_u"), chi2.get("phi"), chi2.get("dvy2"),
-                                "yes" if agrees else "no"])
+            rows.append((dt, u, row, z, chi2, agrees))
 
-    header = ["dt", "u", "seeds", "stress", "stress_error", "stress_z", "wall_stress",
-              "wall_stress_error", "wall_stress_z", "t_l", "t_l_error", "t_l_z",
-              "v_x_chi2_per_bin", "phi_chi2_per_bin", "dvy2_chi2_per_bin", "agrees"]
-    with open(os.path.join(args.out, "timestep_scalars.csv"), "w") as out:
-        out.write(",".join(header) + "\n")
-        for row in scalar_rows:
-            out.write(",".join(fmt(v, 6) if isinstance(v, float) else str(v) for v in row) + "\n")
-    with open(os.path.join(args.out, "timestep_profiles.csv"), "w") as out:
-        out.write("dt,u,quantity,y_over_L_y,value,error\n")
-        for row in profile_rows:
-            out.write(",".join(fmt(v, 8) if isinstance(v, float) else str(v) for v in row) + "\n")
-
-    print("in progress: " + (", ".join(f"dt {d:g} u {u:g}" for (d, u), r in sorted(scalars.items())
-                                      if r.get("in_progress")) or "none"))
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, "timestep.csv"), "w") as out:
+        out.write("dt,u,seeds,stress,stress_error,stress_z,wall_stress,wall_stress_error,"
+                  "wall_stress_z,t_l,t_l_error,t_l_z,v_x_chi2_per_bin,phi_chi2_per_bin,"
+                  "dvy2_chi2_per_bin,agrees\n")
+        for dt, u, row, z, chi2, agrees in rows:
+            values = [dt, u, row["seeds"], row["stress"], row["stress_error"], z["stress"],
+                      row["wall_stress"], row["wall_stress_error"], z["wall_stress"], row["t_l"],
+                      row["t_l_error"], z["t_l"], chi2["v_x_over_u"], chi2["phi"], chi2["dvy2"]]
+            out.write(",".join(fmt(v, 7) if isinstance(v, float) else ("" if v is None else str(v))
+                               for v in values) + f",{'yes' if agrees else 'no'}\n")
+    print(f"sweep {sweep_id}, samples up to t = {t_end:g}")
     print("| dt | u | seeds | <sigma_xy>_t (virial) | z | wall stress | z | t_l | z "
-          "| chi2/bin v_x, phi, dvy2 | agrees with dt = %g |" % reference_dt)
+          f"| chi2/bin v_x, phi, dvy2 | agrees with dt = {reference_dt:g} |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in scalar_rows:
-        print(f"| {r[0]:g} | {r[1]:g} | {r[2]} | {fmt(r[3])} +- {fmt(r[4], 2)} | {fmt(r[5], 2)} "
-              f"| {fmt(r[6])} +- {fmt(r[7], 2)} | {fmt(r[8], 2)} | {fmt(r[9])} +- {fmt(r[10], 2)} "
-              f"| {fmt(r[11], 2)} | {fmt(r[12], 2)}, {fmt(r[13], 2)}, {fmt(r[14], 2)} | {r[15]} |")
+    for dt, u, row, z, chi2, agrees in rows:
+        print(f"| {dt:g} | {u:g} | {row['seeds']} | {fmt(row['stress'])} +- {fmt(row['stress_error'], 2)} "
+              f"| {fmt(z['stress'], 2)} | {fmt(row['wall_stress'])} +- {fmt(row['wall_stress_error'], 2)} "
+              f"| {fmt(z['wall_stress'], 2)} | {fmt(row['t_l'])} +- {fmt(row['t_l_error'], 2)} "
+              f"| {fmt(z['t_l'], 2)} | {fmt(chi2['v_x_over_u'], 2)}, {fmt(chi2['phi'], 2)}, "
+              f"{fmt(chi2['dvy2'], 2)} | {'yes' if agrees else 'no'} |")
     chosen = reference_dt
     for dt in dts:
         if all(verdict.get((d, u), False) for d in dts if d <= dt for u in us):
