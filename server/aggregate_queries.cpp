@@ -191,6 +191,14 @@ std::vector<SteadySums> read_steady(SqliteDatabase& db, const std::string& point
   return result;
 }
 
+std::set<std::string> read_sweep_jobs(SqliteDatabase& db, const std::string& sweep_id) {
+  auto rows = db.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ?");
+  rows.bind_all(sweep_id);
+  std::set<std::string> jobs;
+  while (rows.step()) jobs.insert(rows.column_text(0));
+  return jobs;
+}
+
 std::vector<CurrentSeries> read_currents(SqliteDatabase& db, const std::string& point_key) {
   auto rows = db.prepare(
       "SELECT c.job_id, c.time, c.current, c.shear_modulus FROM job_currents c "

@@ -55,6 +55,9 @@ struct SteadySums {
 };
 
 // One shear-wave job's sampled transverse currents.
+// The ids of a sweep's jobs.
+std::set<std::string> read_sweep_jobs(SqliteDatabase& db, const std::string& sweep_id);
+
 struct CurrentSeries {
   std::string job_id;
   std::vector<double> time;

@@ -522,9 +522,17 @@ ExperimentSpec point_spec(const PointSummary& point) {
   return spec_from_json(spec);
 }
 
-ShearWaveEstimate shear_wave_of(Store& store, const PointSummary& point) {
+// sweep: only that sweep's jobs of the point (u_s as seeds are added: the sweeps of one
+// file submitted with --seeds 4, 12, 24 hold the first 4, 12, 24 seeds).
+ShearWaveEstimate shear_wave_of(Store& store, const PointSummary& point,
+                                const std::optional<std::string>& sweep = std::nullopt) {
   ShearWaveEstimate estimate;
-  const auto series = store.read([&](SqliteDatabase& db) { return read_currents(db, point.key); });
+  auto series = store.read([&](SqliteDatabase& db) { return read_currents(db, point.key); });
+  if (sweep) {
+    const auto members =
+        store.read([&](SqliteDatabase& db) { return read_sweep_jobs(db, *sweep); });
+    std::erase_if(series, [&](const CurrentSeries& job) { return !members.contains(job.job_id); });
+  }
   const ExperimentSpec spec = point_spec(point);
   std::vector<std::vector<std::vector<double>>> currents;
   an::RunningMean modulus;
@@ -1398,11 +1406,14 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
 }
 
 Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
-  const PointQuery query = parse_point_query(params, {"format"});
+  const PointQuery query = parse_point_query(params, {"format", "sweep"});
   csv = wants_csv(query);
   json wanted = query.given;
   wanted["protocol"] = "shear_wave";
-  const auto points = select_points(all_points(store), wanted, {}, "phi");
+  std::optional<std::string> sweep;
+  if (query.options.contains("sweep")) sweep = query.options.at("sweep");
+  const auto points = select_points(
+      store.read([&](SqliteDatabase& db) { return read_points(db, sweep); }), wanted, {}, "phi");
   if (points.empty()) no_match(wanted, {});
   Answer answer;
   answer.body["rows"] = json::array();
@@ -1411,7 +1422,7 @@ Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
   std::vector<std::int64_t> seeds;
   bool in_progress = false;
   for (const auto& point : points) {
-    const ShearWaveEstimate estimate = shear_wave_of(store, point);
+    const ShearWaveEstimate estimate = shear_wave_of(store, point, sweep);
     json entry = {{"phi", point.spec.at("phi")},
                   {"L_y", point.spec.at("L_y")},
                   {"key", point.key},
