@@ -368,7 +368,7 @@ class SmallFilesystem {
 
 TEST(Fault, TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers) {
   Cluster cluster(current_test_name());
-  SmallFilesystem disk(cluster.work() / "disk", "8m");
+  SmallFilesystem disk(cluster.work() / "disk", "32m");  // the job's 1000 samples need ~10 MB
   if (!disk.mounted()) {
     GTEST_SKIP() << "cannot mount a size-limited tmpfs for the database (" << disk.error()
                  << "; needs root or CAP_SYS_ADMIN): the disk-full test is skipped";
