@@ -21,7 +21,9 @@
 # Environment: SHEARFLOW_WORKER_TOKEN (required), SHEARFLOW_BIN (where shearflow-worker
 # is, default build/bin), SHEARFLOW_SPOOL (spool root, default ~/.shearflow-spool; one
 # directory a task id, so a requeued task delivers what its predecessor left),
-# SHEARFLOW_EXIT_WHEN_IDLE (seconds), SHEARFLOW_CHECKPOINT_INTERVAL (seconds, default 60).
+# SHEARFLOW_EXIT_WHEN_IDLE (seconds), SHEARFLOW_CHECKPOINT_INTERVAL (seconds, default 60),
+# SHEARFLOW_CA_CERT (a PEM CA file the worker trusts for an https:// server; default: the
+# system's trust store).
 #SBATCH --job-name=shearflow-worker
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
@@ -37,7 +39,8 @@ NAME=slurm-${SLURM_ARRAY_JOB_ID:-${SLURM_JOB_ID:-0}}-$TASK-r${SLURM_RESTART_COUN
 
 "${SHEARFLOW_BIN:-build/bin}/shearflow-worker" --server "$SERVER" --spool "$SPOOL" \
   --name "$NAME" --exit-when-idle "${SHEARFLOW_EXIT_WHEN_IDLE:-300}" \
-  --checkpoint-interval "${SHEARFLOW_CHECKPOINT_INTERVAL:-60}" &
+  --checkpoint-interval "${SHEARFLOW_CHECKPOINT_INTERVAL:-60}" \
+  ${SHEARFLOW_CA_CERT:+--ca-cert "$SHEARFLOW_CA_CERT"} &
 WORKER=$!
 SIGNAL=""
 forward() {
