@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cluster.hpp"
@@ -14,6 +16,13 @@
 #include "sample.hpp"
 
 namespace shearflow::testing {
+
+// Sample batches every 0.2 s, so that the tests' waits on stored samples stay short.
+inline const std::vector<std::string> kFastUploads = {"--upload-interval", "0.2"};
+
+inline void sleep_seconds(double seconds) {
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+}
 
 inline std::vector<std::string> joined(std::vector<std::string> first,
                                        const std::vector<std::string>& more) {

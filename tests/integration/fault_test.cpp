@@ -25,11 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::vector<std::string> kFastUploads = {"--upload-interval", "0.2"};
-
-void sleep_seconds(double seconds) {
-  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-}
 
 std::size_t spool_entries(const fs::path& spool) {
   if (!fs::exists(spool)) return 0;
