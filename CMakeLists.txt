@@ -14,8 +14,12 @@ option(SHEARFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(SHEARFLOW_TSAN "Build with ThreadSanitizer" OFF)
 option(SHEARFLOW_SERVICE "Build the server and worker (off: the core and its tests only)" ON)
 option(SHEARFLOW_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
+option(SHEARFLOW_WERROR "Treat compiler warnings as errors (CI sets it)" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(SHEARFLOW_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(SHEARFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

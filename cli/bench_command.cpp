@@ -17,8 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -152,7 +152,9 @@ std::optional<std::string> find_lammps(const std::string& given) {
 }
 
 // Diameter of LAMMPS atom type 1..6 as written by write_lammps_data.
-double type_diameter(int type) { return type % 2 == 1 ? kSmallDiameter : kLargeDiameter; }
+double type_diameter(int type) {
+  return type % 2 == 1 ? kSmallDiameter : kLargeDiameter;
+}
 
 // The shortest text that reads back as the same double (0.0375, not 0.037499999999999999).
 std::string exact(double value) {
@@ -285,8 +287,8 @@ std::vector<LoopTime> parse_loop_times(const std::string& log) {
       R"(Loop time of ([0-9.eE+-]+) on ([0-9]+) procs for ([0-9]+) steps with ([0-9]+) atoms)");
   static const std::regex cpu_use(R"(([0-9.]+)% CPU use)");
   std::vector<LoopTime> loops;
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), pattern); it != std::sregex_iterator();
-       ++it) {
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), pattern);
+       it != std::sregex_iterator(); ++it) {
     LoopTime loop{std::stod((*it)[1]), 0.0, std::stoull((*it)[3]), std::stoull((*it)[4])};
     std::smatch use;
     const auto after = log.begin() + (it->position() + it->length());
@@ -477,7 +479,7 @@ std::vector<Restitution> lammps_restitution(const std::string& binary, const fs:
 struct BenchResult {
   std::size_t particles = 0, bulk = 0, bottom_wall = 0, top_wall = 0;
   double prepare_seconds = 0.0;
-  std::vector<double> seconds;         // one per repeat
+  std::vector<double> seconds;  // one per repeat
   std::vector<double> cpu_seconds;
   std::uint64_t samples = 0;
   std::optional<std::string> lammps_binary;
@@ -571,8 +573,8 @@ int bench_command(int argc, char** argv) {
     if (taken != options.steps) throw std::logic_error("bench: the engine stopped early");
     if (!result.lammps_binary) continue;
     if (!options.json) {
-      std::fprintf(stderr, "running LAMMPS (%s), repeat %llu ...\n",
-                   result.lammps_binary->c_str(), static_cast<unsigned long long>(repeat + 1));
+      std::fprintf(stderr, "running LAMMPS (%s), repeat %llu ...\n", result.lammps_binary->c_str(),
+                   static_cast<unsigned long long>(repeat + 1));
     }
     run_lammps(*result.lammps_binary, workdir.path(), "in.bench");
     const std::string log = read_text(workdir.path() / "log.lammps");
@@ -665,10 +667,11 @@ int bench_command(int argc, char** argv) {
     return 0;
   }
 
-  std::printf("standard system: %zu particles (%zu bulk, %zu bottom wall, %zu top wall), "
-              "dt %g, skin %g, sample interval %g\n",
-              result.particles, result.bulk, result.bottom_wall, result.top_wall, spec.dt,
-              NeighborList::kDefaultSkin, spec.sample_interval);
+  std::printf(
+      "standard system: %zu particles (%zu bulk, %zu bottom wall, %zu top wall), "
+      "dt %g, skin %g, sample interval %g\n",
+      result.particles, result.bulk, result.bottom_wall, result.top_wall, spec.dt,
+      NeighborList::kDefaultSkin, spec.sample_interval);
   std::printf("prepared in %.2f s; timed %llu steps after %llu warm-up steps, fastest of %llu\n",
               result.prepare_seconds, static_cast<unsigned long long>(options.steps),
               static_cast<unsigned long long>(options.warmup),
@@ -688,8 +691,8 @@ int bench_command(int argc, char** argv) {
   }
   if (!result.check.empty()) {
     std::printf("\ntrajectory check from the same configuration:\n");
-    std::printf("%8s %14s %14s %12s %12s\n", "step", "KE/bulk ours", "KE/bulk LAMMPS",
-                "max |dr|", "max |dv|");
+    std::printf("%8s %14s %14s %12s %12s\n", "step", "KE/bulk ours", "KE/bulk LAMMPS", "max |dr|",
+                "max |dv|");
     for (const CheckRow& row : result.check) {
       std::printf("%8llu %14.8g %14.8g %12.3g %12.3g\n", static_cast<unsigned long long>(row.step),
                   row.kinetic_energy_ours, row.kinetic_energy_lammps, row.max_position_difference,

@@ -24,13 +24,13 @@ using worker::HttpResponse;
 
 struct ClientOptions {
   std::string server_url;
-  std::string ca_cert_file;  // --ca-cert: PEM CAs trusted for https:// ("": the system's)
-  std::string sweep_id;    // jobs --sweep
-  std::string state;       // jobs --state
-  std::string sweep_file;  // submit's positional argument
+  std::string ca_cert_file;          // --ca-cert: PEM CAs trusted for https:// ("": the system's)
+  std::string sweep_id;              // jobs --sweep
+  std::string state;                 // jobs --state
+  std::string sweep_file;            // submit's positional argument
   std::vector<std::string> job_ids;  // retry's positional arguments
-  int seeds = 0;           // submit --seeds N: replaces the file's seed count (0: keep it)
-  bool raw_json = false;   // --json: print the server's answer as it came
+  int seeds = 0;          // submit --seeds N: replaces the file's seed count (0: keep it)
+  bool raw_json = false;  // --json: print the server's answer as it came
 };
 
 // Parses the flags the client commands share; `positional` names the one positional
@@ -43,11 +43,16 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
       if (i + 1 >= argc) throw std::invalid_argument("flag " + flag + " needs a value");
       return argv[++i];
     };
-    if (flag == "--server") options.server_url = value();
-    else if (flag == "--ca-cert") options.ca_cert_file = value();
-    else if (flag == "--sweep") options.sweep_id = value();
-    else if (flag == "--state") options.state = value();
-    else if (flag == "--json") options.raw_json = true;
+    if (flag == "--server")
+      options.server_url = value();
+    else if (flag == "--ca-cert")
+      options.ca_cert_file = value();
+    else if (flag == "--sweep")
+      options.sweep_id = value();
+    else if (flag == "--state")
+      options.state = value();
+    else if (flag == "--json")
+      options.raw_json = true;
     else if (flag == "--seeds") {
       const std::string text = value();
       std::size_t used = 0;
@@ -64,7 +69,8 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
       options.job_ids.push_back(flag);
     else if (!flag.starts_with("-") && !positional.empty() && options.sweep_file.empty())
       options.sweep_file = flag;
-    else throw std::invalid_argument("unknown argument '" + flag + "'");
+    else
+      throw std::invalid_argument("unknown argument '" + flag + "'");
   }
   if (options.server_url.empty()) {
     if (const char* url = std::getenv("SHEARFLOW_SERVER")) options.server_url = url;
@@ -143,7 +149,9 @@ std::string percent(double done, double total) {
   return buffer;
 }
 
-std::string short_id(const std::string& id) { return id.substr(0, 12); }
+std::string short_id(const std::string& id) {
+  return id.substr(0, 12);
+}
 
 // "t / t_end" of a job, from the progress fields the server reports.
 std::string job_progress(const json& job) {
@@ -177,7 +185,8 @@ int submit_command(int argc, char** argv) {
   }
   if (options.seeds > 0 && sweep.is_object()) sweep["seeds"] = options.seeds;
   const char* token = std::getenv("SHEARFLOW_ADMIN_TOKEN");
-  if (!token || !*token) std::fprintf(stderr, "shearflow submit: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
+  if (!token || !*token)
+    std::fprintf(stderr, "shearflow submit: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
   HttpClient client(options.server_url, token ? token : "", options.ca_cert_file);
   const json answer = expect_json(client.post_json("/api/v1/sweeps", sweep.dump()), "submit");
   if (options.raw_json) {
@@ -262,12 +271,11 @@ int status_command(int argc, char** argv) {
       const double done = number_of(sweep, "done_steps");
       const double all = number_of(sweep, "total_steps");
       const double eta = number_of(sweep, "eta_seconds", -1.0);
-      rows.push_back({short_id(text_of(sweep, "id", text_of(sweep, "sweep_id"))), text_of(sweep, "name"),
-                      text_of(sweep, "jobs_total", "?"),
+      rows.push_back({short_id(text_of(sweep, "id", text_of(sweep, "sweep_id"))),
+                      text_of(sweep, "name"), text_of(sweep, "jobs_total", "?"),
                       text_of(jobs, "completed", "0"), text_of(jobs, "running", "0"),
                       text_of(jobs, "queued", "0"), text_of(jobs, "failed", "0"),
-                      percent(done, all),
-                      eta >= 0.0 ? worker::format_duration(eta) : "-"});
+                      percent(done, all), eta >= 0.0 ? worker::format_duration(eta) : "-"});
     }
     print_table({"SWEEP", "NAME", "JOBS", "DONE", "RUNNING", "QUEUED", "FAILED", "PROGRESS", "ETA"},
                 rows);
@@ -278,8 +286,8 @@ int status_command(int argc, char** argv) {
     if (text_of(job, "state") != "running") continue;
     char rate[32];
     std::snprintf(rate, sizeof rate, "%.0f", number_of(job, "steps_per_second"));
-    running.push_back({short_id(text_of(job, "id", text_of(job, "job_id"))), text_of(job, "attempt"),
-                       text_of(job, "worker"), job_progress(job), rate});
+    running.push_back({short_id(text_of(job, "id", text_of(job, "job_id"))),
+                       text_of(job, "attempt"), text_of(job, "worker"), job_progress(job), rate});
   }
   if (!running.empty()) {
     std::printf("\n");
@@ -294,7 +302,8 @@ int jobs_command(int argc, char** argv) {
   std::string path = "/api/v1/jobs";
   std::string query;
   if (!options.sweep_id.empty()) query += "sweep=" + options.sweep_id;
-  if (!options.state.empty()) query += std::string(query.empty() ? "" : "&") + "state=" + options.state;
+  if (!options.state.empty())
+    query += std::string(query.empty() ? "" : "&") + "state=" + options.state;
   if (!query.empty()) path += "?" + query;
   const json answer = expect_json(client.get(path), "jobs");
   if (options.raw_json) {
@@ -310,7 +319,8 @@ int jobs_command(int argc, char** argv) {
                     text_of(job, "attempt"), job_progress(job), job_samples(job),
                     text_of(job, "worker")});
   }
-  print_table({"JOB", "STATE", "PHI", "U", "SEED", "ATTEMPT", "T/T_END", "SAMPLES", "WORKER"}, rows);
+  print_table({"JOB", "STATE", "PHI", "U", "SEED", "ATTEMPT", "T/T_END", "SAMPLES", "WORKER"},
+              rows);
   std::printf("%zu jobs\n", rows.size());
   return 0;
 }

@@ -32,11 +32,16 @@ RunOptions parse_run_options(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument("flag " + flag + " needs a value");
       return argv[++i];
     };
-    if (flag == "--spec") options.spec_path = value();
-    else if (flag == "--out") options.out_dir = value();
-    else if (flag == "--resume") options.resume_path = value();
-    else if (flag == "--checkpoint-interval") options.checkpoint_interval = std::stod(value());
-    else throw std::invalid_argument("unknown flag '" + flag + "'");
+    if (flag == "--spec")
+      options.spec_path = value();
+    else if (flag == "--out")
+      options.out_dir = value();
+    else if (flag == "--resume")
+      options.resume_path = value();
+    else if (flag == "--checkpoint-interval")
+      options.checkpoint_interval = std::stod(value());
+    else
+      throw std::invalid_argument("unknown flag '" + flag + "'");
   }
   if (options.spec_path.empty()) throw std::invalid_argument("--spec SPEC.json is required");
   if (options.out_dir.empty()) throw std::invalid_argument("--out DIR is required");
@@ -56,7 +61,8 @@ void write_checkpoint(const std::filesystem::path& dir, const Simulation& simula
   const auto temporary = dir / "checkpoint.bin.tmp";
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     if (!out) throw std::runtime_error("cannot write " + temporary.string());
   }
   std::filesystem::rename(temporary, final_path);
@@ -91,7 +97,8 @@ int run_command(int argc, char** argv) {
 
   // A resumed run appends to the samples already written before the checkpoint.
   const auto samples_path = out_dir / "samples.jsonl";
-  std::ofstream samples(samples_path, options.resume_path.empty() ? std::ios::trunc : std::ios::app);
+  std::ofstream samples(samples_path,
+                        options.resume_path.empty() ? std::ios::trunc : std::ios::app);
   if (!samples) throw std::runtime_error("cannot write " + samples_path.string());
   const SampleSink sink = [&](const Sample& sample) {
     samples << sample_to_json(sample).dump() << '\n';
@@ -109,7 +116,8 @@ int run_command(int argc, char** argv) {
                      simulation.step() - first_step);
       last_progress = now;
     }
-    if (std::chrono::duration<double>(now - last_checkpoint).count() > options.checkpoint_interval) {
+    if (std::chrono::duration<double>(now - last_checkpoint).count() >
+        options.checkpoint_interval) {
       samples.flush();
       write_checkpoint(out_dir, simulation);
       last_checkpoint = now;
@@ -119,8 +127,8 @@ int run_command(int argc, char** argv) {
   write_checkpoint(out_dir, simulation);
   const double total = std::chrono::duration<double>(Clock::now() - started).count();
   std::fprintf(stderr, "\n  done: %llu samples in %s, checkpoint %s (%.1f s)\n",
-               static_cast<unsigned long long>(simulation.samples_done()),
-               samples_path.c_str(), (out_dir / "checkpoint.bin").c_str(), total);
+               static_cast<unsigned long long>(simulation.samples_done()), samples_path.c_str(),
+               (out_dir / "checkpoint.bin").c_str(), total);
   return 0;
 }
 

@@ -116,7 +116,8 @@ int table_command(int argc, char** argv) {
       } else if (flag == "--ca-cert") {
         ca_cert_file = value;
       } else {
-        query += (query.empty() ? "" : "&") + url_encoded(flag.substr(2)) + "=" + url_encoded(value);
+        query +=
+            (query.empty() ? "" : "&") + url_encoded(flag.substr(2)) + "=" + url_encoded(value);
       }
     } else if (kind.empty() && !flag.starts_with("-")) {
       kind = flag;
@@ -125,13 +126,16 @@ int table_command(int argc, char** argv) {
     }
   }
   if (!kTables.contains(kind)) {
-    throw std::invalid_argument("table: the first argument must be one of tl, tl_phi, tl_bn, "
-                                "stress, delta_t, ts (got '" + kind + "')");
+    throw std::invalid_argument(
+        "table: the first argument must be one of tl, tl_phi, tl_bn, "
+        "stress, delta_t, ts (got '" +
+        kind + "')");
   }
   if (server_url.empty()) {
     if (const char* url = std::getenv("SHEARFLOW_SERVER")) server_url = url;
   }
-  if (server_url.empty()) throw std::invalid_argument("--server URL is required (or set SHEARFLOW_SERVER)");
+  if (server_url.empty())
+    throw std::invalid_argument("--server URL is required (or set SHEARFLOW_SERVER)");
 
   worker::HttpClient client(server_url, "", ca_cert_file);
   const std::string path =

@@ -140,8 +140,7 @@ Payload payload_of(std::span<const std::uint8_t> bytes) {
   if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated or padded (header says " +
                                 std::to_string(payload_bytes) + " payload bytes, file has " +
-                                std::to_string(bytes.size() - kHeaderBytes - kTrailerBytes) +
-                                ")");
+                                std::to_string(bytes.size() - kHeaderBytes - kTrailerBytes) + ")");
   }
   std::uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - kTrailerBytes, sizeof stored);
@@ -188,9 +187,9 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
   for (const auto* array : {&sums.count, &sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
     payload.put_vector(*array);
   }
-  for (double value : {sums.stress_kinetic, sums.stress_conservative, sums.stress_damping,
-                       sums.wall_top, sums.wall_bottom, sums.kinetic_energy,
-                       sums.potential_energy, sums.contacts}) {
+  for (double value :
+       {sums.stress_kinetic, sums.stress_conservative, sums.stress_damping, sums.wall_top,
+        sums.wall_bottom, sums.kinetic_energy, sums.potential_energy, sums.contacts}) {
     payload.put(value);
   }
   for (const auto* array : {&sums.phase_count, &sums.phase_sum_theta, &sums.phase_sum_theta2,
@@ -237,9 +236,9 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
   for (auto* array : {&sums.count, &sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
     *array = in.get_vector<double>();
   }
-  for (double* value : {&sums.stress_kinetic, &sums.stress_conservative, &sums.stress_damping,
-                        &sums.wall_top, &sums.wall_bottom, &sums.kinetic_energy,
-                        &sums.potential_energy, &sums.contacts}) {
+  for (double* value :
+       {&sums.stress_kinetic, &sums.stress_conservative, &sums.stress_damping, &sums.wall_top,
+        &sums.wall_bottom, &sums.kinetic_energy, &sums.potential_energy, &sums.contacts}) {
     *value = in.get<double>();
   }
   const int phase_bins = vibration_phase_bins(state.spec);

@@ -23,7 +23,7 @@ struct SimulationState {
   std::uint64_t step = 0;
   std::uint64_t samples_done = 0;
   std::array<std::uint64_t, 4> rng_state{};
-  double shear_modulus = 0.0;        // protocol shear_wave: static G of the packing
+  double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
 };
 
 // Binary checkpoint, format version 2, little-endian host layout:

@@ -13,24 +13,32 @@ namespace {
 
 constexpr int kLammpsTypeCount = 6;
 
-bool is_large(double diameter) { return diameter > 0.5 * (kSmallDiameter + kLargeDiameter); }
+bool is_large(double diameter) {
+  return diameter > 0.5 * (kSmallDiameter + kLargeDiameter);
+}
 
 // LAMMPS atom type: 1/2 small/large bulk, 3/4 bottom wall, 5/6 top wall.
 int lammps_type(ParticleRole role, double diameter) {
   const int size_offset = is_large(diameter) ? 2 : 1;
   switch (role) {
-    case ParticleRole::Bulk: return size_offset;
-    case ParticleRole::BottomWall: return 2 + size_offset;
-    case ParticleRole::TopWall: return 4 + size_offset;
+    case ParticleRole::Bulk:
+      return size_offset;
+    case ParticleRole::BottomWall:
+      return 2 + size_offset;
+    case ParticleRole::TopWall:
+      return 4 + size_offset;
   }
   return size_offset;
 }
 
 const char* xyz_species(ParticleRole role, double diameter) {
   switch (role) {
-    case ParticleRole::Bulk: return is_large(diameter) ? "L" : "S";
-    case ParticleRole::BottomWall: return "BW";
-    case ParticleRole::TopWall: return "TW";
+    case ParticleRole::Bulk:
+      return is_large(diameter) ? "L" : "S";
+    case ParticleRole::BottomWall:
+      return "BW";
+    case ParticleRole::TopWall:
+      return "TW";
   }
   return "S";
 }
@@ -86,8 +94,8 @@ void write_lammps_data(std::ostream& out, const ParticleSystem& system) {
         system.count(ParticleRole::Bulk), system.count(ParticleRole::BottomWall),
         system.count(ParticleRole::TopWall));
   print(out, "%zu atoms\n%d atom types\n\n", system.size(), kLammpsTypeCount);
-  print(out, "0 %.17g xlo xhi\n%.17g %.17g ylo yhi\n-0.5 0.5 zlo zhi\n\n", system.box_x,
-        extent.low, extent.high);
+  print(out, "0 %.17g xlo xhi\n%.17g %.17g ylo yhi\n-0.5 0.5 zlo zhi\n\n", system.box_x, extent.low,
+        extent.high);
   out << "Atoms # sphere\n\n";
   for (std::size_t i = 0; i < system.size(); ++i) {
     const double radius = 0.5 * system.diameter[i];
@@ -113,9 +121,9 @@ void write_extended_xyz(std::ostream& out, const ParticleSystem& system, double 
         "Time=%.17g Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3\n",
         system.box_x, extent.high - extent.low, extent.low, system.periodic_y ? "T" : "F", time);
   for (std::size_t i = 0; i < system.size(); ++i) {
-    print(out, "%s %.17g %.17g 0 %.17g %.17g %.17g 0\n", xyz_species(system.role[i], system.diameter[i]),
-          wrap_x(system.x[i], system.box_x), system.y[i], 0.5 * system.diameter[i], system.vx[i],
-          system.vy[i]);
+    print(out, "%s %.17g %.17g 0 %.17g %.17g %.17g 0\n",
+          xyz_species(system.role[i], system.diameter[i]), wrap_x(system.x[i], system.box_x),
+          system.y[i], 0.5 * system.diameter[i], system.vx[i], system.vy[i]);
   }
 }
 

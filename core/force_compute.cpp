@@ -62,8 +62,8 @@ void pair_loop(ParticleSystem& system, const NeighborList& list, const HarmonicD
       observed.virial_xy_conservative += dx * spring * ny;
       observed.virial_xy_damping += dx * damping * ny;
       observed.potential_energy += HarmonicDampedContact::energy(r, s);
-      observed.bulk_contacts += (system.role[i] == ParticleRole::Bulk) +
-                                (system.role[j] == ParticleRole::Bulk);
+      observed.bulk_contacts +=
+          (system.role[i] == ParticleRole::Bulk) + (system.role[j] == ParticleRole::Bulk);
     }
   }
 }
@@ -79,9 +79,9 @@ void pair_loop(ParticleSystem& system, const NeighborList& list, const HarmonicD
 // without AVX. The sqrt and division, which bound the scalar loop, run four-wide.
 template <bool kShifted>
 __attribute__((target("avx"))) std::size_t pair_loop_avx(ParticleSystem& system,
-                                                          const NeighborList& list,
-                                                          const HarmonicDampedContact& law,
-                                                          std::size_t begin, std::size_t end) {
+                                                         const NeighborList& list,
+                                                         const HarmonicDampedContact& law,
+                                                         std::size_t begin, std::size_t end) {
   double* __restrict fx = system.fx.data();
   double* __restrict fy = system.fy.data();
   const double* __restrict x = system.x.data();
@@ -115,15 +115,13 @@ __attribute__((target("avx"))) std::size_t pair_loop_avx(ParticleSystem& system,
     const __m256d vdy = _mm256_load_pd(dy);
     const __m256d s = _mm256_loadu_pd(sigma + p);
     const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(vdx, vdx), _mm256_mul_pd(vdy, vdy));
-    const int overlapping =
-        _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(s, s), _CMP_LT_OQ));
+    const int overlapping = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(s, s), _CMP_LT_OQ));
     if (!overlapping) continue;
     const __m256d r = _mm256_sqrt_pd(r2);
     const __m256d inv_r = _mm256_div_pd(one, r);
     const __m256d nx = _mm256_mul_pd(vdx, inv_r);
     const __m256d ny = _mm256_mul_pd(vdy, inv_r);
-    const __m256d spring =
-        _mm256_mul_pd(_mm256_sub_pd(s, r), _mm256_loadu_pd(stiffness + p));
+    const __m256d spring = _mm256_mul_pd(_mm256_sub_pd(s, r), _mm256_loadu_pd(stiffness + p));
     const __m256d normal_velocity = _mm256_add_pd(_mm256_mul_pd(_mm256_load_pd(dvx), nx),
                                                   _mm256_mul_pd(_mm256_load_pd(dvy), ny));
     const __m256d magnitude = _mm256_add_pd(spring, _mm256_mul_pd(minus_b, normal_velocity));
@@ -182,7 +180,8 @@ PairObservables ForceCompute::compute_observed(ParticleSystem& system,
   return loop<true>(system, list);
 }
 
-double ForceCompute::potential_energy(const ParticleSystem& system, const NeighborList& list) const {
+double ForceCompute::potential_energy(const ParticleSystem& system,
+                                      const NeighborList& list) const {
   double energy = 0.0;
   for (std::size_t p = 0; p < list.pair_count(); ++p) {
     const int i = list.first[p];

@@ -1,9 +1,9 @@
 #include "neighbor_list.hpp"
 
-#include "contact_law.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "contact_law.hpp"
 
 namespace shearflow {
 namespace {
@@ -115,11 +115,15 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     double dx = x_ref_[i] - x_ref_[j];
     double dy = y_ref_[i] - y_ref_[j];
     double sx = 0.0, sy = 0.0;
-    if (dx > half_x) sx = -lx;
-    else if (dx < -half_x) sx = lx;
+    if (dx > half_x)
+      sx = -lx;
+    else if (dx < -half_x)
+      sx = lx;
     if (system.periodic_y) {
-      if (dy > half_y) sy = -system.box_y;
-      else if (dy < -half_y) sy = system.box_y;
+      if (dy > half_y)
+        sy = -system.box_y;
+      else if (dy < -half_y)
+        sy = system.box_y;
     }
     dx += sx;
     dy += sy;
@@ -188,8 +192,14 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
         int oy = cy + offset[1];
         // j's cell across an edge: dx = x_i - x_j + shift brings j to its nearest image.
         double sx = 0.0, sy = 0.0;
-        if (ox == nx) { ox = 0; sx = -lx; }
-        if (ox < 0) { ox = nx - 1; sx = lx; }
+        if (ox == nx) {
+          ox = 0;
+          sx = -lx;
+        }
+        if (ox < 0) {
+          ox = nx - 1;
+          sx = lx;
+        }
         if (oy == ny) {
           if (!system.periodic_y) continue;
           oy = 0;
@@ -216,7 +226,8 @@ void NeighborList::finish_list() {
     sigma.push_back(pair.sigma);
   }
   stiffness.resize(sigma.size());
-  for (std::size_t p = 0; p < sigma.size(); ++p) stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
+  for (std::size_t p = 0; p < sigma.size(); ++p)
+    stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
 }
 
 }  // namespace shearflow

@@ -90,8 +90,8 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
   double mean_vx = 0.0, mean_vy = 0.0, sum_vxvy = 0.0, kinetic = 0.0;
   for (std::size_t i = 0; i < bulk_count_; ++i) {
     const double vx = system.vx[i], vy = system.vy[i];
-    const int bin = std::clamp(static_cast<int>(std::floor(system.y[i] / bin_height_)), 0,
-                               bins_ - 1);
+    const int bin =
+        std::clamp(static_cast<int>(std::floor(system.y[i] / bin_height_)), 0, bins_ - 1);
     sums.count[bin] += 1.0;
     sums.sum_vx[bin] += vx;
     sums.sum_vy[bin] += vy;
@@ -161,8 +161,8 @@ Sample SampleAccumulator::finish(SampleSums& sums, std::uint64_t index, std::uin
   sample.shear_stress_kinetic = sums.stress_kinetic / observations;
   sample.shear_stress_conservative = sums.stress_conservative / observations;
   sample.shear_stress_damping = sums.stress_damping / observations;
-  sample.shear_stress = sample.shear_stress_kinetic + sample.shear_stress_conservative +
-                        sample.shear_stress_damping;
+  sample.shear_stress =
+      sample.shear_stress_kinetic + sample.shear_stress_conservative + sample.shear_stress_damping;
   sample.wall_stress_top = sums.wall_top / observations;
   sample.wall_stress_bottom = sums.wall_bottom / observations;
   sample.top_wall_displacement = top_displacement;

@@ -23,9 +23,8 @@ double max_force(const ParticleSystem& system, std::size_t movable) {
 void order_by_role(ParticleSystem& system) {
   std::vector<std::size_t> order(system.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return system.role[a] < system.role[b];
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return system.role[a] < system.role[b]; });
   ParticleSystem sorted = system;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t i = order[k];
@@ -44,14 +43,14 @@ void order_by_role(ParticleSystem& system) {
 }  // namespace
 
 std::size_t particle_count(double phi, double box_x, double height) {
-  const double mean_disk_area = 0.25 * M_PI * 0.5 * (kSmallDiameter * kSmallDiameter +
-                                                     kLargeDiameter * kLargeDiameter);
+  const double mean_disk_area =
+      0.25 * M_PI * 0.5 * (kSmallDiameter * kSmallDiameter + kLargeDiameter * kLargeDiameter);
   const double pairs = std::round(0.5 * phi * box_x * height / mean_disk_area);
   return 2 * static_cast<std::size_t>(std::max(1.0, pairs));
 }
 
-MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
-                                 int max_iterations, std::size_t movable) {
+MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance, int max_iterations,
+                                 std::size_t movable) {
   // FIRE parameters as recommended by Bitzek et al.
   constexpr double kDtStart = 0.05, kDtMax = 0.5, kIncrease = 1.1, kDecrease = 0.5;
   constexpr double kAlphaStart = 0.1, kAlphaShrink = 0.99;
@@ -143,8 +142,10 @@ PreparedPacking quench_periodic_packing(const ExperimentSpec& spec, Rng& rng) {
 
 void cut_walls(ParticleSystem& system, double L_y) {
   for (std::size_t i = 0; i < system.size(); ++i) {
-    if (system.y[i] < 0.0) system.role[i] = ParticleRole::BottomWall;
-    else if (system.y[i] > L_y) system.role[i] = ParticleRole::TopWall;
+    if (system.y[i] < 0.0)
+      system.role[i] = ParticleRole::BottomWall;
+    else if (system.y[i] > L_y)
+      system.role[i] = ParticleRole::TopWall;
   }
   system.periodic_y = false;
   order_by_role(system);

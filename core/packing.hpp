@@ -19,8 +19,8 @@ struct MinimizationResult {
 // FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the undamped potential, periodic in
 // the directions the system says, until max |F_i| < force_tolerance. Only particles
 // [0, movable) move (the bulk; walls stay put); all of them by default.
-MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance,
-                                 int max_iterations, std::size_t movable = SIZE_MAX);
+MinimizationResult minimize_fire(ParticleSystem& system, double force_tolerance, int max_iterations,
+                                 std::size_t movable = SIZE_MAX);
 
 // Force tolerance of the preparation quench: max |F_i| < 1e-12 (spring forces are
 // about 1e-2 at phi = 0.90, so ten orders of magnitude below a typical contact).

@@ -10,9 +10,9 @@ enum class ParticleRole : std::uint8_t { Bulk = 0, BottomWall = 1, TopWall = 2 }
 // The particles' state in contiguous arrays (structure of arrays), and the box.
 // x is periodic with period L_x; y is periodic only while the packing is prepared.
 struct ParticleSystem {
-  double box_x = 0.0;         // L_x
-  double box_y = 0.0;         // periodic height during preparation
-  double y_low = 0.0;         // lower edge of the preparation box
+  double box_x = 0.0;  // L_x
+  double box_y = 0.0;  // periodic height during preparation
+  double y_low = 0.0;  // lower edge of the preparation box
   bool periodic_y = true;
 
   std::vector<double> x, y;

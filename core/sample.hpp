@@ -22,17 +22,17 @@ struct Sample {
   std::vector<double> dvy2_phase;
   std::vector<double> phi;  // packing fraction per bin (disk area inside the bin)
 
-  double shear_stress = 0.0;              // Eq. (4), total
-  double shear_stress_kinetic = 0.0;      // Eq. (4), velocity-fluctuation part
-  double shear_stress_conservative = 0.0; // Eq. (4), spring part of the pair forces
-  double shear_stress_damping = 0.0;      // Eq. (4), damping part of the pair forces
-  double wall_stress_top = 0.0;           // F_x on the top wall from the bulk / L_x
-  double wall_stress_bottom = 0.0;        // F_x on the bottom wall from the bulk / L_x
-  double top_wall_displacement = 0.0;     // x displacement of the top wall since t = 0
-  double strain = 0.0;                    // top_wall_displacement / L_y
-  double kinetic_energy = 0.0;            // bulk particles, per particle
-  double potential_energy = 0.0;          // all computed pairs, per bulk particle
-  double contact_number = 0.0;            // mean overlapping neighbours of a bulk particle
+  double shear_stress = 0.0;               // Eq. (4), total
+  double shear_stress_kinetic = 0.0;       // Eq. (4), velocity-fluctuation part
+  double shear_stress_conservative = 0.0;  // Eq. (4), spring part of the pair forces
+  double shear_stress_damping = 0.0;       // Eq. (4), damping part of the pair forces
+  double wall_stress_top = 0.0;            // F_x on the top wall from the bulk / L_x
+  double wall_stress_bottom = 0.0;         // F_x on the bottom wall from the bulk / L_x
+  double top_wall_displacement = 0.0;      // x displacement of the top wall since t = 0
+  double strain = 0.0;                     // top_wall_displacement / L_y
+  double kinetic_energy = 0.0;             // bulk particles, per particle
+  double potential_energy = 0.0;           // all computed pairs, per bulk particle
+  double contact_number = 0.0;             // mean overlapping neighbours of a bulk particle
 
   // Protocol shear_wave only (empty / 0 otherwise): j_perp(k_n, t) = sum_l v_l,y
   // exp(-i k_n x_l) at the end of the interval for k_n = 2 pi n / L_x, n = 1..3, as

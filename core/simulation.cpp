@@ -202,15 +202,27 @@ std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sin
   return taken;
 }
 
-bool Simulation::finished() const { return impl_->state.step >= total_steps(); }
-std::uint64_t Simulation::step() const { return impl_->state.step; }
+bool Simulation::finished() const {
+  return impl_->state.step >= total_steps();
+}
+std::uint64_t Simulation::step() const {
+  return impl_->state.step;
+}
 double Simulation::time() const {
   return static_cast<double>(impl_->state.step) * impl_->state.spec.dt;
 }
-std::uint64_t Simulation::total_steps() const { return impl_->state.spec.total_steps(); }
-std::uint64_t Simulation::samples_done() const { return impl_->state.samples_done; }
-const ExperimentSpec& Simulation::spec() const { return impl_->state.spec; }
-const ParticleSystem& Simulation::system() const { return impl_->state.system; }
+std::uint64_t Simulation::total_steps() const {
+  return impl_->state.spec.total_steps();
+}
+std::uint64_t Simulation::samples_done() const {
+  return impl_->state.samples_done;
+}
+const ExperimentSpec& Simulation::spec() const {
+  return impl_->state.spec;
+}
+const ParticleSystem& Simulation::system() const {
+  return impl_->state.system;
+}
 
 std::vector<std::uint8_t> Simulation::checkpoint() const {
   SimulationState copy = impl_->state;

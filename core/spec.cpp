@@ -1,7 +1,7 @@
 #include "spec.hpp"
 
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
 
 namespace shearflow {
@@ -15,8 +15,8 @@ std::string format_value(double value) {
 }
 
 [[noreturn]] void reject(const std::string& key, double value, const std::string& rule) {
-  throw std::invalid_argument("spec: '" + key + "' = " + format_value(value) + " is invalid: " +
-                              rule);
+  throw std::invalid_argument("spec: '" + key + "' = " + format_value(value) +
+                              " is invalid: " + rule);
 }
 
 void require_finite(const std::string& key, double value) {
@@ -39,9 +39,12 @@ void require_range(const std::string& key, double value, double low, double high
 
 std::string to_string(VibratedWall wall) {
   switch (wall) {
-    case VibratedWall::None: return "none";
-    case VibratedWall::Top: return "top";
-    case VibratedWall::Bottom: return "bottom";
+    case VibratedWall::None:
+      return "none";
+    case VibratedWall::Top:
+      return "top";
+    case VibratedWall::Bottom:
+      return "bottom";
   }
   return "none";
 }
@@ -129,10 +132,10 @@ int ExperimentSpec::bin_count() const {
 }
 
 bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
-  return a.phi == b.phi && a.u == b.u && a.b_n == b.b_n && a.seed == b.seed &&
-         a.omega == b.omega && a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude &&
-         a.mode == b.mode && a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect &&
-         a.dt == b.dt && a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
+  return a.phi == b.phi && a.u == b.u && a.b_n == b.b_n && a.seed == b.seed && a.omega == b.omega &&
+         a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
+         a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
+         a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
          a.protocol == b.protocol;
 }
 

@@ -17,26 +17,26 @@ std::string to_string(DriveMode mode);
 VibratedWall parse_vibrated_wall(const std::string& text);  // throws std::invalid_argument
 DriveMode parse_drive_mode(const std::string& text);        // throws std::invalid_argument
 std::string to_string(Protocol protocol);
-Protocol parse_protocol(const std::string& text);           // throws std::invalid_argument
+Protocol parse_protocol(const std::string& text);  // throws std::invalid_argument
 
 // One experiment: a parameter point of the paper's planar-shear model plus a seed.
 // Plain value type; validate() throws std::invalid_argument naming the key and value.
 struct ExperimentSpec {
-  double phi = 0.0;                  // packing fraction (required)
-  double u = 0.0;                    // top-wall velocity in velocity mode
-  double b_n = 0.0375;               // normal damping coefficient (e = 0.92 small-small)
-  std::uint64_t seed = 0;            // random initial positions (required)
-  double omega = 0.0;                // vibration angular frequency
+  double phi = 0.0;        // packing fraction (required)
+  double u = 0.0;          // top-wall velocity in velocity mode
+  double b_n = 0.0375;     // normal damping coefficient (e = 0.92 small-small)
+  std::uint64_t seed = 0;  // random initial positions (required)
+  double omega = 0.0;      // vibration angular frequency
   VibratedWall vibrated_wall = VibratedWall::None;
-  double amplitude = 0.2;            // vibration amplitude A
+  double amplitude = 0.2;  // vibration amplitude A
   DriveMode mode = DriveMode::Velocity;
-  double stress = 0.0;               // applied shear stress F/L_x in stress mode
-  double L_y = 72.7;                 // distance between the walls
-  double aspect = 0.25;              // L_x / L_y
-  double dt = 0.01;                  // time step: about t_collision / 220 for small-small pairs
-  double t_end = 0.0;                // simulated time to reach (required; not part of identity)
-  double sample_interval = 10.0;     // time between samples
-  double bin_height = 2.8;           // target bin height, about 2 large diameters
+  double stress = 0.0;            // applied shear stress F/L_x in stress mode
+  double L_y = 72.7;              // distance between the walls
+  double aspect = 0.25;           // L_x / L_y
+  double dt = 0.01;               // time step: about t_collision / 220 for small-small pairs
+  double t_end = 0.0;             // simulated time to reach (required; not part of identity)
+  double sample_interval = 10.0;  // time between samples
+  double bin_height = 2.8;        // target bin height, about 2 large diameters
   Protocol protocol = Protocol::Shear;
 
   void validate() const;

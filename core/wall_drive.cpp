@@ -20,7 +20,8 @@ WallState WallDrive::initial_state(ParticleSystem& system) const {
   set_top_velocity(system, state.top_velocity);
   for (std::size_t i = bottom_begin_; i < top_begin_; ++i) system.vx[i] = 0.0;
   for (std::size_t i = bottom_begin_; i < end_; ++i) system.vy[i] = 0.0;
-  if (spec_.vibrated_wall == VibratedWall::Bottom) vibrate(system, state, bottom_begin_, top_begin_, 0.0);
+  if (spec_.vibrated_wall == VibratedWall::Bottom)
+    vibrate(system, state, bottom_begin_, top_begin_, 0.0);
   if (spec_.vibrated_wall == VibratedWall::Top) vibrate(system, state, top_begin_, end_, 0.0);
   return state;
 }
@@ -34,7 +35,8 @@ void WallDrive::move(ParticleSystem& system, WallState& state, double t_new) con
   const double step_x = state.top_velocity * dt;
   for (std::size_t i = top_begin_; i < end_; ++i) system.x[i] += step_x;
   state.top_displacement += step_x;
-  if (spec_.vibrated_wall == VibratedWall::Bottom) vibrate(system, state, bottom_begin_, top_begin_, t_new);
+  if (spec_.vibrated_wall == VibratedWall::Bottom)
+    vibrate(system, state, bottom_begin_, top_begin_, t_new);
   if (spec_.vibrated_wall == VibratedWall::Top) vibrate(system, state, top_begin_, end_, t_new);
 }
 

@@ -36,8 +36,8 @@ class WallDrive {
   std::size_t bulk_count() const { return bottom_begin_; }
 
  private:
-  void vibrate(ParticleSystem& system, const WallState& state, std::size_t begin,
-               std::size_t end, double t) const;
+  void vibrate(ParticleSystem& system, const WallState& state, std::size_t begin, std::size_t end,
+               double t) const;
   void set_top_velocity(ParticleSystem& system, double velocity) const;
 
   ExperimentSpec spec_;

@@ -36,6 +36,6 @@ fi
 # The dashboard's static files and its chart library (Node and npm at setup time only).
 scripts/web-setup.sh
 
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DSHEARFLOW_WERROR="${SHEARFLOW_WERROR:-OFF}" >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"
 echo "setup: built into $BUILD_DIR/bin"

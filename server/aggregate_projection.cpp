@@ -111,8 +111,8 @@ std::vector<double> aggregate_values(const Sample& sample) {
   for (double scalar :
        {sample.shear_stress, sample.shear_stress_kinetic, sample.shear_stress_conservative,
         sample.shear_stress_damping, sample.wall_stress_top, sample.wall_stress_bottom,
-        sample.top_wall_displacement, sample.strain, sample.kinetic_energy,
-        sample.potential_energy, sample.contact_number}) {
+        sample.top_wall_displacement, sample.strain, sample.kinetic_energy, sample.potential_energy,
+        sample.contact_number}) {
     values.push_back(scalar);
   }
   if (sample.dvy2_phase.empty()) {
@@ -201,7 +201,8 @@ void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& eve
       .bind_all(point.key, point.spec.dump(), point.canonical)
       .run();
   db.prepare(
-        "INSERT INTO point_jobs (job_id, point_key, seed, seed_group, t_end) VALUES (?, ?, ?, ?, ?)")
+        "INSERT INTO point_jobs (job_id, point_key, seed, seed_group, t_end) VALUES (?, ?, ?, ?, "
+        "?)")
       .bind_all(*event.job_id, point.key, spec.seed, spec.seed % kSeedGroups, spec.t_end)
       .run();
 }
@@ -211,16 +212,16 @@ void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& eve
 class PointSumsWriter {
  public:
   explicit PointSumsWriter(SqliteDatabase& db)
-      : read_total(db.prepare(
-      "SELECT seeds, bins, sums, squares FROM aggregate_samples "
-      "WHERE point_key = ? AND sample_index = ?")),
+      : read_total(db.prepare("SELECT seeds, bins, sums, squares FROM aggregate_samples "
+                              "WHERE point_key = ? AND sample_index = ?")),
         write_total(db.prepare(
-      "INSERT INTO aggregate_samples "
-      "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, ?) "
-      "ON CONFLICT (point_key, sample_index) DO UPDATE SET seeds = excluded.seeds, "
-      "sums = excluded.sums, squares = excluded.squares")),
-        read_group(db.prepare(
-            "SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? AND sample_index = ?")),
+            "INSERT INTO aggregate_samples "
+            "(point_key, sample_index, time, seeds, bins, sums, squares) VALUES (?, ?, ?, ?, ?, ?, "
+            "?) "
+            "ON CONFLICT (point_key, sample_index) DO UPDATE SET seeds = excluded.seeds, "
+            "sums = excluded.sums, squares = excluded.squares")),
+        read_group(db.prepare("SELECT counts, sums FROM aggregate_vx_groups WHERE point_key = ? "
+                              "AND sample_index = ?")),
         write_group(db.prepare(
             "INSERT INTO aggregate_vx_groups (point_key, sample_index, time, counts, sums) "
             "VALUES (?, ?, ?, ?, ?) ON CONFLICT (point_key, sample_index) DO UPDATE SET "
@@ -232,7 +233,8 @@ class PointSumsWriter {
   SqliteStatement read_total, write_total, read_group, write_group;
 };
 
-void PointSumsWriter::add(const PointJob& job, const Sample& sample, const std::vector<double>& values) {
+void PointSumsWriter::add(const PointJob& job, const Sample& sample,
+                          const std::vector<double>& values) {
   const std::size_t bins = sample.v_x.size();
   const auto index = static_cast<std::int64_t>(sample.index);
   std::vector<double> sums(values.size(), 0.0), squares(values.size(), 0.0);
@@ -281,7 +283,8 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
 
   PointSumsWriter point_sums(db);
   auto claim_seed_sample = db.prepare(
-      "INSERT OR IGNORE INTO aggregate_seed_samples (point_key, seed, sample_index) VALUES (?, ?, ?)");
+      "INSERT OR IGNORE INTO aggregate_seed_samples (point_key, seed, sample_index) VALUES (?, ?, "
+      "?)");
   auto write_current = db.prepare(
       "INSERT INTO job_currents (job_id, sample_index, time, current, shear_modulus) "
       "VALUES (?, ?, ?, ?, ?)");
@@ -311,7 +314,8 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
 
     claim_seed_sample.bind_all(job.point_key, job.seed, index).run();
     claim_seed_sample.reset();
-    if (db.changes() > 0) point_sums.add(job, sample, values);  // else another job of the seed has it
+    if (db.changes() > 0)
+      point_sums.add(job, sample, values);  // else another job of the seed has it
     if (sample.time >= 0.5 * job.t_end) {
       if (!steady) {
         steady.emplace(values.size(), 0.0);

@@ -44,8 +44,8 @@ std::string parse_word(const std::string& key, const std::string& text) {
     if (key == "mode") return to_string(parse_drive_mode(text));
     if (key == "protocol") return to_string(parse_protocol(text));
   } catch (const std::invalid_argument& error) {
-    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) + "\": " +
-                                error.what());
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
+                                "\": " + error.what());
   }
   throw std::invalid_argument("query '" + key + "' is not a word-valued spec key");
 }
@@ -61,7 +61,8 @@ std::string compared_value(const json& value) {
   return value.dump();
 }
 
-PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options) {
+PointQuery parse_point_query(const QueryParams& params,
+                             const std::set<std::string>& route_options) {
   PointQuery query;
   query.values = default_point_values();
   for (const auto& [key, text] : params) {
@@ -78,12 +79,14 @@ PointQuery parse_point_query(const QueryParams& params, const std::set<std::stri
       std::string allowed;
       for (const auto& item : default_point_values().items()) allowed += " " + item.key();
       for (const auto& option : route_options) allowed += " " + option;
-      throw std::invalid_argument("query '" + key + "' is not a spec key nor an option of this "
-                                  "route; allowed:" + allowed);
+      throw std::invalid_argument("query '" + key +
+                                  "' is not a spec key nor an option of this "
+                                  "route; allowed:" +
+                                  allowed);
     }
     const json& default_value = default_point_values().at(key);
-    const json value = default_value.is_string() ? json(parse_word(key, text))
-                                                 : json(parse_number(key, text));
+    const json value =
+        default_value.is_string() ? json(parse_word(key, text)) : json(parse_number(key, text));
     query.given[key] = value;
     query.values[key] = value;
   }
@@ -93,7 +96,8 @@ PointQuery parse_point_query(const QueryParams& params, const std::set<std::stri
   return query;
 }
 
-bool point_matches(const json& point_spec, const json& wanted, const std::set<std::string>& ignored) {
+bool point_matches(const json& point_spec, const json& wanted,
+                   const std::set<std::string>& ignored) {
   for (const auto& item : wanted.items()) {
     if (ignored.contains(item.key())) continue;
     if (!point_spec.contains(item.key())) return false;

@@ -33,8 +33,12 @@ namespace an = analysis;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-json number(const std::optional<double>& value) { return value ? number(*value) : json(nullptr); }
+json number(double value) {
+  return std::isfinite(value) ? json(value) : json(nullptr);
+}
+json number(const std::optional<double>& value) {
+  return value ? number(*value) : json(nullptr);
+}
 
 // ---------------------------------------------------------------------------------
 // Answers: a JSON body and the same as CSV rows.
@@ -76,8 +80,8 @@ std::string csv_text(const Answer& answer) {
 // ---------------------------------------------------------------------------------
 // Query helpers
 
-const std::set<std::string> kAnalysisOptions = {"format", "threshold", "smoothing", "reference_fraction",
-                                                "excluded_bins", "reference"};
+const std::set<std::string> kAnalysisOptions = {
+    "format", "threshold", "smoothing", "reference_fraction", "excluded_bins", "reference"};
 
 std::set<std::string> with(std::set<std::string> options, std::initializer_list<const char*> more) {
   for (const char* key : more) options.insert(key);
@@ -97,8 +101,8 @@ double option_number(const PointQuery& query, const std::string& key, double fal
   return value;
 }
 
-std::string option_word(const PointQuery& query, const std::string& key, const std::string& fallback,
-                        const std::set<std::string>& allowed) {
+std::string option_word(const PointQuery& query, const std::string& key,
+                        const std::string& fallback, const std::set<std::string>& allowed) {
   const auto it = query.options.find(key);
   if (it == query.options.end()) return fallback;
   if (!allowed.contains(it->second)) {
@@ -136,8 +140,9 @@ DeltaOptions delta_options(const PointQuery& query) {
   // the relative log-time width of the running mean of the profiles t_l is read from
   options.nonlinearity.smoothing = option_number(query, "smoothing", kDefaultSmoothing);
   if (!(options.nonlinearity.smoothing >= 0.0 && options.nonlinearity.smoothing < 2.0)) {
-    throw std::invalid_argument("query 'smoothing' = " +
-                                std::to_string(options.nonlinearity.smoothing) + " must lie in [0, 2)");
+    throw std::invalid_argument(
+        "query 'smoothing' = " + std::to_string(options.nonlinearity.smoothing) +
+        " must lie in [0, 2)");
   }
   if (!(options.threshold > 0.0)) {
     throw std::invalid_argument("query 'threshold' = " + std::to_string(options.threshold) +
@@ -155,7 +160,8 @@ DeltaOptions delta_options(const PointQuery& query) {
                                 " must be a non-negative integer");
   }
   options.nonlinearity.excluded_bins = static_cast<std::size_t>(excluded);
-  options.linear_reference = option_word(query, "reference", "late", {"late", "linear"}) == "linear";
+  options.linear_reference =
+      option_word(query, "reference", "late", {"late", "linear"}) == "linear";
   return options;
 }
 
@@ -203,7 +209,9 @@ std::vector<PointSummary> all_points(Store& store) {
 // ---------------------------------------------------------------------------------
 // Ensemble statistics from sums
 
-double mean_of(double sum, double count) { return count > 0.0 ? sum / count : kNaN; }
+double mean_of(double sum, double count) {
+  return count > 0.0 ? sum / count : kNaN;
+}
 double error_of(double sum, double squares, double count) {
   if (count < 2.0) return kNaN;
   const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
@@ -355,9 +363,9 @@ std::vector<double> window_mean(const VxSeries& series, double t, double smoothi
     ++count;
   }
   if (count == 0 && !series.time.empty()) {
-    const auto nearest = std::min_element(series.time.begin(), series.time.end(), [t](double a, double b) {
-      return std::abs(a - t) < std::abs(b - t);
-    });
+    const auto nearest =
+        std::min_element(series.time.begin(), series.time.end(),
+                         [t](double a, double b) { return std::abs(a - t) < std::abs(b - t); });
     return series.mean[static_cast<std::size_t>(nearest - series.time.begin())];
   }
   for (double& v : mean) v /= static_cast<double>(count);
@@ -412,7 +420,8 @@ LinearizationEstimate linearization_of(const std::vector<VxGroupSums>& rows,
       if (window.size() == full.curve->reference_v_x.size()) windows.push_back(std::move(window));
     }
   }
-  estimate.reached_fraction = static_cast<double>(reached.size()) / static_cast<double>(groups.size());
+  estimate.reached_fraction =
+      static_cast<double>(reached.size()) / static_cast<double>(groups.size());
   estimate.t_l_error = an::jackknife_error(reached);
   if (windows.size() >= 2) {
     std::vector<double> error(windows.front().size());
@@ -513,7 +522,9 @@ struct ShearWaveEstimate {
 
 // Height of the doubly periodic box of a shear-wave packing: the walled cell's L_y plus
 // the two wall slabs it is cut from.
-double periodic_height(const ExperimentSpec& spec) { return spec.L_y + 2.0 * kWallThickness; }
+double periodic_height(const ExperimentSpec& spec) {
+  return spec.L_y + 2.0 * kWallThickness;
+}
 
 ExperimentSpec point_spec(const PointSummary& point) {
   json spec = point.spec;
@@ -546,15 +557,16 @@ ShearWaveEstimate shear_wave_of(Store& store, const PointSummary& point,
   if (modulus.count() > 0) {
     estimate.G = modulus.mean();
     try {
-      const double rho = an::areal_mass_density(static_cast<double>(particles), spec.L_x() * height);
+      const double rho =
+          an::areal_mass_density(static_cast<double>(particles), spec.L_x() * height);
       estimate.u_s_from_G = an::shear_wave_speed_from_modulus(modulus.mean(), rho);
     } catch (const std::invalid_argument&) {
     }
   }
   if (currents.empty()) return estimate;
   try {
-    const auto modes = an::transverse_current_spectra_from_currents(currents, particles,
-                                                                    spec.sample_interval, spec.L_x());
+    const auto modes = an::transverse_current_spectra_from_currents(
+        currents, particles, spec.sample_interval, spec.L_x());
     const an::ShearWaveSpeed speed = an::shear_wave_speed(modes);
     estimate.u_s = speed.u_s;
     estimate.u_s_error = speed.standard_error;
@@ -791,8 +803,8 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
       char* end = nullptr;
       const double t = std::strtod(begin, &end);
       if (item.empty() || end != begin + item.size() || !std::isfinite(t)) {
-        throw std::invalid_argument("query 'times' = \"" + text.substr(0, 100) +
-                                    "\": \"" + item.substr(0, 40) + "\" is not a number");
+        throw std::invalid_argument("query 'times' = \"" + text.substr(0, 100) + "\": \"" +
+                                    item.substr(0, 40) + "\" is not a number");
       }
       asked.push_back(t);
       start = comma + 1;
@@ -830,9 +842,9 @@ Answer profiles_route(Store& store, const QueryParams& params, bool& csv) {
   }
   std::set<std::int64_t> shown;
   for (double t : asked) {
-    const auto nearest = std::min_element(rows.begin(), rows.end(), [t](const auto& a, const auto& b) {
-      return std::abs(a.time - t) < std::abs(b.time - t);
-    });
+    const auto nearest = std::min_element(
+        rows.begin(), rows.end(),
+        [t](const auto& a, const auto& b) { return std::abs(a.time - t) < std::abs(b.time - t); });
     if (!shown.insert(nearest->index).second) continue;
     const EnsembleSums& row = *nearest;
     const AggregateLayout layout{row.bins};
@@ -921,10 +933,9 @@ Answer nonlinearity_route(Store& store, const QueryParams& params, bool& csv) {
     series["raw_t_l"] = delta.curve ? number(an::linearization_time(
                                           delta.curve->time, delta.curve->delta, options.threshold))
                                     : json(nullptr);
-    series["reference_window"] =
-        delta.curve ? json::array({delta.curve->reference_window.t_start,
-                                   delta.curve->reference_window.t_end})
-                    : json(nullptr);
+    series["reference_window"] = delta.curve ? json::array({delta.curve->reference_window.t_start,
+                                                            delta.curve->reference_window.t_end})
+                                             : json(nullptr);
     series["reference_drift"] = delta.curve ? number(delta.curve->reference_drift) : json(nullptr);
     if (delta.curve) {
       for (std::size_t i = 0; i < delta.curve->time.size(); ++i) {
@@ -999,15 +1010,27 @@ Answer tl_route(Store& store, const QueryParams& params, bool& csv) {
   answer.body["rows"] = json::array();
   json fit_json = nullptr;
   if (fit) {
-    fit_json = {{"A", number(fit->A)},           {"A_error", number(fit->A_error)},
-                {"beta", number(fit->beta)},     {"beta_error", number(fit->beta_error)},
-                {"u_l", number(fit->u_l)},       {"u_l_error", number(fit->u_l_error)},
-                {"points", fit->points},         {"t_s", t_s_fit},
+    fit_json = {{"A", number(fit->A)},       {"A_error", number(fit->A_error)},
+                {"beta", number(fit->beta)}, {"beta_error", number(fit->beta_error)},
+                {"u_l", number(fit->u_l)},   {"u_l_error", number(fit->u_l_error)},
+                {"points", fit->points},     {"t_s", t_s_fit},
                 {"t_s_source", t_s_source}};
   }
   answer.body["fit"] = fit_json;
-  answer.header = {"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
-                   "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved",
+  answer.header = {"u",
+                   "seeds",
+                   "in_progress",
+                   "t_l",
+                   "t_l_error",
+                   "t_s",
+                   "reached_fraction",
+                   "A",
+                   "beta",
+                   "beta_error",
+                   "u_l",
+                   "u_l_error",
+                   "noise_floor",
+                   "resolved",
                    "reference_drift"};
   answer.header.insert(answer.header.end(), {"unresolved_reason", "t_end_needed"});
   std::vector<std::int64_t> seeds;
@@ -1389,8 +1412,8 @@ Answer steady_profiles_route(Store& store, const QueryParams& params, bool& csv)
       if (with_wall) row.push_back(point.spec.at("vibrated_wall"));
       if (vary != "u") row.push_back(u);
       row.insert(row.end(), {steady.seeds, centres[b]});
-      for (const char* name : {"v_x_over_u", "v_x_over_u_error", "phi", "phi_error", "dvy2",
-                               "dvy2_error"}) {
+      for (const char* name :
+           {"v_x_over_u", "v_x_over_u_error", "phi", "phi_error", "dvy2", "dvy2_error"}) {
         row.push_back(curve[name][b]);
       }
       row.push_back(steady.dvy2_phase.count);
@@ -1449,7 +1472,8 @@ Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
 
 }  // namespace
 
-AggregateResponse answer_aggregate(Store& store, const std::string& route, const QueryParams& params) {
+AggregateResponse answer_aggregate(Store& store, const std::string& route,
+                                   const QueryParams& params) {
   using Route = std::function<Answer(Store&, const QueryParams&, bool&)>;
   static const std::map<std::string, Route> routes = {
       {"points", points_route},

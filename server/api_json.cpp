@@ -81,10 +81,9 @@ json sweep_json(const SweepRecord& sweep, std::optional<double> steps_per_second
               {"total_steps", sweep.total_steps},
               {"done_steps", sweep.done_steps},
               {"remaining_steps", sweep.remaining_steps},
-              {"progress",
-               sweep.total_steps ? static_cast<double>(sweep.done_steps) /
-                                       static_cast<double>(sweep.total_steps)
-                                 : 0.0},
+              {"progress", sweep.total_steps ? static_cast<double>(sweep.done_steps) /
+                                                   static_cast<double>(sweep.total_steps)
+                                             : 0.0},
               {"steps_per_second", steps_per_second.value_or(0.0)},
               {"eta_seconds", eta}};
 }

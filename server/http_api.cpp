@@ -6,13 +6,13 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
-#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "aggregate_routes.hpp"
 #include "api_json.hpp"
@@ -226,10 +226,12 @@ struct HttpApi::Impl {
       header = value;
     }
     switch (auth.check(header, scope)) {
-      case AuthOutcome::Allowed: return;
+      case AuthOutcome::Allowed:
+        return;
       case AuthOutcome::Missing:
         throw HttpError(401, "unauthorized", "missing 'Authorization: Bearer TOKEN' header");
-      case AuthOutcome::Invalid: throw HttpError(401, "unauthorized", "invalid token");
+      case AuthOutcome::Invalid:
+        throw HttpError(401, "unauthorized", "invalid token");
       case AuthOutcome::WrongScope:
         throw HttpError(403, "forbidden",
                         std::string("this route needs the ") +
@@ -265,105 +267,120 @@ struct HttpApi::Impl {
     const std::string jobs = "/api/v1/jobs/" + id;
     const std::string sweeps = "/api/v1/sweeps/" + id;
 
-    server.Get("/healthz", wrap([this](const auto&, auto& res) {
-      send_json(res, 200, json{{"status", "ok"}, {"schema_version", store.schema_version()}});
-    }));
+    server.Get(
+        "/healthz", wrap([this](const auto&, auto& res) {
+          send_json(res, 200, json{{"status", "ok"}, {"schema_version", store.schema_version()}});
+        }));
     server.Get("/metrics", wrap([this](const auto&, auto& res) {
-      std::map<int, std::int64_t> counts;
-      {
-        std::lock_guard lock(responses_mutex);
-        counts = responses;
-      }
-      res.set_content(prometheus_metrics(store, meter, counts), "text/plain; version=0.0.4");
-    }));
+                 std::map<int, std::int64_t> counts;
+                 {
+                   std::lock_guard lock(responses_mutex);
+                   counts = responses;
+                 }
+                 res.set_content(prometheus_metrics(store, meter, counts),
+                                 "text/plain; version=0.0.4");
+               }));
     server.Get("/api/v1/status", wrap([this](const auto&, auto& res) {
-      send_json(res, 200, status_report(store, meter));
-    }));
+                 send_json(res, 200, status_report(store, meter));
+               }));
 
-    server.Post("/api/v1/sweeps", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Admin);
-      const json request = parse_body(req);
-      require_within(requested_job_count(request), options.limits.max_jobs_per_sweep,
-                     "sweep: jobs (grid points x seeds)", "--max-jobs-per-sweep");
-      const SubmitResult result = store.submit_sweep(request);
-      json answer{{"sweep_id", result.sweep_id},   {"sweep_created", result.sweep_created},
-                  {"created", result.created},     {"existing", result.existing},
-                  {"extended", result.extended},   {"failed", result.failed},
-                  {"cancelled", result.cancelled}, {"jobs", result.job_ids.size()},
-                  {"job_ids", result.job_ids}};
-      if (result.failed + result.cancelled > 0) {
-        // Resubmitting never reruns them (the jobs exist); say what does.
-        answer["hint"] = std::to_string(result.failed) + " of the sweep's jobs failed and " +
-                         std::to_string(result.cancelled) +
-                         " were cancelled; `shearflow retry --server URL --sweep " +
-                         result.sweep_id +
-                         "` puts them back in the queue, to resume from their last checkpoint";
-      }
-      send_json(res, result.created > 0 || result.sweep_created ? 201 : 200, answer);
-    }));
+    server.Post(
+        "/api/v1/sweeps", wrap([this](const auto& req, auto& res) {
+          require(req, TokenScope::Admin);
+          const json request = parse_body(req);
+          require_within(requested_job_count(request), options.limits.max_jobs_per_sweep,
+                         "sweep: jobs (grid points x seeds)", "--max-jobs-per-sweep");
+          const SubmitResult result = store.submit_sweep(request);
+          json answer{{"sweep_id", result.sweep_id},   {"sweep_created", result.sweep_created},
+                      {"created", result.created},     {"existing", result.existing},
+                      {"extended", result.extended},   {"failed", result.failed},
+                      {"cancelled", result.cancelled}, {"jobs", result.job_ids.size()},
+                      {"job_ids", result.job_ids}};
+          if (result.failed + result.cancelled > 0) {
+            // Resubmitting never reruns them (the jobs exist); say what does.
+            answer["hint"] = std::to_string(result.failed) + " of the sweep's jobs failed and " +
+                             std::to_string(result.cancelled) +
+                             " were cancelled; `shearflow retry --server URL --sweep " +
+                             result.sweep_id +
+                             "` puts them back in the queue, to resume from their last checkpoint";
+          }
+          send_json(res, result.created > 0 || result.sweep_created ? 201 : 200, answer);
+        }));
     server.Get("/api/v1/sweeps", wrap([this](const auto&, auto& res) {
-      json list = json::array();
-      for (const SweepRecord& sweep : store.sweeps()) list.push_back(sweep_json(sweep, std::nullopt));
-      send_json(res, 200, json{{"sweeps", list}});
-    }));
+                 json list = json::array();
+                 for (const SweepRecord& sweep : store.sweeps())
+                   list.push_back(sweep_json(sweep, std::nullopt));
+                 send_json(res, 200, json{{"sweeps", list}});
+               }));
     server.Get(sweeps, wrap([this](const auto& req, auto& res) {
-      const SweepRecord sweep = store.sweep(req.matches[1]);
-      const auto per_job = meter.per_job(store.now());
-      double rate = 0.0;
-      if (!per_job.empty()) {
-        JobFilter filter;
-        filter.sweep_id = sweep.id;
-        filter.limit = 100000;
-        for (const JobRecord& job : store.jobs(filter)) {
-          auto found = per_job.find(job.id);
-          if (found != per_job.end()) rate += found->second;
-        }
-      }
-      send_json(res, 200, sweep_json(sweep, rate));
-    }));
+                 const SweepRecord sweep = store.sweep(req.matches[1]);
+                 const auto per_job = meter.per_job(store.now());
+                 double rate = 0.0;
+                 if (!per_job.empty()) {
+                   JobFilter filter;
+                   filter.sweep_id = sweep.id;
+                   filter.limit = 100000;
+                   for (const JobRecord& job : store.jobs(filter)) {
+                     auto found = per_job.find(job.id);
+                     if (found != per_job.end()) rate += found->second;
+                   }
+                 }
+                 send_json(res, 200, sweep_json(sweep, rate));
+               }));
     server.Post(sweeps + "/cancel", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Admin);
-      const json body = parse_body(req);
-      const std::int64_t cancelled = store.cancel_sweep(req.matches[1], optional_string(body, "reason"));
-      send_json(res, 200, json{{"sweep_id", std::string(req.matches[1])}, {"cancelled", cancelled}});
-    }));
+                  require(req, TokenScope::Admin);
+                  const json body = parse_body(req);
+                  const std::int64_t cancelled =
+                      store.cancel_sweep(req.matches[1], optional_string(body, "reason"));
+                  send_json(
+                      res, 200,
+                      json{{"sweep_id", std::string(req.matches[1])}, {"cancelled", cancelled}});
+                }));
 
     server.Get("/api/v1/jobs", wrap([this](const auto& req, auto& res) {
-      JobFilter filter;
-      if (req.has_param("sweep")) filter.sweep_id = req.get_param_value("sweep");
-      if (req.has_param("state")) filter.state = parse_job_state(req.get_param_value("state"));
-      filter.limit = query_int(req, "limit", 1000);
-      filter.offset = query_int(req, "offset", 0);
-      json list = json::array();
-      for (const JobRecord& job : store.jobs(filter)) list.push_back(job_summary_json(job));
-      send_json(res, 200, json{{"jobs", list}});
-    }));
+                 JobFilter filter;
+                 if (req.has_param("sweep")) filter.sweep_id = req.get_param_value("sweep");
+                 if (req.has_param("state"))
+                   filter.state = parse_job_state(req.get_param_value("state"));
+                 filter.limit = query_int(req, "limit", 1000);
+                 filter.offset = query_int(req, "offset", 0);
+                 json list = json::array();
+                 for (const JobRecord& job : store.jobs(filter))
+                   list.push_back(job_summary_json(job));
+                 send_json(res, 200, json{{"jobs", list}});
+               }));
     server.Get(jobs, wrap([this](const auto& req, auto& res) {
-      send_json(res, 200, job_json(store.job(req.matches[1])));
-    }));
-    server.Get(jobs + "/events", wrap([this](const auto& req, auto& res) {
-      json list = json::array();
-      for (const Event& event : store.job_events(req.matches[1])) list.push_back(event_json(event));
-      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"events", list}});
-    }));
+                 send_json(res, 200, job_json(store.job(req.matches[1])));
+               }));
+    server.Get(
+        jobs + "/events", wrap([this](const auto& req, auto& res) {
+          json list = json::array();
+          for (const Event& event : store.job_events(req.matches[1]))
+            list.push_back(event_json(event));
+          send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"events", list}});
+        }));
     server.Get(jobs + "/samples", wrap([this](const auto& req, auto& res) {
-      const auto from = static_cast<std::uint64_t>(query_int(req, "from", 0));
-      const auto to = static_cast<std::uint64_t>(query_int(req, "to", INT64_MAX));
-      const auto samples = store.job_samples(req.matches[1], from, to);
-      std::string body = "{\"job_id\":" + json(std::string(req.matches[1])).dump() +
-                         ",\"count\":" + std::to_string(samples.size()) + ",\"samples\":[";
-      for (std::size_t i = 0; i < samples.size(); ++i) body += (i ? "," : "") + samples[i];
-      body += "]}";
-      res.set_content(body, kJson);
-    }));
-    server.Get(jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
-      const auto bytes = store.latest_checkpoint(req.matches[1]);
-      if (!bytes) throw NotFoundError("job '" + std::string(req.matches[1]) + "' has no checkpoint");
-      res.set_content(std::string(bytes->begin(), bytes->end()), "application/octet-stream");
-    }));
+                 const auto from = static_cast<std::uint64_t>(query_int(req, "from", 0));
+                 const auto to = static_cast<std::uint64_t>(query_int(req, "to", INT64_MAX));
+                 const auto samples = store.job_samples(req.matches[1], from, to);
+                 std::string body = "{\"job_id\":" + json(std::string(req.matches[1])).dump() +
+                                    ",\"count\":" + std::to_string(samples.size()) +
+                                    ",\"samples\":[";
+                 for (std::size_t i = 0; i < samples.size(); ++i)
+                   body += (i ? "," : "") + samples[i];
+                 body += "]}";
+                 res.set_content(body, kJson);
+               }));
+    server.Get(
+        jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
+          const auto bytes = store.latest_checkpoint(req.matches[1]);
+          if (!bytes)
+            throw NotFoundError("job '" + std::string(req.matches[1]) + "' has no checkpoint");
+          res.set_content(std::string(bytes->begin(), bytes->end()), "application/octet-stream");
+        }));
     server.Get(jobs + "/configuration", wrap([this](const auto& req, auto& res) {
-      send_json(res, 200, configuration_json(store, req.matches[1]));
-    }));
+                 send_json(res, 200, configuration_json(store, req.matches[1]));
+               }));
     server.Post(
         "/api/v1/jobs/retry", wrap([this](const auto& req, auto& res) {
           require(req, TokenScope::Admin);
@@ -378,82 +395,91 @@ struct HttpApi::Impl {
                          {"skipped", skipped}});
         }));
     server.Post(jobs + "/cancel", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Admin);
-      const json body = parse_body(req);
-      store.cancel_job(req.matches[1], optional_string(body, "reason"));
-      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "cancelled"}});
-    }));
+                  require(req, TokenScope::Admin);
+                  const json body = parse_body(req);
+                  store.cancel_job(req.matches[1], optional_string(body, "reason"));
+                  send_json(res, 200,
+                            json{{"job_id", std::string(req.matches[1])}, {"state", "cancelled"}});
+                }));
 
     server.Post("/api/v1/leases", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      const json body = parse_body(req);
-      const auto lease = store.lease(require_string(body, "worker"));
-      if (!lease) {
-        res.status = 204;
-        return;
-      }
-      meter.record(lease->job_id, lease->attempt,
-                   lease->checkpoint ? lease->checkpoint->step : 0,
-                   lease->checkpoint ? lease->checkpoint->time : 0.0, store.now());
-      send_json(res, 200, lease_json(*lease));
-    }));
+                  require(req, TokenScope::Worker);
+                  const json body = parse_body(req);
+                  const auto lease = store.lease(require_string(body, "worker"));
+                  if (!lease) {
+                    res.status = 204;
+                    return;
+                  }
+                  meter.record(lease->job_id, lease->attempt,
+                               lease->checkpoint ? lease->checkpoint->step : 0,
+                               lease->checkpoint ? lease->checkpoint->time : 0.0, store.now());
+                  send_json(res, 200, lease_json(*lease));
+                }));
     server.Post(jobs + "/heartbeat", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      const json body = parse_body(req);
-      const std::int64_t attempt = require_attempt(body);
-      const std::uint64_t step = require_count(body, "step");
-      const double time = require_number(body, "time");
-      const double expires = store.heartbeat(req.matches[1], attempt, step, time);
-      meter.record(req.matches[1], attempt, step, time, store.now());
-      send_json(res, 200, json{{"lease_expires_at", expires}});
-    }));
-    server.Post(jobs + "/samples", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      const json body = parse_body(req);
-      const std::int64_t attempt = require_attempt(body);
-      if (!body.contains("samples")) throw std::invalid_argument("'samples' is required");
-      if (body.at("samples").is_array()) {
-        require_within(body.at("samples").size(), options.limits.max_samples_per_batch,
-                       "samples: batch size", "--max-samples-per-batch");
-      }
-      const SampleUploadResult result = store.store_samples(req.matches[1], attempt, body.at("samples"));
-      const json& samples = body.at("samples");
-      if (!samples.empty() && samples.back().contains("step") && samples.back().contains("time")) {
-        meter.record(req.matches[1], attempt, samples.back().at("step").get<std::uint64_t>(),
-                     samples.back().at("time").get<double>(), store.now());
-      }
-      send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
-    }));
+                  require(req, TokenScope::Worker);
+                  const json body = parse_body(req);
+                  const std::int64_t attempt = require_attempt(body);
+                  const std::uint64_t step = require_count(body, "step");
+                  const double time = require_number(body, "time");
+                  const double expires = store.heartbeat(req.matches[1], attempt, step, time);
+                  meter.record(req.matches[1], attempt, step, time, store.now());
+                  send_json(res, 200, json{{"lease_expires_at", expires}});
+                }));
+    server.Post(
+        jobs + "/samples", wrap([this](const auto& req, auto& res) {
+          require(req, TokenScope::Worker);
+          const json body = parse_body(req);
+          const std::int64_t attempt = require_attempt(body);
+          if (!body.contains("samples")) throw std::invalid_argument("'samples' is required");
+          if (body.at("samples").is_array()) {
+            require_within(body.at("samples").size(), options.limits.max_samples_per_batch,
+                           "samples: batch size", "--max-samples-per-batch");
+          }
+          const SampleUploadResult result =
+              store.store_samples(req.matches[1], attempt, body.at("samples"));
+          const json& samples = body.at("samples");
+          if (!samples.empty() && samples.back().contains("step") &&
+              samples.back().contains("time")) {
+            meter.record(req.matches[1], attempt, samples.back().at("step").get<std::uint64_t>(),
+                         samples.back().at("time").get<double>(), store.now());
+          }
+          send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+        }));
     server.Put(jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      if (!req.has_param("attempt")) throw std::invalid_argument("query 'attempt' is required");
-      const std::int64_t attempt = query_int(req, "attempt", 0);
-      if (attempt < 1) throw std::invalid_argument("query 'attempt' = 0 must be a positive integer");
-      require_within(req.body.size(), options.limits.max_checkpoint_bytes, "checkpoint: bytes",
-                     "--max-checkpoint-bytes");
-      const auto* data = reinterpret_cast<const std::uint8_t*>(req.body.data());
-      const CheckpointUploadResult result = store.store_checkpoint(
-          req.matches[1], attempt, std::span<const std::uint8_t>(data, req.body.size()));
-      send_json(res, 200, json{{"stored", result.stored}, {"step", result.step}});
-    }));
+                 require(req, TokenScope::Worker);
+                 if (!req.has_param("attempt"))
+                   throw std::invalid_argument("query 'attempt' is required");
+                 const std::int64_t attempt = query_int(req, "attempt", 0);
+                 if (attempt < 1)
+                   throw std::invalid_argument("query 'attempt' = 0 must be a positive integer");
+                 require_within(req.body.size(), options.limits.max_checkpoint_bytes,
+                                "checkpoint: bytes", "--max-checkpoint-bytes");
+                 const auto* data = reinterpret_cast<const std::uint8_t*>(req.body.data());
+                 const CheckpointUploadResult result = store.store_checkpoint(
+                     req.matches[1], attempt, std::span<const std::uint8_t>(data, req.body.size()));
+                 send_json(res, 200, json{{"stored", result.stored}, {"step", result.step}});
+               }));
     server.Post(jobs + "/complete", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      store.complete(req.matches[1], require_attempt(parse_body(req)));
-      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "completed"}});
-    }));
+                  require(req, TokenScope::Worker);
+                  store.complete(req.matches[1], require_attempt(parse_body(req)));
+                  send_json(res, 200,
+                            json{{"job_id", std::string(req.matches[1])}, {"state", "completed"}});
+                }));
     server.Post(jobs + "/fail", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      const json body = parse_body(req);
-      const std::int64_t attempt = require_attempt(body);
-      store.fail(req.matches[1], attempt, require_string(body, "reason"));
-      send_json(res, 200, json{{"job_id", std::string(req.matches[1])},
-                               {"state", to_string(store.job(req.matches[1]).state)}});
-    }));
-    server.Post(jobs + "/release", wrap([this](const auto& req, auto& res) {
-      require(req, TokenScope::Worker);
-      store.release(req.matches[1], require_attempt(parse_body(req)));
-      send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
-    }));
+                  require(req, TokenScope::Worker);
+                  const json body = parse_body(req);
+                  const std::int64_t attempt = require_attempt(body);
+                  store.fail(req.matches[1], attempt, require_string(body, "reason"));
+                  send_json(res, 200,
+                            json{{"job_id", std::string(req.matches[1])},
+                                 {"state", to_string(store.job(req.matches[1]).state)}});
+                }));
+    server.Post(
+        jobs + "/release", wrap([this](const auto& req, auto& res) {
+          require(req, TokenScope::Worker);
+          store.release(req.matches[1], require_attempt(parse_body(req)));
+          send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
+        }));
 
     // The aggregate curves and tables (aggregate_routes.hpp).
     auto aggregate = [this](const std::string& route, const httplib::Request& req,
@@ -463,12 +489,12 @@ struct HttpApi::Impl {
       res.status = 200;
       res.set_content(answer.body, answer.content_type);
     };
-    server.Get("/api/v1/points", wrap([aggregate](const auto& req, auto& res) {
-      aggregate("points", req, res);
-    }));
-    server.Get("/api/v1/(curves|tables)/([a-z_]{1,32})", wrap([aggregate](const auto& req, auto& res) {
-      aggregate(std::string(req.matches[1]) + "/" + std::string(req.matches[2]), req, res);
-    }));
+    server.Get("/api/v1/points",
+               wrap([aggregate](const auto& req, auto& res) { aggregate("points", req, res); }));
+    server.Get(
+        "/api/v1/(curves|tables)/([a-z_]{1,32})", wrap([aggregate](const auto& req, auto& res) {
+          aggregate(std::string(req.matches[1]) + "/" + std::string(req.matches[2]), req, res);
+        }));
 
     if (options.web_root) {
       if (!std::filesystem::is_directory(*options.web_root) ||
@@ -489,7 +515,8 @@ struct HttpApi::Impl {
                        std::to_string(options.limits.max_body_bytes) + " bytes (--max-body-bytes)");
         return;
       }
-      const std::string code = res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
+      const std::string code =
+          res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
       send_error(res, res.status, code, "no route " + req.method + " " + req.path);
     });
     server.set_logger([this](const httplib::Request&, const httplib::Response& res) {
@@ -509,7 +536,9 @@ HttpApi::HttpApi(Store& store, ProgressMeter& meter, TokenAuth auth, HttpApiOpti
   impl_->routes();
 }
 
-HttpApi::~HttpApi() { stop(); }
+HttpApi::~HttpApi() {
+  stop();
+}
 
 // Connections that may wait to be accepted. cpp-httplib 0.11 listens with a backlog of
 // 5: with hundreds of workers, connections beyond it were dropped unanswered (seen by

@@ -89,10 +89,10 @@ struct LeaseGrant {
 struct SubmitResult {
   std::string sweep_id;
   bool sweep_created = false;
-  std::int64_t created = 0;   // jobs new to the store
-  std::int64_t existing = 0;  // jobs that were already there (from this or another sweep)
-  std::int64_t extended = 0;  // of those, jobs whose t_end this submission made later
-  std::int64_t failed = 0;    // of the sweep's jobs, those failed for good (see retry_jobs)
+  std::int64_t created = 0;    // jobs new to the store
+  std::int64_t existing = 0;   // jobs that were already there (from this or another sweep)
+  std::int64_t extended = 0;   // of those, jobs whose t_end this submission made later
+  std::int64_t failed = 0;     // of the sweep's jobs, those failed for good (see retry_jobs)
   std::int64_t cancelled = 0;  // of the sweep's jobs, those cancelled
   std::vector<std::string> job_ids;
 };

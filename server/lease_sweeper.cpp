@@ -22,7 +22,8 @@ LeaseSweeper::~LeaseSweeper() {
 
 void LeaseSweeper::run() {
   std::unique_lock lock(mutex_);
-  while (!wake_.wait_for(lock, std::chrono::duration<double>(interval_), [this] { return stopping_; })) {
+  while (!wake_.wait_for(lock, std::chrono::duration<double>(interval_),
+                         [this] { return stopping_; })) {
     lock.unlock();
     try {
       store_.expire_leases();

@@ -90,10 +90,12 @@ std::size_t parse_limit(const std::string& flag, const std::string& text, long l
   try {
     std::size_t used = 0;
     const long long value = std::stoll(text, &used);
-    if (used == text.size() && value >= 1 && value <= maximum) return static_cast<std::size_t>(value);
+    if (used == text.size() && value >= 1 && value <= maximum)
+      return static_cast<std::size_t>(value);
   } catch (const std::exception&) {
   }
-  usage_error(flag + " = '" + text + "' must be an integer in [1, " + std::to_string(maximum) + "]");
+  usage_error(flag + " = '" + text + "' must be an integer in [1, " + std::to_string(maximum) +
+              "]");
 }
 
 // True for the addresses only this machine can reach: 127.0.0.0/8, ::1, localhost.
@@ -116,7 +118,8 @@ Flags parse_flags(int argc, char** argv) {
     } else if (flag == "--listen") {
       const std::string listen = value();
       const auto colon = listen.rfind(':');
-      if (colon == std::string::npos || colon == 0) usage_error("--listen = '" + listen + "' must be HOST:PORT");
+      if (colon == std::string::npos || colon == 0)
+        usage_error("--listen = '" + listen + "' must be HOST:PORT");
       flags.host = listen.substr(0, colon);
       flags.port = parse_int("--listen port", listen.substr(colon + 1));
     } else if (flag == "--lease-seconds") {
@@ -239,13 +242,15 @@ int main(int argc, char** argv) {
       const auto events = store.rebuild_projections();
       const bool same = store.projection_dump() == before;
       std::cout << "rebuilt projections of " << flags.db << " from " << events << " events; "
-                << (same ? "identical to the previous projections" : "they differ from the previous projections")
+                << (same ? "identical to the previous projections"
+                         : "they differ from the previous projections")
                 << std::endl;
       return 0;
     }
-    shearflow::TokenAuth auth(token(flags.admin_token_file, "SHEARFLOW_ADMIN_TOKEN", "--admin-token-file"),
-                              token(flags.worker_token_file, "SHEARFLOW_WORKER_TOKEN", "--worker-token-file"),
-                              optional_token(flags.read_token_file, "SHEARFLOW_READ_TOKEN"));
+    shearflow::TokenAuth auth(
+        token(flags.admin_token_file, "SHEARFLOW_ADMIN_TOKEN", "--admin-token-file"),
+        token(flags.worker_token_file, "SHEARFLOW_WORKER_TOKEN", "--worker-token-file"),
+        optional_token(flags.read_token_file, "SHEARFLOW_READ_TOKEN"));
 
     // SIGINT/SIGTERM are taken by a waiting thread that stops the server cleanly.
     sigset_t signals;

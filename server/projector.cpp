@@ -19,7 +19,9 @@ const std::string& job_of(const Event& event) {
 }
 
 void touch(SqliteDatabase& db, const Event& event) {
-  db.prepare("UPDATE jobs SET updated_at = ? WHERE job_id = ?").bind_all(event.time, job_of(event)).run();
+  db.prepare("UPDATE jobs SET updated_at = ? WHERE job_id = ?")
+      .bind_all(event.time, job_of(event))
+      .run();
 }
 
 // The event stored something new for the job (samples, a checkpoint): its attempt
@@ -39,7 +41,8 @@ void apply_sweep_submitted(SqliteDatabase& db, const Event& event) {
       .bind_all(*event.sweep_id, payload.at("name").get<std::string>(),
                 payload.at("request").dump(), event.seq, event.time)
       .run();
-  auto member = db.prepare("INSERT OR IGNORE INTO sweep_jobs (sweep_id, job_id, position) VALUES (?, ?, ?)");
+  auto member =
+      db.prepare("INSERT OR IGNORE INTO sweep_jobs (sweep_id, job_id, position) VALUES (?, ?, ?)");
   std::int64_t position = 0;
   for (const auto& job_id : payload.at("job_ids")) {
     member.bind_all(*event.sweep_id, job_id.get<std::string>(), position++).run();
@@ -54,9 +57,8 @@ void apply_job_created(SqliteDatabase& db, const Event& event) {
         "state, t_end, total_steps, samples_expected) "
         "VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?)")
       .bind_all(job_of(event), event.seq, event.time, event.time, payload.at("spec").dump(),
-                payload.at("canonical").get<std::string>(),
-                payload.at("seed").get<std::uint64_t>(), payload.at("t_end").get<double>(),
-                payload.at("total_steps").get<std::uint64_t>(),
+                payload.at("canonical").get<std::string>(), payload.at("seed").get<std::uint64_t>(),
+                payload.at("t_end").get<double>(), payload.at("total_steps").get<std::uint64_t>(),
                 payload.at("samples_expected").get<std::uint64_t>())
       .run();
 }
@@ -146,8 +148,9 @@ enum class AttemptCount {
 // The lease ended without the job finishing: back to the queue.
 void apply_back_to_queue(SqliteDatabase& db, const Event& event, AttemptCount count) {
   const std::optional<std::string> reason =
-      event.payload.contains("reason") ? std::optional(event.payload.at("reason").get<std::string>())
-                                       : std::nullopt;
+      event.payload.contains("reason")
+          ? std::optional(event.payload.at("reason").get<std::string>())
+          : std::nullopt;
   db.prepare(
         "UPDATE jobs SET state = 'queued', worker = NULL, lease_expires_at = NULL, "
         "failed_attempts = failed_attempts + CASE ?1 WHEN 2 THEN 1 WHEN 1 THEN "
@@ -169,8 +172,9 @@ void apply_job_retried(SqliteDatabase& db, const Event& event) {
 
 void apply_finished(SqliteDatabase& db, const Event& event, const char* state) {
   const std::optional<std::string> reason =
-      event.payload.contains("reason") ? std::optional(event.payload.at("reason").get<std::string>())
-                                       : std::nullopt;
+      event.payload.contains("reason")
+          ? std::optional(event.payload.at("reason").get<std::string>())
+          : std::nullopt;
   db.prepare(
         "UPDATE jobs SET state = ?, worker = NULL, lease_expires_at = NULL, "
         "last_error = COALESCE(?, last_error), finished_at = ?, updated_at = ? WHERE job_id = ?")
@@ -189,7 +193,8 @@ void apply_job_completed(SqliteDatabase& db, const Event& event) {
 
 const std::vector<std::string>& Projector::projection_tables() {
   static const std::vector<std::string> tables = [] {
-    std::vector<std::string> all = {"sweeps", "sweep_jobs", "jobs", "samples", "latest_checkpoints"};
+    std::vector<std::string> all = {"sweeps", "sweep_jobs", "jobs", "samples",
+                                    "latest_checkpoints"};
     for (const auto& table : AggregateProjection::tables()) all.push_back(table);
     return all;
   }();

@@ -10,7 +10,8 @@ namespace shearflow {
 class SqliteDatabase;
 
 // Applies one event to the projections (sweeps, sweep_jobs, jobs, samples,
-// latest_checkpoints, and the aggregates of aggregate_projection.hpp). The only code that writes projections: live commands and
+// latest_checkpoints, and the aggregates of aggregate_projection.hpp). The only code that writes
+// projections: live commands and
 // --rebuild-projections both go through apply(), so a rebuild equals the live state.
 // It reads nothing but the event and the projections, never the clock.
 class Projector {

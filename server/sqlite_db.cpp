@@ -24,9 +24,9 @@ namespace {
 }  // namespace
 
 SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
-  const int code = sqlite3_open_v2(path.c_str(), &db_,
-                                   SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                                   nullptr);
+  const int code =
+      sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
   if (code != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(code);
     sqlite3_close(db_);
@@ -44,7 +44,9 @@ SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
   exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
 }
 
-SqliteDatabase::~SqliteDatabase() { sqlite3_close_v2(db_); }
+SqliteDatabase::~SqliteDatabase() {
+  sqlite3_close_v2(db_);
+}
 
 void SqliteDatabase::exec(std::string_view sql) {
   char* error = nullptr;
@@ -57,9 +59,13 @@ void SqliteDatabase::exec(std::string_view sql) {
   }
 }
 
-std::int64_t SqliteDatabase::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+std::int64_t SqliteDatabase::last_insert_rowid() const {
+  return sqlite3_last_insert_rowid(db_);
+}
 
-int SqliteDatabase::changes() const { return sqlite3_changes(db_); }
+int SqliteDatabase::changes() const {
+  return sqlite3_changes(db_);
+}
 
 std::int64_t SqliteDatabase::query_int(std::string_view sql) {
   auto statement = prepare(sql);
@@ -67,12 +73,14 @@ std::int64_t SqliteDatabase::query_int(std::string_view sql) {
 }
 
 SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db), sql_(sql) {
-  check(sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_,
-                           nullptr),
-        "prepare");
+  check(
+      sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_, nullptr),
+      "prepare");
 }
 
-SqliteStatement::~SqliteStatement() { sqlite3_finalize(statement_); }
+SqliteStatement::~SqliteStatement() {
+  sqlite3_finalize(statement_);
+}
 
 void SqliteStatement::check(int code, const char* what) const {
   if (code == SQLITE_OK || code == SQLITE_ROW || code == SQLITE_DONE) return;
@@ -87,7 +95,8 @@ SqliteStatement& SqliteStatement::bind(int index, std::int64_t value) {
 
 SqliteStatement& SqliteStatement::bind(int index, std::uint64_t value) {
   if (value > static_cast<std::uint64_t>(INT64_MAX)) {
-    throw std::invalid_argument("value " + std::to_string(value) + " exceeds the 64-bit signed range");
+    throw std::invalid_argument("value " + std::to_string(value) +
+                                " exceeds the 64-bit signed range");
   }
   return bind(index, static_cast<std::int64_t>(value));
 }
@@ -111,8 +120,8 @@ SqliteStatement& SqliteStatement::bind(int index, std::nullopt_t) {
 
 SqliteStatement& SqliteStatement::bind_blob(int index, std::span<const std::uint8_t> bytes) {
   static const std::uint8_t empty = 0;
-  check(sqlite3_bind_blob64(statement_, index, bytes.empty() ? &empty : bytes.data(),
-                            bytes.size(), SQLITE_TRANSIENT),
+  check(sqlite3_bind_blob64(statement_, index, bytes.empty() ? &empty : bytes.data(), bytes.size(),
+                            SQLITE_TRANSIENT),
         "bind");
   return *this;
 }
@@ -133,7 +142,9 @@ void SqliteStatement::reset() {
   check(sqlite3_clear_bindings(statement_), "clear bindings");
 }
 
-int SqliteStatement::column_count() const { return sqlite3_column_count(statement_); }
+int SqliteStatement::column_count() const {
+  return sqlite3_column_count(statement_);
+}
 
 bool SqliteStatement::is_null(int column) const {
   return sqlite3_column_type(statement_, column) == SQLITE_NULL;
@@ -172,8 +183,10 @@ std::optional<double> SqliteStatement::column_optional_double(int column) const 
 
 std::string SqliteStatement::column_dump(int column) const {
   switch (sqlite3_column_type(statement_, column)) {
-    case SQLITE_NULL: return "NULL";
-    case SQLITE_INTEGER: return "i:" + std::to_string(column_int(column));
+    case SQLITE_NULL:
+      return "NULL";
+    case SQLITE_INTEGER:
+      return "i:" + std::to_string(column_int(column));
     case SQLITE_FLOAT: {
       char buffer[40];
       std::snprintf(buffer, sizeof buffer, "r:%.17g", column_double(column));
@@ -189,11 +202,14 @@ std::string SqliteStatement::column_dump(int column) const {
       }
       return hex;
     }
-    default: return "t:" + column_text(column);
+    default:
+      return "t:" + column_text(column);
   }
 }
 
-SqliteTransaction::SqliteTransaction(SqliteDatabase& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+SqliteTransaction::SqliteTransaction(SqliteDatabase& db) : db_(db) {
+  db_.exec("BEGIN IMMEDIATE");
+}
 
 SqliteTransaction::~SqliteTransaction() {
   if (!done_) {

@@ -29,8 +29,12 @@ class SqliteStatement {
   SqliteStatement& bind(int index, std::uint64_t value);
   SqliteStatement& bind(int index, double value);
   SqliteStatement& bind(int index, std::string_view value);
-  SqliteStatement& bind(int index, const char* value) { return bind(index, std::string_view(value)); }
-  SqliteStatement& bind(int index, const std::string& value) { return bind(index, std::string_view(value)); }
+  SqliteStatement& bind(int index, const char* value) {
+    return bind(index, std::string_view(value));
+  }
+  SqliteStatement& bind(int index, const std::string& value) {
+    return bind(index, std::string_view(value));
+  }
   SqliteStatement& bind(int index, std::nullopt_t);
   SqliteStatement& bind_blob(int index, std::span<const std::uint8_t> bytes);
   template <typename T>

@@ -13,7 +13,8 @@ using nlohmann::json;
 namespace {
 
 // Steps per second of each sweep: the sum over its jobs' recent rates.
-std::map<std::string, double> sweep_rates(Store& store, const std::map<std::string, double>& per_job,
+std::map<std::string, double> sweep_rates(Store& store,
+                                          const std::map<std::string, double>& per_job,
                                           const std::vector<SweepRecord>& sweeps) {
   std::map<std::string, double> rates;
   for (const SweepRecord& sweep : sweeps) {
@@ -55,14 +56,15 @@ json status_report(Store& store, ProgressMeter& meter) {
   json job_list = json::array();
   for (const JobRecord& job : store.jobs(all)) {
     auto found = per_job.find(job.id);
-    job_list.push_back(json{{"id", job.id},
-                            {"state", to_string(job.state)},
-                            {"time", job.state == JobState::Completed ? job.t_end : job.progress_time},
-                            {"t_end", job.t_end},
-                            {"progress", progress_fraction(job)},
-                            {"attempt", job.attempt},
-                            {"worker", job.worker ? json(*job.worker) : json(nullptr)},
-                            {"steps_per_second", found == per_job.end() ? 0.0 : found->second}});
+    job_list.push_back(
+        json{{"id", job.id},
+             {"state", to_string(job.state)},
+             {"time", job.state == JobState::Completed ? job.t_end : job.progress_time},
+             {"t_end", job.t_end},
+             {"progress", progress_fraction(job)},
+             {"attempt", job.attempt},
+             {"worker", job.worker ? json(*job.worker) : json(nullptr)},
+             {"steps_per_second", found == per_job.end() ? 0.0 : found->second}});
   }
   return json{{"time", now},
               {"jobs_total", total},

@@ -114,10 +114,10 @@ int Store::schema_version() {
 // Event log
 
 std::int64_t Store::append(const EventDraft& draft, double time) {
-  db_.prepare("INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
-              "VALUES (?, ?, ?, ?, ?, ?)")
-      .bind_all(time, draft.type, draft.sweep_id, draft.job_id, draft.attempt,
-                draft.payload.dump())
+  db_.prepare(
+         "INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
+         "VALUES (?, ?, ?, ?, ?, ?)")
+      .bind_all(time, draft.type, draft.sweep_id, draft.job_id, draft.attempt, draft.payload.dump())
       .run();
   const std::int64_t seq = db_.last_insert_rowid();
   // Apply the event as stored, exactly as a replay will.
@@ -170,7 +170,8 @@ std::string Store::projection_dump() {
     auto rows = db_.prepare("SELECT * FROM " + table + " ORDER BY " + key);
     while (rows.step()) {
       for (int column = 0; column < rows.column_count(); ++column) {
-        dump += (column ? "|" : "") + rows.column_dump(column);
+        if (column) dump += '|';
+        dump += rows.column_dump(column);
       }
       dump += "\n";
     }
@@ -229,8 +230,9 @@ void Store::give_up_if_exhausted(const std::string& job_id, const std::string& l
 }
 
 void Store::drop_unreferenced_blobs() {
-  db_.exec("DELETE FROM checkpoint_blobs WHERE sha256 NOT IN "
-           "(SELECT sha256 FROM latest_checkpoints)");
+  db_.exec(
+      "DELETE FROM checkpoint_blobs WHERE sha256 NOT IN "
+      "(SELECT sha256 FROM latest_checkpoints)");
 }
 
 // ---------------------------------------------------------------------------------
@@ -333,8 +335,8 @@ std::optional<LeaseGrant> Store::lease(const std::string& worker) {
   const double now = clock_();
   SqliteTransaction transaction(db_);
   expire_leases_locked(now);
-  auto next = db_.prepare(
-      "SELECT job_id FROM jobs WHERE state = 'queued' ORDER BY created_seq LIMIT 1");
+  auto next =
+      db_.prepare("SELECT job_id FROM jobs WHERE state = 'queued' ORDER BY created_seq LIMIT 1");
   if (!next.step()) {
     transaction.commit();
     return std::nullopt;
@@ -405,10 +407,10 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
     const std::uint64_t index = parsed[i].index;
     if (i > 0 && index <= parsed[i - 1].index) {
       throw UnprocessableError("sample_out_of_order",
-                               "samples[" + std::to_string(i) + "].index = " +
-                                   std::to_string(index) + " does not come after samples[" +
-                                   std::to_string(i - 1) + "].index = " +
-                                   std::to_string(parsed[i - 1].index));
+                               "samples[" + std::to_string(i) +
+                                   "].index = " + std::to_string(index) +
+                                   " does not come after samples[" + std::to_string(i - 1) +
+                                   "].index = " + std::to_string(parsed[i - 1].index));
     }
     if (index < next) {
       ++result.duplicates;
@@ -416,15 +418,14 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
     }
     if (index >= job.samples_expected) {
       throw UnprocessableError("sample_out_of_range",
-                               "samples[" + std::to_string(i) + "].index = " +
-                                   std::to_string(index) + " is beyond the job's " +
+                               "samples[" + std::to_string(i) +
+                                   "].index = " + std::to_string(index) + " is beyond the job's " +
                                    std::to_string(job.samples_expected) + " samples");
     }
     if (index != next) {
-      throw UnprocessableError("sample_gap", "samples[" + std::to_string(i) + "].index = " +
-                                                 std::to_string(index) +
-                                                 " leaves a gap: the next index expected is " +
-                                                 std::to_string(next));
+      throw UnprocessableError(
+          "sample_gap", "samples[" + std::to_string(i) + "].index = " + std::to_string(index) +
+                            " leaves a gap: the next index expected is " + std::to_string(next));
     }
     check_sample_fits_job(parsed[i], job_spec, i);
     fresh.push_back(sample_to_json(parsed[i]));
@@ -455,15 +456,15 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
   const JobRecord job = require_current_lease(job_id, attempt, now);
   const ExperimentSpec job_spec = spec_from_json(job.spec);
   if (!same_trajectory(info.spec, job_spec)) {
-    throw UnprocessableError("checkpoint_mismatch",
-                             "checkpoint: its spec " + canonical_spec(info.spec) +
-                                 " is not job " + job_id + "'s trajectory");
+    throw UnprocessableError("checkpoint_mismatch", "checkpoint: its spec " +
+                                                        canonical_spec(info.spec) + " is not job " +
+                                                        job_id + "'s trajectory");
   }
   if (info.step > job.total_steps) {
-    throw UnprocessableError("checkpoint_mismatch",
-                             "checkpoint: step " + std::to_string(info.step) +
-                                 " is beyond the job's " + std::to_string(job.total_steps) +
-                                 " steps");
+    throw UnprocessableError("checkpoint_mismatch", "checkpoint: step " +
+                                                        std::to_string(info.step) +
+                                                        " is beyond the job's " +
+                                                        std::to_string(job.total_steps) + " steps");
   }
   if (info.samples_done > job.samples_stored) {
     throw ConflictError("samples_missing",
@@ -505,10 +506,10 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
     return;
   }
   if (job.samples_stored != job.samples_expected) {
-    throw ConflictError("samples_missing",
-                        "job " + job_id + " has " + std::to_string(job.samples_stored) + " of " +
-                            std::to_string(job.samples_expected) +
-                            " samples; upload the rest before completing");
+    throw ConflictError("samples_missing", "job " + job_id + " has " +
+                                               std::to_string(job.samples_stored) + " of " +
+                                               std::to_string(job.samples_expected) +
+                                               " samples; upload the rest before completing");
   }
   append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
   transaction.commit();
@@ -637,8 +638,8 @@ const char* kSweepStats =
 std::vector<SweepRecord> Store::sweeps() {
   std::lock_guard lock(mutex_);
   std::vector<SweepRecord> result;
-  auto rows = db_.prepare(
-      "SELECT sweep_id, name, request, created_at FROM sweeps ORDER BY created_seq");
+  auto rows =
+      db_.prepare("SELECT sweep_id, name, request, created_at FROM sweeps ORDER BY created_seq");
   while (rows.step()) {
     SweepRecord sweep;
     sweep.id = rows.column_text(0);
@@ -761,7 +762,8 @@ StoreCounters Store::counters() {
   counters.leases_granted = db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'job_leased'");
   counters.leases_expired =
       db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'lease_expired'");
-  counters.checkpoint_bytes = db_.query_int("SELECT COALESCE(SUM(bytes), 0) FROM latest_checkpoints");
+  counters.checkpoint_bytes =
+      db_.query_int("SELECT COALESCE(SUM(bytes), 0) FROM latest_checkpoints");
   return counters;
 }
 

@@ -51,14 +51,16 @@ std::uint64_t read_seed_value(const json& value, const std::string& field) {
 std::vector<std::uint64_t> read_seeds(const json& request, const json& base) {
   if (!request.contains("seeds")) {
     if (!base.contains("seed")) {
-      throw std::invalid_argument("sweep: 'seeds' is required (an integer N for seeds 1..N, or "
-                                  "a list), unless 'base' has a 'seed'");
+      throw std::invalid_argument(
+          "sweep: 'seeds' is required (an integer N for seeds 1..N, or "
+          "a list), unless 'base' has a 'seed'");
     }
     return {read_seed_value(base.at("seed"), "base.seed")};
   }
   if (base.contains("seed")) {
-    throw std::invalid_argument("sweep: give either 'seeds' or 'base.seed', not both (base.seed = " +
-                                base.at("seed").dump() + ")");
+    throw std::invalid_argument(
+        "sweep: give either 'seeds' or 'base.seed', not both (base.seed = " +
+        base.at("seed").dump() + ")");
   }
   const json& seeds = request.at("seeds");
   std::vector<std::uint64_t> list;
@@ -81,8 +83,8 @@ std::vector<std::uint64_t> read_seeds(const json& request, const json& base) {
   for (std::size_t i = 0; i < seeds.size(); ++i) {
     const std::uint64_t seed = read_seed_value(seeds[i], "seeds[" + std::to_string(i) + "]");
     if (!seen.insert(seed).second) {
-      throw std::invalid_argument("sweep: 'seeds[" + std::to_string(i) + "]' = " +
-                                  std::to_string(seed) + " appears twice");
+      throw std::invalid_argument("sweep: 'seeds[" + std::to_string(i) +
+                                  "]' = " + std::to_string(seed) + " appears twice");
     }
     list.push_back(seed);
   }
@@ -105,8 +107,8 @@ json read_grid(const json& request) {
                                   item.value().dump().substr(0, 200) + ")");
     }
     if (!item.value().is_array() || item.value().empty()) {
-      throw std::invalid_argument("sweep: 'grid." + item.key() + "' = " +
-                                  item.value().dump().substr(0, 200) +
+      throw std::invalid_argument("sweep: 'grid." + item.key() +
+                                  "' = " + item.value().dump().substr(0, 200) +
                                   " must be a non-empty list of values");
     }
   }
@@ -181,7 +183,8 @@ ExpandedSweep expand_sweep(const json& request) {
   json base_without_seed = base;
   base_without_seed.erase("seed");
   sweep.request = json{{"base", base_without_seed}, {"grid", grid}, {"seeds", seeds}};
-  sweep.id = sha256_hex(json{{"name", sweep.name}, {"request", sweep.request}}.dump()).substr(0, 16);
+  sweep.id =
+      sha256_hex(json{{"name", sweep.name}, {"request", sweep.request}}.dump()).substr(0, 16);
 
   std::vector<std::string> keys;
   for (const auto& item : grid.items()) keys.push_back(item.key());

@@ -50,9 +50,15 @@ AuthOutcome TokenAuth::check(std::optional<std::string_view> authorization,
   const bool is_reader = read_token_ && constant_time_equal(token, *read_token_);
   bool allowed = false;
   switch (needed) {
-    case TokenScope::Admin: allowed = is_admin; break;
-    case TokenScope::Worker: allowed = is_worker; break;
-    case TokenScope::Read: allowed = is_admin || is_worker || is_reader; break;
+    case TokenScope::Admin:
+      allowed = is_admin;
+      break;
+    case TokenScope::Worker:
+      allowed = is_worker;
+      break;
+    case TokenScope::Read:
+      allowed = is_admin || is_worker || is_reader;
+      break;
   }
   if (allowed) return AuthOutcome::Allowed;
   return (is_admin || is_worker || is_reader) ? AuthOutcome::WrongScope : AuthOutcome::Invalid;

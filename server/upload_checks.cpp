@@ -30,10 +30,9 @@ void require_finite(double value, std::size_t position, const std::string& field
 void require_profile(const std::vector<double>& values, std::size_t bins, std::size_t position,
                      const std::string& field) {
   if (values.size() != bins) {
-    throw UnprocessableError("sample_mismatch",
-                             field_name(position, field) + " has " +
-                                 std::to_string(values.size()) + " bins; the job has " +
-                                 std::to_string(bins));
+    throw UnprocessableError("sample_mismatch", field_name(position, field) + " has " +
+                                                    std::to_string(values.size()) +
+                                                    " bins; the job has " + std::to_string(bins));
   }
   for (std::size_t bin = 0; bin < values.size(); ++bin) {
     require_finite(values[bin], position, field + "[" + std::to_string(bin) + "]");
@@ -42,8 +41,7 @@ void require_profile(const std::vector<double>& values, std::size_t bins, std::s
 
 }  // namespace
 
-void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec,
-                           std::size_t position) {
+void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std::size_t position) {
   const auto bins = static_cast<std::size_t>(spec.bin_count());
   require_profile(sample.v_x, bins, position, "v_x");
   require_profile(sample.v_y, bins, position, "v_y");

@@ -14,8 +14,7 @@ namespace shearflow {
 // of that index ends, every number finite, the shear-wave data only in that
 // protocol. Throws UnprocessableError ("sample_mismatch" or "sample_not_finite")
 // naming the field and the value.
-void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec,
-                           std::size_t position);
+void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std::size_t position);
 
 // Checks a whole checkpoint, not just its header: it must decode into a consistent
 // state (decode_checkpoint), so a worker that resumes from it never gets a file that

@@ -52,8 +52,8 @@ DrainResult drain_spool(ServerApi& api, JobSpool& spool, Backoff& backoff, std::
         backoff.success();
         break;
       case WriteOutcome::Retry:
-        refusal = entry->kind + ": " + std::to_string(response.status) + " " +
-                  error_message(response);
+        refusal =
+            entry->kind + ": " + std::to_string(response.status) + " " + error_message(response);
         backoff.failure();
         return DrainResult::Pending;
       case WriteOutcome::LeaseLost:
@@ -63,8 +63,8 @@ DrainResult drain_spool(ServerApi& api, JobSpool& spool, Backoff& backoff, std::
         throw ServerError(response.status, entry->kind + ": " + std::to_string(response.status) +
                                                " " + error_message(response));
       case WriteOutcome::Rejected:
-        refusal = entry->kind + ": " + std::to_string(response.status) + " " +
-                  error_message(response);
+        refusal =
+            entry->kind + ": " + std::to_string(response.status) + " " + error_message(response);
         return DrainResult::Rejected;
     }
   }
@@ -124,8 +124,8 @@ JobOutcome JobRunner::run() {
       taken = simulation_->advance(chunk_steps, collect);
     } catch (const std::exception& error) {
       spool_samples();
-      return fail(std::string("simulation failed at step ") +
-                  std::to_string(simulation_->step()) + ": " + error.what());
+      return fail(std::string("simulation failed at step ") + std::to_string(simulation_->step()) +
+                  ": " + error.what());
     }
     const auto now = Clock::now();
     const double chunk_seconds = seconds_between(chunk_start, now);
@@ -174,8 +174,8 @@ std::optional<Simulation> JobRunner::start_simulation() {
   Simulation simulation = prepared.get();
   if (resumed) {
     last_checkpoint_step_ = simulation.step();
-    note("resumed from checkpoint at step " + std::to_string(simulation.step()) + ", t = " +
-         std::to_string(simulation.time()));
+    note("resumed from checkpoint at step " + std::to_string(simulation.step()) +
+         ", t = " + std::to_string(simulation.time()));
   } else {
     note("prepared " + std::to_string(spec_.total_steps()) + " steps (t_end " +
          std::to_string(spec_.t_end) + ")");
@@ -328,10 +328,10 @@ JobOutcome JobRunner::fail(const std::string& reason) {
   note("failing: " + reason);
   spool_->append("fail", "POST", job_path(lease_.job_id, "fail"),
                  fail_body(lease_.attempt, reason));
-  const JobOutcome outcome = deliver_all(
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(options_.shutdown_timeout)),
-      JobOutcome::Failed);
+  const JobOutcome outcome =
+      deliver_all(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(options_.shutdown_timeout)),
+                  JobOutcome::Failed);
   return outcome;
 }
 

@@ -2,10 +2,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "backoff.hpp"
 #include "progress_reporter.hpp"

@@ -7,8 +7,7 @@ namespace shearflow::worker {
 ProgressReporter::ProgressReporter(std::FILE* stream, double interval_seconds)
     : stream_(stream), interval_seconds_(interval_seconds), last_line_(Clock::now()) {}
 
-void ProgressReporter::start(const std::string& job_id, std::uint64_t attempt,
-                             std::uint64_t step) {
+void ProgressReporter::start(const std::string& job_id, std::uint64_t attempt, std::uint64_t step) {
   job_label_ = job_id.substr(0, 12) + " (attempt " + std::to_string(attempt) + ")";
   last_line_ = Clock::now();
   last_step_ = step;
@@ -28,7 +27,8 @@ void ProgressReporter::update(std::uint64_t step, std::uint64_t total_steps, dou
   if (steps_per_second_ > 0.0 && total_steps >= step) {
     eta = format_duration(static_cast<double>(total_steps - step) / steps_per_second_);
   }
-  std::fprintf(stream_, "[shearflow-worker] job %s: t = %.1f / %.1f (%.0f%%), %.0f steps/s, ETA %s\n",
+  std::fprintf(stream_,
+               "[shearflow-worker] job %s: t = %.1f / %.1f (%.0f%%), %.0f steps/s, ETA %s\n",
                job_label_.c_str(), time, t_end, percent, steps_per_second_, eta.c_str());
   std::fflush(stream_);
   last_line_ = now;

@@ -98,7 +98,9 @@ std::string checkpoint_path(const std::string& job_id, std::uint64_t attempt) {
   return job_path(job_id, "checkpoint") + "?attempt=" + std::to_string(attempt);
 }
 
-std::string attempt_body(std::uint64_t attempt) { return json{{"attempt", attempt}}.dump(); }
+std::string attempt_body(std::uint64_t attempt) {
+  return json{{"attempt", attempt}}.dump();
+}
 
 std::string fail_body(std::uint64_t attempt, const std::string& reason) {
   return json{{"attempt", attempt}, {"reason", reason}}.dump();

@@ -1,12 +1,11 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "http_client.hpp"
 #include "spec.hpp"
@@ -35,11 +34,11 @@ struct Lease {
 
 // How the server answered a write.
 enum class WriteOutcome {
-  Accepted,     // 2xx
-  LeaseLost,    // 409: stale attempt or expired lease; abandon the job
-  Retry,        // unreachable, 5xx, 408, 429: try again later
-  Unauthorized, // 401/403: the token is wrong; nothing will succeed
-  Rejected,     // another 4xx: the request itself is wrong
+  Accepted,      // 2xx
+  LeaseLost,     // 409: stale attempt or expired lease; abandon the job
+  Retry,         // unreachable, 5xx, 408, 429: try again later
+  Unauthorized,  // 401/403: the token is wrong; nothing will succeed
+  Rejected,      // another 4xx: the request itself is wrong
 };
 
 WriteOutcome classify(const HttpResponse& response);

@@ -167,8 +167,7 @@ void JobSpool::load_entries() {
   std::vector<fs::path> entries;
   for (const auto& item : fs::directory_iterator(directory_)) {
     const std::string name = item.path().filename().string();
-    if (name.size() > std::strlen(kEntrySuffix) &&
-        name.ends_with(kEntrySuffix)) {
+    if (name.size() > std::strlen(kEntrySuffix) && name.ends_with(kEntrySuffix)) {
       entries.push_back(item.path());
     } else if (name.ends_with(".tmp")) {
       fs::remove(item.path());  // a write that never completed

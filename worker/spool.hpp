@@ -55,8 +55,7 @@ class JobSpool {
   const std::filesystem::path& directory() const { return directory_; }
 
  private:
-  JobSpool(std::filesystem::path directory, int lock_fd, std::string job_id,
-           std::uint64_t attempt);
+  JobSpool(std::filesystem::path directory, int lock_fd, std::string job_id, std::uint64_t attempt);
   void load_entries();
 
   std::filesystem::path directory_;

@@ -9,7 +9,9 @@ namespace {
 // Written only by the handler; sig_atomic_t stores are async-signal-safe.
 volatile std::sig_atomic_t g_stop_signal = 0;
 
-extern "C" void record_stop_signal(int signal_number) { g_stop_signal = signal_number; }
+extern "C" void record_stop_signal(int signal_number) {
+  g_stop_signal = signal_number;
+}
 
 }  // namespace
 
@@ -27,10 +29,16 @@ void install_stop_signal_handlers() {
   sigaction(SIGPIPE, &ignore, nullptr);
 }
 
-bool stop_requested() { return g_stop_signal != 0; }
+bool stop_requested() {
+  return g_stop_signal != 0;
+}
 
-int stop_signal_number() { return g_stop_signal; }
+int stop_signal_number() {
+  return g_stop_signal;
+}
 
-void request_stop() { g_stop_signal = SIGTERM; }
+void request_stop() {
+  g_stop_signal = SIGTERM;
+}
 
 }  // namespace shearflow::worker

@@ -65,16 +65,17 @@ double mean_signed_nonlinearity(const std::vector<double>& v_x,
                                 [&](std::size_t b) { return 1.0 - v_x[b] / reference[b]; });
 }
 
-double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
-                                std::size_t excluded_bins) {
+double nonlinearity_noise_floor(const std::vector<double>& reference,
+                                const std::vector<double>& error, std::size_t excluded_bins) {
   if (reference.size() != error.size()) {
     throw std::invalid_argument("nonlinearity_noise_floor: reference has " +
                                 std::to_string(reference.size()) + " bins, errors " +
                                 std::to_string(error.size()));
   }
   const double folded = std::sqrt(2.0 / std::acos(-1.0));  // mean |x| / sigma of a normal
-  return mean_over_central_bins(reference, excluded_bins, "nonlinearity_noise_floor",
-                                [&](std::size_t b) { return folded * error[b] / std::abs(reference[b]); });
+  return mean_over_central_bins(
+      reference, excluded_bins, "nonlinearity_noise_floor",
+      [&](std::size_t b) { return folded * error[b] / std::abs(reference[b]); });
 }
 
 NonlinearityCurve degree_of_nonlinearity(const std::vector<double>& time,
@@ -239,9 +240,9 @@ std::optional<double> last_sample_for_reference(double t_l, double t_first, doub
   return t_first + spacing * static_cast<double>(n - 1);
 }
 
-std::vector<std::vector<double>> smooth_in_log_time(const std::vector<double>& time,
-                                                    const std::vector<std::vector<double>>& profiles,
-                                                    double relative_width) {
+std::vector<std::vector<double>> smooth_in_log_time(
+    const std::vector<double>& time, const std::vector<std::vector<double>>& profiles,
+    double relative_width) {
   if (time.size() != profiles.size()) {
     throw std::invalid_argument("smooth_in_log_time: " + std::to_string(time.size()) +
                                 " times but " + std::to_string(profiles.size()) + " values");
@@ -278,7 +279,8 @@ std::vector<double> smooth_in_log_time(const std::vector<double>& time,
   for (double v : values) profiles.push_back({v});
   std::vector<double> smoothed;
   smoothed.reserve(values.size());
-  for (const auto& one : smooth_in_log_time(time, profiles, relative_width)) smoothed.push_back(one[0]);
+  for (const auto& one : smooth_in_log_time(time, profiles, relative_width))
+    smoothed.push_back(one[0]);
   return smoothed;
 }
 

@@ -77,8 +77,8 @@ double mean_signed_nonlinearity(const std::vector<double>& v_x,
 // sqrt(2 / pi) error / |reference| (the mean of a folded normal). A t_l whose floor is
 // comparable to the threshold was set by the noise, not by the profile: an upper bound.
 // Bins skipped as in mean_nonlinearity; NaN errors give NaN.
-double nonlinearity_noise_floor(const std::vector<double>& reference, const std::vector<double>& error,
-                                std::size_t excluded_bins);
+double nonlinearity_noise_floor(const std::vector<double>& reference,
+                                const std::vector<double>& error, std::size_t excluded_bins);
 
 // <Delta(t)>_y from ensemble-mean v_x profiles at ascending times (one per time).
 // Throws std::invalid_argument on empty or inconsistent input or an empty window.
@@ -144,8 +144,8 @@ std::optional<double> last_sample_for_reference(double t_l, double t_first, doub
 std::vector<double> smooth_in_log_time(const std::vector<double>& time,
                                        const std::vector<double>& values, double relative_width);
 // The same for profiles, bin by bin (every profile of one length).
-std::vector<std::vector<double>> smooth_in_log_time(const std::vector<double>& time,
-                                                    const std::vector<std::vector<double>>& profiles,
-                                                    double relative_width);
+std::vector<std::vector<double>> smooth_in_log_time(
+    const std::vector<double>& time, const std::vector<std::vector<double>>& profiles,
+    double relative_width);
 
 }  // namespace shearflow::analysis

@@ -14,9 +14,8 @@ using nlohmann::json;
 
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys = {
-      "phi",  "u",      "b_n", "seed", "omega", "vibrated_wall",   "amplitude", "mode",
-      "stress", "L_y", "aspect", "dt", "t_end", "sample_interval", "bin_height",
-      "protocol"};
+      "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
+      "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
   return keys;
 }
 
@@ -42,8 +41,7 @@ std::uint64_t read_seed(const json& object) {
   if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
     return static_cast<std::uint64_t>(value.get<std::int64_t>());
   }
-  throw std::invalid_argument("spec: 'seed' = " + value.dump() +
-                              " must be a non-negative integer");
+  throw std::invalid_argument("spec: 'seed' = " + value.dump() + " must be a non-negative integer");
 }
 
 void require_key(const json& object, const std::string& key) {

@@ -40,13 +40,20 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument("flag " + flag + " needs a value");
       return argv[++i];
     };
-    if (flag == "--db") options.db = value();
-    else if (flag == "--seeds") options.seeds = std::stoi(value());
-    else if (flag == "--samples") options.samples = std::stoi(value());
-    else if (flag == "--repeats") options.repeats = std::stoi(value());
-    else if (flag == "--keep") options.keep = true;
-    else throw std::invalid_argument("unknown argument '" + flag + "' (flags: --db PATH --seeds N "
-                                     "--samples N --repeats N --keep)");
+    if (flag == "--db")
+      options.db = value();
+    else if (flag == "--seeds")
+      options.seeds = std::stoi(value());
+    else if (flag == "--samples")
+      options.samples = std::stoi(value());
+    else if (flag == "--repeats")
+      options.repeats = std::stoi(value());
+    else if (flag == "--keep")
+      options.keep = true;
+    else
+      throw std::invalid_argument("unknown argument '" + flag +
+                                  "' (flags: --db PATH --seeds N "
+                                  "--samples N --repeats N --keep)");
   }
   if (options.db.empty()) {
     options.db = (std::filesystem::temp_directory_path() / "shearflow_aggregate_bench.db").string();
@@ -108,12 +115,14 @@ void fill(shearflow::Store& store, const Options& options) {
       for (std::uint64_t i = first; i < std::min(total, first + 250); ++i) {
         batch.push_back(shearflow::sample_to_json(synthetic_sample(spec, i)));
       }
-      stored += static_cast<std::size_t>(store.store_samples(lease->job_id, lease->attempt, batch).stored);
+      stored += static_cast<std::size_t>(
+          store.store_samples(lease->job_id, lease->attempt, batch).stored);
     }
     store.complete(lease->job_id, lease->attempt);
     if (++jobs % 50 == 0) {
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      std::printf("  %zu jobs, %zu samples stored (%.0f samples/s)\n", jobs, stored, stored / seconds);
+      std::printf("  %zu jobs, %zu samples stored (%.0f samples/s)\n", jobs, stored,
+                  stored / seconds);
       std::fflush(stdout);
     }
   }
@@ -139,7 +148,8 @@ Timing time_route(shearflow::Store& store, const std::string& route,
   }
   std::sort(ms.begin(), ms.end());
   timing.median_ms = ms[ms.size() / 2];
-  timing.p95_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * ms.size())) - 1)];
+  timing.p95_ms =
+      ms[std::min(ms.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * ms.size())) - 1)];
   return timing;
 }
 
@@ -172,11 +182,13 @@ int main(int argc, char** argv) {
           {"tables/stress", with(point, {{"vary", "u"}})},
           {"tables/delta_t", {{"phi", "0.9"}, {"u", "0.0727"}}},
       };
-      std::printf("\n%-22s %-26s %10s %10s %10s\n", "route", "query", "median ms", "p95 ms", "bytes");
+      std::printf("\n%-22s %-26s %10s %10s %10s\n", "route", "query", "median ms", "p95 ms",
+                  "bytes");
       for (const auto& [route, params] : routes) {
         const Timing timing = time_route(store, route, params, options.repeats);
         std::string query;
-        for (const auto& [key, value] : params) query += (query.empty() ? "" : "&") + key + "=" + value;
+        for (const auto& [key, value] : params)
+          query += (query.empty() ? "" : "&") + key + "=" + value;
         if (query.size() > 26) query = query.substr(0, 23) + "...";
         std::printf("%-22s %-26s %10.2f %10.2f %10zu\n", route.c_str(), query.c_str(),
                     timing.median_ms, timing.p95_ms, timing.bytes);

@@ -48,7 +48,8 @@ RelaxingProfiles relaxing_profiles(double tau, double d0) {
     const double t = 20.0 * k;
     run.time.push_back(t);
     std::vector<double> profile;
-    for (int b = 0; b < 26; ++b) profile.push_back((b + 0.5) / 26.0 * (1.0 - d0 * std::exp(-t / tau)));
+    for (int b = 0; b < 26; ++b)
+      profile.push_back((b + 0.5) / 26.0 * (1.0 - d0 * std::exp(-t / tau)));
     run.v_x.push_back(std::move(profile));
   }
   return run;
@@ -179,8 +180,9 @@ TEST(Nonlinearity, AFixedLinearReferenceKeepsASteadyNonlinearProfileNonlinear) {
 }
 
 TEST(SmoothInLogTime, ProfilesOfDifferentLengthsAreRefused) {
-  EXPECT_THROW(smooth_in_log_time({1.0, 2.0}, std::vector<std::vector<double>>{{1.0, 2.0}, {1.0}}, 0.1),
-               std::invalid_argument);
+  EXPECT_THROW(
+      smooth_in_log_time({1.0, 2.0}, std::vector<std::vector<double>>{{1.0, 2.0}, {1.0}}, 0.1),
+      std::invalid_argument);
 }
 
 }  // namespace

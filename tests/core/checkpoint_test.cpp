@@ -1,9 +1,10 @@
+#include "checkpoint.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <vector>
 
-#include "checkpoint.hpp"
 #include "simulation.hpp"
 
 namespace shearflow {
@@ -37,11 +38,11 @@ void expect_identical(const Sample& a, const Sample& b) {
   EXPECT_EQ(a.dvy2, b.dvy2);
   EXPECT_EQ(a.dvy2_phase, b.dvy2_phase);
   EXPECT_EQ(a.phi, b.phi);
-  for (auto field : {&Sample::shear_stress, &Sample::shear_stress_kinetic,
-                     &Sample::shear_stress_conservative, &Sample::shear_stress_damping,
-                     &Sample::wall_stress_top, &Sample::wall_stress_bottom,
-                     &Sample::top_wall_displacement, &Sample::strain, &Sample::kinetic_energy,
-                     &Sample::potential_energy, &Sample::contact_number}) {
+  for (auto field :
+       {&Sample::shear_stress, &Sample::shear_stress_kinetic, &Sample::shear_stress_conservative,
+        &Sample::shear_stress_damping, &Sample::wall_stress_top, &Sample::wall_stress_bottom,
+        &Sample::top_wall_displacement, &Sample::strain, &Sample::kinetic_energy,
+        &Sample::potential_energy, &Sample::contact_number}) {
     EXPECT_EQ(std::memcmp(&(a.*field), &(b.*field), sizeof(double)), 0);
   }
 }

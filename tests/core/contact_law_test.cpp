@@ -1,8 +1,9 @@
+#include "contact_law.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "contact_law.hpp"
 #include "force_compute.hpp"
 #include "neighbor_list.hpp"
 #include "test_systems.hpp"

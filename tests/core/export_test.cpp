@@ -65,7 +65,7 @@ class ExportTest : public ::testing::Test {
 
 struct DataFile {
   std::map<std::string, std::string> header;  // "atoms" -> "56", "xlo xhi" -> "0 8", ...
-  std::vector<std::vector<double>> atoms;      // id type diameter density x y z
+  std::vector<std::vector<double>> atoms;     // id type diameter density x y z
   std::vector<std::vector<double>> velocities;
 };
 
@@ -189,8 +189,7 @@ TEST_F(ExportTest, ExtendedXyzListsSpeciesRadiusAndVelocity) {
   std::string comment;
   std::getline(in, comment);
   EXPECT_NE(comment.find("Lattice=\"8 0 0 0 "), std::string::npos) << comment;
-  EXPECT_NE(comment.find("Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3"),
-            std::string::npos);
+  EXPECT_NE(comment.find("Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3"), std::string::npos);
   EXPECT_NE(comment.find("pbc=\"T F F\""), std::string::npos);
   EXPECT_NE(comment.find("Time=12.5"), std::string::npos);
   std::map<std::string, int> species;

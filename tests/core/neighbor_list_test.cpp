@@ -101,8 +101,8 @@ TEST(NeighborList, EqualsBruteForceWithMovingWalls) {
     jiggle(system, rng, 0.1);
     for (std::size_t i = 0; i < system.size(); ++i) {
       if (system.role[i] == ParticleRole::TopWall) {
-        system.x[i] += 0.07;                       // shear
-        system.y[i] += 0.05 * std::sin(round);     // vibration
+        system.x[i] += 0.07;                    // shear
+        system.y[i] += 0.05 * std::sin(round);  // vibration
       }
     }
     list.update(system);

@@ -1,8 +1,9 @@
+#include "packing.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "packing.hpp"
 #include "simulation.hpp"
 #include "spec.hpp"
 
@@ -48,8 +49,12 @@ TEST(Preparation, HalfSmallHalfLargeAndWallsOutsideTheCell) {
   EXPECT_FALSE(system.periodic_y);
   for (std::size_t i = 0; i < system.size(); ++i) {
     switch (system.role[i]) {
-      case ParticleRole::BottomWall: EXPECT_LT(system.y[i], 0.0); break;
-      case ParticleRole::TopWall: EXPECT_GT(system.y[i], spec.L_y); break;
+      case ParticleRole::BottomWall:
+        EXPECT_LT(system.y[i], 0.0);
+        break;
+      case ParticleRole::TopWall:
+        EXPECT_GT(system.y[i], spec.L_y);
+        break;
       case ParticleRole::Bulk:
         EXPECT_GE(system.y[i], 0.0);
         EXPECT_LE(system.y[i], spec.L_y);

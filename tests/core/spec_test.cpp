@@ -10,7 +10,9 @@ namespace {
 
 using nlohmann::json;
 
-json valid_spec() { return json{{"phi", 0.9}, {"seed", 1}, {"t_end", 100.0}}; }
+json valid_spec() {
+  return json{{"phi", 0.9}, {"seed", 1}, {"t_end", 100.0}};
+}
 
 // Expects the spec with `key` set to `value` to be refused with a message that names
 // the key and shows the value.
@@ -47,7 +49,8 @@ TEST(SpecValidation, AcceptsTheMinimalSpecWithDefaults) {
 }
 
 TEST(SpecValidation, RefusesBadValuesOfEveryKey) {
-  for (const json& bad : {json(-0.5), json(0.0), json(1.2), json("dense")}) expect_refused("phi", bad);
+  for (const json& bad : {json(-0.5), json(0.0), json(1.2), json("dense")})
+    expect_refused("phi", bad);
   for (const json& bad : {json(-1), json(1.5), json("one")}) expect_refused("seed", bad);
   for (const json& bad : {json(0.0), json(-10.0), json(true)}) expect_refused("t_end", bad);
   for (const json& bad : {json(50.0), json("fast")}) expect_refused("u", bad);

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     for (const char flag : {'\0', '\1'}) {
       std::ofstream out(directory + "/checkpoint-" + std::to_string(count++), std::ios::binary);
       out.put(flag);
-      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      out.write(reinterpret_cast<const char*>(bytes.data()),
+                static_cast<std::streamsize>(bytes.size()));
     }
   }
   std::cout << "wrote " << count << " checkpoint seeds to " << directory << "\n";

@@ -31,8 +31,9 @@ const std::string kPoint = "phi=0.9&L_y=12&aspect=1";
 
 bool all_completed(const Cluster& cluster) {
   const auto jobs = cluster.jobs();
-  return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(),
-                                      [](const json& job) { return job.at("state") == "completed"; });
+  return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
+    return job.at("state") == "completed";
+  });
 }
 
 // The ensemble v_x profile averaged over the samples with time in t (1 +- width / 2).
@@ -99,7 +100,8 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
   for (const json& job : cluster.jobs()) {
     const ExperimentSpec spec = spec_from_json(job.at("spec"));
     std::vector<Sample> samples;
-    for (const json& sample : cluster.samples(job.at("id"))) samples.push_back(sample_from_json(sample));
+    for (const json& sample : cluster.samples(job.at("id")))
+      samples.push_back(sample_from_json(sample));
     // Delta(t) and t_l are served at the middle of each sample's averaging interval.
     std::vector<Sample> centred = samples;
     for (Sample& sample : centred)
@@ -188,7 +190,8 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
   if (fit_u.size() >= 3) {
     const auto fit = analysis::fit_linearization_power_law(fit_u, fit_t_l, 0.0);
     ASSERT_FALSE(table.at("fit").is_null());
-    EXPECT_NEAR(table.at("fit").at("beta").get<double>(), fit.beta, 1e-5 * std::abs(fit.beta) + 1e-9);
+    EXPECT_NEAR(table.at("fit").at("beta").get<double>(), fit.beta,
+                1e-5 * std::abs(fit.beta) + 1e-9);
     EXPECT_NEAR(table.at("fit").at("u_l").get<double>(), fit.u_l, 1e-5 * fit_u.front());
     EXPECT_EQ(table.at("fit").at("points"), fit.points);
   } else {
@@ -199,17 +202,18 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
   const json stress = cluster.get("/api/v1/tables/stress?" + kPoint);
   ASSERT_EQ(stress.at("rows").size(), kU.size());
   for (std::size_t i = 0; i < kU.size(); ++i) {
-    const auto offline = analysis::time_average_scalar(
-        seeds_of.at(kU[i]), analysis::ScalarQuantity::ShearStress, analysis::TimeWindow{150.0, 300.0});
+    const auto offline =
+        analysis::time_average_scalar(seeds_of.at(kU[i]), analysis::ScalarQuantity::ShearStress,
+                                      analysis::TimeWindow{150.0, 300.0});
     expect_same(stress.at("rows").at(i).at("stress"), offline.mean, 1e-9, "stress");
   }
 
   // The same table through the CLI, as CSV: a header row and one row per u.
   const auto log = cluster.work() / "table.log";
-  ChildProcess cli({binary("shearflow"), "table", "tl", "--server", cluster.url(), "--phi", "0.9",
-                    "--L_y", "12", "--aspect", "1", "--threshold", std::to_string(kThreshold),
-                    "--csv"},
-                   {}, log);
+  ChildProcess cli(
+      {binary("shearflow"), "table", "tl", "--server", cluster.url(), "--phi", "0.9", "--L_y", "12",
+       "--aspect", "1", "--threshold", std::to_string(kThreshold), "--csv"},
+      {}, log);
   ASSERT_EQ(cli.wait(30.0), 0) << cli.log();
   std::istringstream lines(cli.log());
   std::string header;

@@ -15,9 +15,10 @@ using nlohmann::json;
 TEST(Boundary, ANonLoopbackAddressNeedsAllowRemote) {
   Cluster cluster(current_test_name());
   const int port = free_loopback_port();
-  const std::map<std::string, std::string> tokens = {{"SHEARFLOW_ADMIN_TOKEN", Cluster::kAdminToken},
-                                                     {"SHEARFLOW_WORKER_TOKEN", Cluster::kWorkerToken}};
-  for (const std::string& address : {"0.0.0.0", "::", "192.0.2.1"}) {
+  const std::map<std::string, std::string> tokens = {
+      {"SHEARFLOW_ADMIN_TOKEN", Cluster::kAdminToken},
+      {"SHEARFLOW_WORKER_TOKEN", Cluster::kWorkerToken}};
+  for (const std::string address : {"0.0.0.0", "::", "192.0.2.1"}) {
     ChildProcess refused({binary("shearflow-server"), "--db", (cluster.work() / "a.db").string(),
                           "--listen", address + ":" + std::to_string(port)},
                          tokens, cluster.work() / ("refused-" + std::to_string(port) + ".log"));
@@ -30,12 +31,15 @@ TEST(Boundary, ANonLoopbackAddressNeedsAllowRemote) {
                       tokens, cluster.work() / "remote.log");
   worker::HttpClient client("http://127.0.0.1:" + std::to_string(port));
   client.set_timeouts(0.5, 2.0);
-  EXPECT_TRUE(wait_until([&] { return client.get("/healthz").status == 200; }, 20.0)) << remote.log();
+  EXPECT_TRUE(wait_until([&] { return client.get("/healthz").status == 200; }, 20.0))
+      << remote.log();
   // Loopback by default.
   ChildProcess local({binary("shearflow-server"), "--db", (cluster.work() / "c.db").string(),
                       "--listen", "127.0.0.1:0"},
                      tokens, cluster.work() / "local.log");
-  EXPECT_TRUE(wait_until([&] { return local.log().find("listening on http://127.0.0.1:") != std::string::npos; }, 20.0))
+  EXPECT_TRUE(wait_until(
+      [&] { return local.log().find("listening on http://127.0.0.1:") != std::string::npos; },
+      20.0))
       << local.log();
 }
 

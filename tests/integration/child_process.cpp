@@ -82,7 +82,9 @@ std::optional<int> ChildProcess::wait(double timeout_seconds) {
   }
 }
 
-bool ChildProcess::running() { return !wait(0.0).has_value(); }
+bool ChildProcess::running() {
+  return !wait(0.0).has_value();
+}
 
 std::string ChildProcess::log() const {
   std::ifstream in(log_file_);

@@ -14,7 +14,9 @@ namespace shearflow::testing {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string binary(const std::string& name) { return std::string(SHEARFLOW_BIN_DIR) + "/" + name; }
+std::string binary(const std::string& name) {
+  return std::string(SHEARFLOW_BIN_DIR) + "/" + name;
+}
 
 bool wait_until(const std::function<bool()>& condition, double timeout_seconds) {
   const auto deadline = std::chrono::steady_clock::now() +
@@ -31,12 +33,12 @@ bool wait_until(const std::function<bool()>& condition, double timeout_seconds) 
 }
 
 json tiny_sweep(const std::string& name, const std::vector<double>& u, int seeds, double t_end) {
-  return json{{"name", name},
-              {"base",
-               {{"phi", 0.9}, {"L_y", 12.0}, {"aspect", 1.0}, {"t_end", t_end},
-                {"sample_interval", 10.0}}},
-              {"grid", {{"u", u}}},
-              {"seeds", seeds}};
+  return json{
+      {"name", name},
+      {"base",
+       {{"phi", 0.9}, {"L_y", 12.0}, {"aspect", 1.0}, {"t_end", t_end}, {"sample_interval", 10.0}}},
+      {"grid", {{"u", u}}},
+      {"seeds", seeds}};
 }
 
 CertificateFiles make_self_signed_certificate(const fs::path& directory, const std::string& name,
@@ -103,7 +105,7 @@ void Cluster::start_server(const std::vector<std::string>& extra_flags) {
 ChildProcess& Cluster::start_worker(const std::string& name,
                                     const std::vector<std::string>& extra_flags) {
   std::vector<std::string> argv = {binary("shearflow-worker"), "--server", url_, "--spool",
-                                   spool_of(name).string(), "--name", name};
+                                   spool_of(name).string(),    "--name",   name};
   if (!tls_.certificate.empty()) argv.insert(argv.end(), {"--ca-cert", tls_.certificate.string()});
   argv.insert(argv.end(), extra_flags.begin(), extra_flags.end());
   workers_.push_back(std::make_unique<ChildProcess>(
@@ -183,9 +185,11 @@ std::string Cluster::dump_tables(const fs::path& db, const std::vector<std::stri
   if (!pipe) throw std::runtime_error("cannot run sqlite3");
   std::string output;
   char buffer[65536];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) output.append(buffer, n);
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
+    output.append(buffer, n);
   const int status = ::pclose(pipe);
-  if (status != 0) throw std::runtime_error("sqlite3 failed (is the sqlite3 CLI installed?): " + output);
+  if (status != 0)
+    throw std::runtime_error("sqlite3 failed (is the sqlite3 CLI installed?): " + output);
   return output;
 }
 

@@ -46,7 +46,9 @@ class Cluster {
   ChildProcess& server() { return *server_; }
   // Starts a worker; `name` names its spool and log.
   ChildProcess& start_worker(const std::string& name, const std::vector<std::string>& extra_flags);
-  std::filesystem::path spool_of(const std::string& name) const { return work_ / ("spool-" + name); }
+  std::filesystem::path spool_of(const std::string& name) const {
+    return work_ / ("spool-" + name);
+  }
 
   const std::string& url() const { return url_; }
   const std::filesystem::path& work() const { return work_; }

@@ -43,7 +43,8 @@ inline std::string sqlite_query(const std::filesystem::path& db, const std::stri
   if (!pipe) throw std::runtime_error("cannot run sqlite3");
   std::string output;
   char buffer[4096];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) output.append(buffer, n);
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
+    output.append(buffer, n);
   const int status = ::pclose(pipe);
   while (!output.empty() && output.back() == '\n') output.pop_back();
   if (status != 0) throw std::runtime_error("sqlite3 failed: " + output);
@@ -114,8 +115,8 @@ inline void expect_bit_identical_to_uninterrupted_run(const Cluster& cluster,
   const auto stored = cluster.samples(job_id);
   ASSERT_EQ(stored.size(), reference.size());
   for (std::size_t i = 0; i < stored.size(); ++i) {
-    ASSERT_EQ(stored[i], reference[i]) << "sample " << i << " of job " << job_id
-                                       << " differs from the uninterrupted run";
+    ASSERT_EQ(stored[i], reference[i])
+        << "sample " << i << " of job " << job_id << " differs from the uninterrupted run";
   }
 }
 

@@ -25,12 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-
 std::size_t spool_entries(const fs::path& spool) {
   if (!fs::exists(spool)) return 0;
   std::size_t entries = 0;
   for (const auto& item : fs::recursive_directory_iterator(spool)) {
-    if (item.is_regular_file() && item.path().filename().string().find("lock") == std::string::npos) {
+    if (item.is_regular_file() &&
+        item.path().filename().string().find("lock") == std::string::npos) {
       ++entries;
     }
   }
@@ -162,7 +162,8 @@ TEST(Fault, SlowServerKilledDuringUploadsManyTimesLosesNothingAcknowledged) {
   ASSERT_EQ(lease_reply.status, 200) << lease_reply.body;
   const json lease = json::parse(lease_reply.body);
   ASSERT_EQ(lease.at("job_id"), probe_id);
-  AcknowledgedUploader uploader(cluster, probe_id, lease.at("attempt"), spec_from_json(lease.at("spec")));
+  AcknowledgedUploader uploader(cluster, probe_id, lease.at("attempt"),
+                                spec_from_json(lease.at("spec")));
 
   const json submitted = cluster.submit(tiny_sweep("server kills", {0.364, 0.727}, 1, 30000.0));
   const auto worker_flags = joined({"--checkpoint-interval", "0.5"}, kFastUploads);
@@ -222,19 +223,23 @@ TEST(Fault, SlowServerDownForAWhileWorkersSpoolRetryAndCatchUpWithoutDuplicates)
   const auto worker_flags = joined({"--once", "--checkpoint-interval", "0.5"}, kFastUploads);
   ChildProcess& a = cluster.start_worker("a", worker_flags);
   ChildProcess& b = cluster.start_worker("b", worker_flags);
-  ASSERT_TRUE(wait_until([&] {
-    const auto jobs = cluster.jobs();
-    return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
-      return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
-    });
-  }, 60.0)) << cluster.log_tail(a) << cluster.log_tail(b);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto jobs = cluster.jobs();
+        return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
+          return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
+        });
+      },
+      60.0))
+      << cluster.log_tail(a) << cluster.log_tail(b);
 
   // A clean stop this time (an operator's restart); down longer than the backoff's
   // first steps, shorter than the lease.
   cluster.server().signal(SIGTERM);
   ASSERT_EQ(cluster.server().wait(15.0), 0) << cluster.log_tail(cluster.server());
   sleep_seconds(8.0);
-  const std::size_t spooled = spool_entries(cluster.spool_of("a")) + spool_entries(cluster.spool_of("b"));
+  const std::size_t spooled =
+      spool_entries(cluster.spool_of("a")) + spool_entries(cluster.spool_of("b"));
   EXPECT_GT(spooled, 4u) << "the workers should keep their uploads while the server is down";
   report("uploads_spooled_while_down", static_cast<long long>(spooled));
   cluster.start_server({"--lease-seconds", "30"});
@@ -275,7 +280,9 @@ TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   json honest = json::array();
   simulation.advance(3 * spec.steps_per_sample(),
                      [&](const Sample& sample) { honest.push_back(sample_to_json(sample)); });
-  ASSERT_EQ(zombie.post_json(path + "/samples", json{{"attempt", 1}, {"samples", honest}}.dump()).status, 200);
+  ASSERT_EQ(
+      zombie.post_json(path + "/samples", json{{"attempt", 1}, {"samples", honest}}.dump()).status,
+      200);
   const auto checkpoint = simulation.checkpoint();
   ASSERT_EQ(zombie.put_binary(path + "/checkpoint?attempt=1", checkpoint).status, 200);
   ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("state") == "queued"; }, 15.0));
@@ -288,12 +295,18 @@ TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   int writes = 0;
   std::uint64_t next = 3;
   while (heir.running()) {
-    const json fake = json::array({made_up_sample(spec, next, 99.0), made_up_sample(spec, next + 1, 99.0)});
-    ++answers[zombie.post_json(path + "/samples", json{{"attempt", 1}, {"samples", fake}}.dump()).status];
+    const json fake =
+        json::array({made_up_sample(spec, next, 99.0), made_up_sample(spec, next + 1, 99.0)});
+    ++answers[zombie.post_json(path + "/samples", json{{"attempt", 1}, {"samples", fake}}.dump())
+                  .status];
     ++answers[zombie.put_binary(path + "/checkpoint?attempt=1", checkpoint).status];
-    ++answers[zombie.post_json(path + "/heartbeat", json{{"attempt", 1}, {"step", 10}, {"time", 0.1}}.dump()).status];
+    ++answers[zombie
+                  .post_json(path + "/heartbeat",
+                             json{{"attempt", 1}, {"step", 10}, {"time", 0.1}}.dump())
+                  .status];
     ++answers[zombie.post_json(path + "/complete", json{{"attempt", 1}}.dump()).status];
-    ++answers[zombie.post_json(path + "/fail", json{{"attempt", 1}, {"reason", "zombie"}}.dump()).status];
+    ++answers[zombie.post_json(path + "/fail", json{{"attempt", 1}, {"reason", "zombie"}}.dump())
+                  .status];
     ++answers[zombie.post_json(path + "/release", json{{"attempt", 1}}.dump()).status];
     writes += 6;
     next = cluster.job(job_id).at("samples_stored").get<std::uint64_t>();
@@ -372,8 +385,10 @@ TEST(Fault, TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers) {
   cluster.start_server({"--db", db.string(), "--lease-seconds", "30"});
   const std::string job_id =
       cluster.submit(tiny_sweep("disk full", {0.364}, 1, 10000.0)).at("job_ids").at(0);
-  ChildProcess& worker = cluster.start_worker("w", joined({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
-  ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 5; }, 60.0))
+  ChildProcess& worker =
+      cluster.start_worker("w", joined({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
+  ASSERT_TRUE(
+      wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 5; }, 60.0))
       << cluster.log_tail(worker);
 
   const fs::path filler = cluster.work() / "disk" / "filler";
@@ -383,13 +398,17 @@ TEST(Fault, TheDiskFullUnderTheDatabaseIs503KeepsWhatItHadAndRecovers) {
   int status = 0;
   std::string body;
   int submissions = 0;
-  ASSERT_TRUE(wait_until([&] {
-    const auto reply = cluster.admin().post_json(
-        "/api/v1/sweeps", tiny_sweep("while full " + std::to_string(submissions++), {0.1}, 1, 10.0).dump());
-    status = reply.status;
-    body = reply.body;
-    return status == 503;
-  }, 30.0)) << "last answer " << status << " " << body;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto reply = cluster.admin().post_json(
+            "/api/v1/sweeps",
+            tiny_sweep("while full " + std::to_string(submissions++), {0.1}, 1, 10.0).dump());
+        status = reply.status;
+        body = reply.body;
+        return status == 503;
+      },
+      30.0))
+      << "last answer " << status << " " << body;
   EXPECT_NE(body.find("storage_full"), std::string::npos) << body;
   const json while_full = cluster.job(job_id);  // reads still work
   const auto samples_while_full = cluster.samples(job_id);

@@ -20,7 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-
 std::mt19937& chance() {
   static std::mt19937 generator(20261215);
   return generator;
@@ -194,11 +193,13 @@ TEST(Operations, ABackupUnderLoadHoldsEveryAcknowledgedSampleAndRebuildsIdentica
   for (const auto& [id, samples] : acknowledged) before += samples.size();
   // The workers upload on, unhindered (the copy's many-step interleaving with a writer is
   // Backup.CopiesALiveDatabase... in tests/server).
-  EXPECT_TRUE(wait_until([&] {
-    std::size_t now = 0;
-    for (const json& id : submitted.at("job_ids")) now += cluster.samples(id).size();
-    return now > before;
-  }, 20.0));
+  EXPECT_TRUE(wait_until(
+      [&] {
+        std::size_t now = 0;
+        for (const json& id : submitted.at("job_ids")) now += cluster.samples(id).size();
+        return now > before;
+      },
+      20.0));
   report("backup_samples_acknowledged_before", static_cast<long long>(before));
 
   for (const auto& [id, samples] : acknowledged) {

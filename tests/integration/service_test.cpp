@@ -18,10 +18,11 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const std::vector<std::string> kFastUploads = {"--upload-interval", "0.2"};
-const std::vector<std::string> kProjectionTables = {"events", "sweeps", "sweep_jobs", "jobs",
-                                                    "samples", "latest_checkpoints"};
+const std::vector<std::string> kProjectionTables = {"events", "sweeps",  "sweep_jobs",
+                                                    "jobs",   "samples", "latest_checkpoints"};
 
-std::vector<std::string> flags(std::vector<std::string> first, const std::vector<std::string>& more) {
+std::vector<std::string> flags(std::vector<std::string> first,
+                               const std::vector<std::string>& more) {
   first.insert(first.end(), more.begin(), more.end());
   return first;
 }
@@ -33,9 +34,8 @@ std::string test_name() {
 
 bool all_jobs_in_state(const Cluster& cluster, const std::string& state) {
   const auto jobs = cluster.jobs();
-  return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(), [&](const json& job) {
-    return job.at("state") == state;
-  });
+  return !jobs.empty() && std::all_of(jobs.begin(), jobs.end(),
+                                      [&](const json& job) { return job.at("state") == state; });
 }
 
 std::size_t count(const std::vector<std::string>& items, const std::string& item) {
@@ -54,7 +54,8 @@ void expect_samples_stored_once(const Cluster& cluster, const json& job) {
   std::size_t logged = 0;
   const json answer = cluster.get("/api/v1/jobs/" + id + "/events");  // outlives the loop
   for (const json& event : answer.at("events")) {
-    if (event.at("type") == "samples_stored") logged += event.at("payload").at("count").get<std::size_t>();
+    if (event.at("type") == "samples_stored")
+      logged += event.at("payload").at("count").get<std::size_t>();
   }
   EXPECT_EQ(logged, expected) << "job " << id << ": samples in the event log";
 }
@@ -111,12 +112,15 @@ TEST(Service, KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly
   const json submitted = cluster.submit(tiny_sweep("kill a worker", {0.364}, 1, 4000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
 
-  ChildProcess& doomed =
-      cluster.start_worker("doomed", flags({"--once", "--checkpoint-interval", "0.3"}, kFastUploads));
-  ASSERT_TRUE(wait_until([&] {
-    const json job = cluster.job(job_id);
-    return job.at("checkpoint").is_object() && job.at("checkpoint").at("step").get<long>() > 0;
-  }, 60.0)) << cluster.log_tail(doomed);
+  ChildProcess& doomed = cluster.start_worker(
+      "doomed", flags({"--once", "--checkpoint-interval", "0.3"}, kFastUploads));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const json job = cluster.job(job_id);
+        return job.at("checkpoint").is_object() && job.at("checkpoint").at("step").get<long>() > 0;
+      },
+      60.0))
+      << cluster.log_tail(doomed);
   doomed.signal(SIGKILL);
   ASSERT_EQ(doomed.wait(10.0), 128 + SIGKILL);
   const json at_kill = cluster.job(job_id);
@@ -145,8 +149,9 @@ TEST(Service, SignalledWorkerCheckpointsReleasesAndTheJobFinishesBitExactly) {
   // A long checkpoint interval: the only checkpoint is the one the signal asks for.
   ChildProcess& first =
       cluster.start_worker("first", flags({"--checkpoint-interval", "600"}, kFastUploads));
-  ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 20; },
-                         60.0)) << cluster.log_tail(first);
+  ASSERT_TRUE(
+      wait_until([&] { return cluster.job(job_id).at("samples_stored").get<int>() >= 20; }, 60.0))
+      << cluster.log_tail(first);
   first.signal(SIGUSR1);
   ASSERT_EQ(first.wait(30.0), 0) << cluster.log_tail(first);
   const json released = cluster.job(job_id);
@@ -232,14 +237,19 @@ TEST(Service, KilledServerLosesNothingAcknowledgedAndWorkersCarryOn) {
   Cluster cluster(test_name());
   cluster.start_server();
   const json submitted = cluster.submit(tiny_sweep("kill the server", {0.364, 0.727}, 1, 3000.0));
-  ChildProcess& a = cluster.start_worker("a", flags({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
-  ChildProcess& b = cluster.start_worker("b", flags({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
-  ASSERT_TRUE(wait_until([&] {
-    const auto jobs = cluster.jobs();
-    return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
-      return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
-    });
-  }, 60.0)) << cluster.log_tail(a) << cluster.log_tail(b);
+  ChildProcess& a =
+      cluster.start_worker("a", flags({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
+  ChildProcess& b =
+      cluster.start_worker("b", flags({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto jobs = cluster.jobs();
+        return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
+          return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
+        });
+      },
+      60.0))
+      << cluster.log_tail(a) << cluster.log_tail(b);
 
   cluster.server().signal(SIGKILL);
   ASSERT_EQ(cluster.server().wait(10.0), 128 + SIGKILL);
@@ -264,7 +274,8 @@ TEST(Service, KilledServerLosesNothingAcknowledgedAndWorkersCarryOn) {
   std::istringstream rows(before);
   std::size_t row_count = 0;
   for (std::string row; std::getline(rows, row);) {
-    EXPECT_NE(after.find(row + "\n"), std::string::npos) << "lost or changed: " << row.substr(0, 120);
+    EXPECT_NE(after.find(row + "\n"), std::string::npos)
+        << "lost or changed: " << row.substr(0, 120);
     ++row_count;
   }
   EXPECT_GT(row_count, 10u);
@@ -286,12 +297,15 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
 
   // Without a token, with a wrong one, with the wrong scope.
   EXPECT_EQ(cluster.anonymous().post_json("/api/v1/leases", lease_request.dump()).status, 401);
-  EXPECT_EQ(worker::HttpClient(cluster.url(), "wrong").post_json("/api/v1/leases", lease_request.dump()).status,
+  EXPECT_EQ(worker::HttpClient(cluster.url(), "wrong")
+                .post_json("/api/v1/leases", lease_request.dump())
+                .status,
             401);
   EXPECT_EQ(cluster.anonymous().post_json("/api/v1/sweeps", spec_json.dump()).status, 401);
   EXPECT_EQ(worker.post_json("/api/v1/sweeps", spec_json.dump()).status, 403);
   EXPECT_EQ(cluster.anonymous()
-                .post_json("/api/v1/jobs/" + job_id + "/samples", json{{"attempt", 1}, {"samples", json::array()}}.dump())
+                .post_json("/api/v1/jobs/" + job_id + "/samples",
+                           json{{"attempt", 1}, {"samples", json::array()}}.dump())
                 .status,
             401);
 
@@ -308,14 +322,19 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
   const ExperimentSpec spec = spec_from_json(lease.at("spec"));
   Simulation simulation(spec);
   json samples = json::array();
-  simulation.advance(spec.steps_per_sample(), [&](const Sample& s) { samples.push_back(sample_to_json(s)); });
+  simulation.advance(spec.steps_per_sample(),
+                     [&](const Sample& s) { samples.push_back(sample_to_json(s)); });
   ASSERT_EQ(samples.size(), 1u);
   const auto checkpoint = simulation.checkpoint();
   const std::string job = "/api/v1/jobs/" + job_id;
-  EXPECT_EQ(worker.post_json(job + "/samples", json{{"attempt", 1}, {"samples", samples}}.dump()).status, 409);
+  EXPECT_EQ(
+      worker.post_json(job + "/samples", json{{"attempt", 1}, {"samples", samples}}.dump()).status,
+      409);
   EXPECT_EQ(worker.put_binary(job + "/checkpoint?attempt=1", checkpoint).status, 409);
-  EXPECT_EQ(worker.post_json(job + "/heartbeat", json{{"attempt", 1}, {"step", 1}, {"time", 0.01}}.dump()).status,
-            409);
+  EXPECT_EQ(
+      worker.post_json(job + "/heartbeat", json{{"attempt", 1}, {"step", 1}, {"time", 0.01}}.dump())
+          .status,
+      409);
   EXPECT_EQ(worker.post_json(job + "/release", json{{"attempt", 1}}.dump()).status, 409);
   EXPECT_EQ(worker.post_json(job + "/complete", json{{"attempt", 1}}.dump()).status, 409);
   const json unchanged = cluster.job(job_id);
@@ -325,11 +344,14 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
 
   // The same uploads under the current attempt are taken, once (the heartbeat keeps
   // the short lease alive).
-  auto heartbeat = worker.post_json(job + "/heartbeat", json{{"attempt", 2}, {"step", 1}, {"time", 0.01}}.dump());
+  auto heartbeat = worker.post_json(job + "/heartbeat",
+                                    json{{"attempt", 2}, {"step", 1}, {"time", 0.01}}.dump());
   EXPECT_EQ(heartbeat.status, 200) << heartbeat.body;
-  auto stored = worker.post_json(job + "/samples", json{{"attempt", 2}, {"samples", samples}}.dump());
+  auto stored =
+      worker.post_json(job + "/samples", json{{"attempt", 2}, {"samples", samples}}.dump());
   EXPECT_EQ(stored.status, 200) << stored.body;
-  auto again = worker.post_json(job + "/samples", json{{"attempt", 2}, {"samples", samples}}.dump());
+  auto again =
+      worker.post_json(job + "/samples", json{{"attempt", 2}, {"samples", samples}}.dump());
   ASSERT_EQ(again.status, 200) << again.body;
   EXPECT_EQ(json::parse(again.body).at("duplicates"), 1);
   EXPECT_EQ(cluster.job(job_id).at("samples_stored"), 1);
@@ -340,8 +362,8 @@ TEST(Service, FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob) {
   cluster.start_server({"--lease-seconds", "3"});
   const std::string job_id =
       cluster.submit(tiny_sweep("freeze a worker", {0.364}, 1, 3000.0)).at("job_ids").at(0);
-  ChildProcess& frozen =
-      cluster.start_worker("frozen", flags({"--once", "--checkpoint-interval", "0.3"}, kFastUploads));
+  ChildProcess& frozen = cluster.start_worker(
+      "frozen", flags({"--once", "--checkpoint-interval", "0.3"}, kFastUploads));
   ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("checkpoint").is_object(); }, 60.0))
       << cluster.log_tail(frozen);
   frozen.signal(SIGSTOP);
@@ -371,12 +393,15 @@ TEST(Service, ProjectionsRebuiltFromTheEventsEqualTheLiveOnes) {
       cluster.start_worker("released", flags({"--checkpoint-interval", "0.3"}, kFastUploads));
   ChildProcess& killed =
       cluster.start_worker("killed", flags({"--checkpoint-interval", "0.3"}, kFastUploads));
-  ASSERT_TRUE(wait_until([&] {
-    const auto jobs = cluster.jobs();
-    return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
-      return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
-    });
-  }, 60.0)) << cluster.log_tail(released) << cluster.log_tail(killed);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto jobs = cluster.jobs();
+        return std::all_of(jobs.begin(), jobs.end(), [](const json& job) {
+          return job.at("state") == "running" && job.at("samples_stored").get<int>() >= 5;
+        });
+      },
+      60.0))
+      << cluster.log_tail(released) << cluster.log_tail(killed);
   released.signal(SIGTERM);
   killed.signal(SIGKILL);
   EXPECT_EQ(released.wait(30.0), 0) << cluster.log_tail(released);
@@ -391,8 +416,9 @@ TEST(Service, ProjectionsRebuiltFromTheEventsEqualTheLiveOnes) {
   const std::string live = cluster.dump_tables(cluster.db(), kProjectionTables);
   ASSERT_NE(live.find("lease_expired"), std::string::npos);
   ASSERT_NE(live.find("lease_released"), std::string::npos);
-  ChildProcess rebuild({binary("shearflow-server"), "--db", cluster.db().string(), "--rebuild-projections"},
-                       {}, cluster.work() / "rebuild.log");
+  ChildProcess rebuild(
+      {binary("shearflow-server"), "--db", cluster.db().string(), "--rebuild-projections"}, {},
+      cluster.work() / "rebuild.log");
   ASSERT_EQ(rebuild.wait(60.0), 0) << rebuild.log();
   const std::string rebuilt = cluster.dump_tables(cluster.db(), kProjectionTables);
   EXPECT_TRUE(live == rebuilt) << "projections differ after the rebuild; see " << cluster.work();

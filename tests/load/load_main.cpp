@@ -41,10 +41,10 @@ struct Options {
   std::string server_binary;
   int workers = 200;
   double seconds = 20.0;
-  int points = 100;          // grid points; jobs = points x seeds
+  int points = 100;  // grid points; jobs = points x seeds
   int seeds = 20;
   int samples_per_job = 20;
-  int batch = 5;             // samples per upload
+  int batch = 5;  // samples per upload
   double lease_seconds = 60.0;
 };
 
@@ -68,14 +68,22 @@ Options parse(int argc, char** argv) {
     if (i + 1 >= argc) usage(flag + " needs a value");
     const std::string value = argv[++i];
     try {
-      if (flag == "--workers") options.workers = std::stoi(value);
-      else if (flag == "--seconds") options.seconds = std::stod(value);
-      else if (flag == "--points") options.points = std::stoi(value);
-      else if (flag == "--seeds") options.seeds = std::stoi(value);
-      else if (flag == "--samples-per-job") options.samples_per_job = std::stoi(value);
-      else if (flag == "--batch") options.batch = std::stoi(value);
-      else if (flag == "--server-binary") options.server_binary = value;
-      else usage("unknown flag " + flag);
+      if (flag == "--workers")
+        options.workers = std::stoi(value);
+      else if (flag == "--seconds")
+        options.seconds = std::stod(value);
+      else if (flag == "--points")
+        options.points = std::stoi(value);
+      else if (flag == "--seeds")
+        options.seeds = std::stoi(value);
+      else if (flag == "--samples-per-job")
+        options.samples_per_job = std::stoi(value);
+      else if (flag == "--batch")
+        options.batch = std::stoi(value);
+      else if (flag == "--server-binary")
+        options.server_binary = value;
+      else
+        usage("unknown flag " + flag);
     } catch (const std::logic_error&) {
       usage(flag + " = '" + value + "' is not a number");
     }
@@ -104,10 +112,10 @@ double percentile(std::vector<double>& values, double fraction) {
 // What all simulated workers share: who holds which job, and what was acknowledged.
 struct Ledger {
   std::mutex mutex;
-  std::map<std::string, int> holder;             // job -> worker, while leased
+  std::map<std::string, int> holder;                  // job -> worker, while leased
   std::map<std::string, std::uint64_t> acknowledged;  // job -> samples acknowledged
   std::uint64_t double_leases = 0;
-  std::uint64_t unexpected = 0;                  // 4xx answers that should not happen
+  std::uint64_t unexpected = 0;  // 4xx answers that should not happen
   std::string first_unexpected;
   std::string first_server_error;
   std::string first_transport_error;
@@ -133,14 +141,19 @@ class SimulatedWorker {
  public:
   SimulatedWorker(int id, const std::string& url, const Options& options, Ledger& ledger,
                   Clock::time_point deadline)
-      : id_(id), client_(url, kWorkerToken), options_(options), ledger_(ledger), deadline_(deadline) {
+      : id_(id),
+        client_(url, kWorkerToken),
+        options_(options),
+        ledger_(ledger),
+        deadline_(deadline) {
     client_.set_timeouts(5.0, 30.0);
   }
 
   void run() {
     while (Clock::now() < deadline_) {
       const auto reply = timed("lease", [&] {
-        return client_.post_json("/api/v1/leases", json{{"worker", "load:" + std::to_string(id_)}}.dump());
+        return client_.post_json("/api/v1/leases",
+                                 json{{"worker", "load:" + std::to_string(id_)}}.dump());
       });
       if (!reply) continue;
       if (reply->status == 204) {
@@ -173,7 +186,8 @@ class SimulatedWorker {
         ++latencies[route].failures;
         std::lock_guard lock(ledger_.mutex);
         if (ledger_.first_server_error.empty()) {
-          ledger_.first_server_error = route + ": " + std::to_string(response.status) + " " + response.body.substr(0, 300);
+          ledger_.first_server_error =
+              route + ": " + std::to_string(response.status) + " " + response.body.substr(0, 300);
         }
         return std::nullopt;
       }
@@ -192,12 +206,13 @@ class SimulatedWorker {
   void unexpected(const std::string& what, const HttpResponse& response) {
     std::lock_guard lock(ledger_.mutex);
     if (ledger_.unexpected++ == 0) {
-      ledger_.first_unexpected = what + ": " + std::to_string(response.status) + " " + response.body.substr(0, 300);
+      ledger_.first_unexpected =
+          what + ": " + std::to_string(response.status) + " " + response.body.substr(0, 300);
     }
   }
 
-  void work_on(const std::string& job_id, std::uint64_t attempt, const shearflow::ExperimentSpec& spec,
-               std::uint64_t stored) {
+  void work_on(const std::string& job_id, std::uint64_t attempt,
+               const shearflow::ExperimentSpec& spec, std::uint64_t stored) {
     {
       std::lock_guard lock(ledger_.mutex);
       if (!ledger_.holder.emplace(job_id, id_).second) ++ledger_.double_leases;
@@ -213,20 +228,25 @@ class SimulatedWorker {
           std::lock_guard lock(ledger_.mutex);
           ledger_.holder.erase(job_id);
         }
-        timed("release", [&] { return client_.post_json(path + "/release", json{{"attempt", attempt}}.dump()); });
+        timed("release", [&] {
+          return client_.post_json(path + "/release", json{{"attempt", attempt}}.dump());
+        });
         released = true;
         break;
       }
       const std::uint64_t step = next * spec.steps_per_sample();
       timed("heartbeat", [&] {
-        return client_.post_json(path + "/heartbeat",
-                                 json{{"attempt", attempt}, {"step", step}, {"time", step * spec.dt}}.dump());
+        return client_.post_json(
+            path + "/heartbeat",
+            json{{"attempt", attempt}, {"step", step}, {"time", step * spec.dt}}.dump());
       });
       json samples = json::array();
       const std::uint64_t end = std::min<std::uint64_t>(expected, next + options_.batch);
-      for (std::uint64_t index = next; index < end; ++index) samples.push_back(made_up_sample(spec, index));
+      for (std::uint64_t index = next; index < end; ++index)
+        samples.push_back(made_up_sample(spec, index));
       const std::string body = json{{"attempt", attempt}, {"samples", samples}}.dump();
-      const auto reply = timed("samples", [&] { return client_.post_json(path + "/samples", body); });
+      const auto reply =
+          timed("samples", [&] { return client_.post_json(path + "/samples", body); });
       if (!reply) continue;  // retried: the upload is idempotent
       if (reply->status != 200) {
         unexpected("samples", *reply);
@@ -270,7 +290,8 @@ int main(int argc, char** argv) {
   const std::string url = "http://127.0.0.1:" + std::to_string(port);
   shearflow::testing::ChildProcess server(
       {options.server_binary, "--db", (work / "load.db").string(), "--listen",
-       "127.0.0.1:" + std::to_string(port), "--lease-seconds", std::to_string(options.lease_seconds)},
+       "127.0.0.1:" + std::to_string(port), "--lease-seconds",
+       std::to_string(options.lease_seconds)},
       {{"SHEARFLOW_ADMIN_TOKEN", kAdminToken}, {"SHEARFLOW_WORKER_TOKEN", kWorkerToken}},
       work / "server.log");
   HttpClient admin(url, kAdminToken);
@@ -291,20 +312,26 @@ int main(int argc, char** argv) {
   json grid_u = json::array();
   for (int p = 0; p < options.points; ++p) grid_u.push_back(0.001 * (p + 1));
   const json sweep = {{"name", "load"},
-                      {"base", {{"phi", 0.9}, {"L_y", 12.0}, {"aspect", 1.0},
-                                {"t_end", 1.0 * options.samples_per_job}, {"sample_interval", 1.0}}},
+                      {"base",
+                       {{"phi", 0.9},
+                        {"L_y", 12.0},
+                        {"aspect", 1.0},
+                        {"t_end", 1.0 * options.samples_per_job},
+                        {"sample_interval", 1.0}}},
                       {"grid", {{"u", grid_u}}},
                       {"seeds", options.seeds}};
   const auto submitted = admin.post_json("/api/v1/sweeps", sweep.dump());
   if (submitted.status != 201) {
-    std::fprintf(stderr, "shearflow-load: submit failed: %d %s\n", submitted.status, submitted.body.c_str());
+    std::fprintf(stderr, "shearflow-load: submit failed: %d %s\n", submitted.status,
+                 submitted.body.c_str());
     return 1;
   }
   const std::size_t jobs = json::parse(submitted.body).at("jobs").get<std::size_t>();
 
   Ledger ledger;
   const auto start = Clock::now();
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.seconds));
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(options.seconds));
   std::vector<std::unique_ptr<SimulatedWorker>> workers;
   for (int i = 0; i < options.workers; ++i) {
     workers.push_back(std::make_unique<SimulatedWorker>(i, url, options, ledger, deadline));
@@ -320,7 +347,8 @@ int main(int argc, char** argv) {
     acknowledged += count;
     ++jobs_touched;
     const auto reply = admin.get("/api/v1/jobs/" + job_id);
-    const std::uint64_t stored = reply.status == 200 ? json::parse(reply.body).at("samples_stored").get<std::uint64_t>() : 0;
+    const std::uint64_t stored =
+        reply.status == 200 ? json::parse(reply.body).at("samples_stored").get<std::uint64_t>() : 0;
     if (stored < count) lost += count - stored;
   }
   const json status = json::parse(admin.get("/api/v1/status").body);
@@ -339,35 +367,43 @@ int main(int argc, char** argv) {
   }
   std::printf("shearflow-load: %d workers, %.1f s, %zu jobs of %d samples (batches of %d)\n",
               options.workers, elapsed, jobs, options.samples_per_job, options.batch);
-  std::printf("%-10s %9s %9s %9s %9s %9s %9s\n", "route", "answered", "p50 ms", "p99 ms", "max ms", "5xx",
-              "no answer");
+  std::printf("%-10s %9s %9s %9s %9s %9s %9s\n", "route", "answered", "p50 ms", "p99 ms", "max ms",
+              "5xx", "no answer");
   std::vector<double> all;
   for (auto& [route, latency] : merged) {
     all.insert(all.end(), latency.ms.begin(), latency.ms.end());
-    const double max = latency.ms.empty() ? 0.0 : *std::max_element(latency.ms.begin(), latency.ms.end());
+    const double max =
+        latency.ms.empty() ? 0.0 : *std::max_element(latency.ms.begin(), latency.ms.end());
     std::printf("%-10s %9zu %9.2f %9.2f %9.2f %9llu %9llu\n", route.c_str(), latency.ms.size(),
                 percentile(latency.ms, 0.5), percentile(latency.ms, 0.99), max,
                 static_cast<unsigned long long>(latency.failures),
                 static_cast<unsigned long long>(latency.transport_errors));
   }
-  std::printf("%-10s %9zu %9.2f %9.2f\n", "all", all.size(), percentile(all, 0.5), percentile(all, 0.99));
+  std::printf("%-10s %9zu %9.2f %9.2f\n", "all", all.size(), percentile(all, 0.5),
+              percentile(all, 0.99));
   std::printf("throughput: %.0f requests/s, %.0f samples/s acknowledged, %llu jobs completed\n",
               static_cast<double>(requests) / elapsed, static_cast<double>(acknowledged) / elapsed,
               static_cast<unsigned long long>(completed));
-  std::printf("checks: jobs leased twice at once = %llu, acknowledged samples lost = %llu of %llu "
-              "(%llu jobs), unexpected 4xx = %llu\n",
-              static_cast<unsigned long long>(ledger.double_leases), static_cast<unsigned long long>(lost),
-              static_cast<unsigned long long>(acknowledged), static_cast<unsigned long long>(jobs_touched),
-              static_cast<unsigned long long>(ledger.unexpected));
-  if (!ledger.first_unexpected.empty()) std::printf("first unexpected answer: %s\n", ledger.first_unexpected.c_str());
-  if (!ledger.first_server_error.empty()) std::printf("first 5xx: %s\n", ledger.first_server_error.c_str());
+  std::printf(
+      "checks: jobs leased twice at once = %llu, acknowledged samples lost = %llu of %llu "
+      "(%llu jobs), unexpected 4xx = %llu\n",
+      static_cast<unsigned long long>(ledger.double_leases), static_cast<unsigned long long>(lost),
+      static_cast<unsigned long long>(acknowledged), static_cast<unsigned long long>(jobs_touched),
+      static_cast<unsigned long long>(ledger.unexpected));
+  if (!ledger.first_unexpected.empty())
+    std::printf("first unexpected answer: %s\n", ledger.first_unexpected.c_str());
+  if (!ledger.first_server_error.empty())
+    std::printf("first 5xx: %s\n", ledger.first_server_error.c_str());
   if (!ledger.first_transport_error.empty()) {
-    std::printf("first request without an answer (retried): %s\n", ledger.first_transport_error.c_str());
+    std::printf("first request without an answer (retried): %s\n",
+                ledger.first_transport_error.c_str());
   }
   server.signal(SIGTERM);
   server.wait(30.0);
   const bool ok = ledger.double_leases == 0 && lost == 0 && ledger.unexpected == 0;
-  if (ok) fs::remove_all(work);
-  else std::printf("kept %s for inspection\n", work.c_str());
+  if (ok)
+    fs::remove_all(work);
+  else
+    std::printf("kept %s for inspection\n", work.c_str());
   return ok ? 0 : 1;
 }

@@ -188,9 +188,13 @@ TEST_F(AggregateTest, RebuildEqualsLiveAndLiveCountsSeedsPerIndex) {
     EXPECT_FALSE(point["spec"].contains("seed"));
     EXPECT_FALSE(point["spec"].contains("t_end"));
   }
-  const json profiles = get("curves/profiles", {{"phi", "0.85"}, {"L_y", "8"}, {"aspect", "1"},
-                                                {"bin_height", "2"}, {"sample_interval", "1"},
-                                                {"u", "0.2"}, {"times", "1000"}});
+  const json profiles = get("curves/profiles", {{"phi", "0.85"},
+                                                {"L_y", "8"},
+                                                {"aspect", "1"},
+                                                {"bin_height", "2"},
+                                                {"sample_interval", "1"},
+                                                {"u", "0.2"},
+                                                {"times", "1000"}});
   EXPECT_DOUBLE_EQ(profiles["curves"][0]["time"].get<double>(), 39.5);  // nearest stored
   EXPECT_TRUE(profiles["in_progress"].get<bool>());
 }
@@ -587,9 +591,10 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
                                                   {"sample_interval", "1"},
                                                   {"format", "csv"}});
   EXPECT_EQ(csv.content_type, "text/csv");
-  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
-            "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-            "noise_floor,resolved,reference_drift,unresolved_reason,t_end_needed");
+  EXPECT_EQ(
+      csv.body.substr(0, csv.body.find('\n')),
+      "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
+      "noise_floor,resolved,reference_drift,unresolved_reason,t_end_needed");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   // The nonlinearity curves: every CSV column is a key of the JSON series, same word.
   const QueryParams curves = {{"phi", "0.85"},

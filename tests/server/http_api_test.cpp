@@ -1,3 +1,5 @@
+#include "http_api.hpp"
+
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -5,7 +7,6 @@
 #include <string>
 #include <thread>
 
-#include "http_api.hpp"
 #include "progress_meter.hpp"
 #include "raw_http_client.hpp"
 #include "server_test_support.hpp"
@@ -121,7 +122,8 @@ TEST_F(HttpApiTest, LeaseUploadCompleteAndStaleAttempt409) {
   EXPECT_TRUE(lease.json_body()["checkpoint"].is_null());
   const std::string base = "/api/v1/jobs/" + job;
 
-  const HttpReply beat = worker("POST", base + "/heartbeat", {{"attempt", 1}, {"step", 25}, {"time", 0.25}});
+  const HttpReply beat =
+      worker("POST", base + "/heartbeat", {{"attempt", 1}, {"step", 25}, {"time", 0.25}});
   EXPECT_EQ(beat.status, 200) << beat.body;
   const json samples = {{"attempt", 1}, {"samples", testing::fake_samples(0, 4)}};
   EXPECT_EQ(worker("POST", base + "/samples", samples).json_body()["stored"], 4);
@@ -148,9 +150,8 @@ TEST_F(HttpApiTest, LeaseUploadCompleteAndStaleAttempt409) {
 TEST_F(HttpApiTest, CheckpointUploadIsValidated) {
   admin("POST", "/api/v1/sweeps", testing::small_sweep());
   const std::string job = worker("POST", "/api/v1/leases", {{"worker", "w"}}).json_body()["job_id"];
-  const HttpReply garbage =
-      http(port, "PUT", "/api/v1/jobs/" + job + "/checkpoint?attempt=1", "not a checkpoint",
-           "worker-secret");
+  const HttpReply garbage = http(port, "PUT", "/api/v1/jobs/" + job + "/checkpoint?attempt=1",
+                                 "not a checkpoint", "worker-secret");
   expect_error_shape(garbage, 422, "bad_checkpoint");
   expect_error_shape(http(port, "PUT", "/api/v1/jobs/" + job + "/checkpoint", "x", "worker-secret"),
                      400, "bad_request");

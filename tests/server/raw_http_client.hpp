@@ -63,6 +63,8 @@ inline RawHttpReply raw_http(int port, const std::string& method, const std::str
   return reply;
 }
 
-inline std::string bearer(const std::string& token) { return "Bearer " + token; }
+inline std::string bearer(const std::string& token) {
+  return "Bearer " + token;
+}
 
 }  // namespace shearflow::testing

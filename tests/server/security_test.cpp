@@ -85,7 +85,8 @@ TEST_F(Boundary, AWorkerTokenCannotSubmitOrCancelAndAnAdminTokenCannotLease) {
   const std::string sweep = store->sweeps().front().id;
   expect_refusal(as(kWorker, "POST", "/api/v1/sweeps", testing::small_sweep("other").dump()), 403,
                  "forbidden", "admin");
-  expect_refusal(as(kWorker, "POST", "/api/v1/sweeps/" + sweep + "/cancel", "{}"), 403, "forbidden");
+  expect_refusal(as(kWorker, "POST", "/api/v1/sweeps/" + sweep + "/cancel", "{}"), 403,
+                 "forbidden");
   expect_refusal(as(kWorker, "POST", "/api/v1/jobs/" + job + "/cancel", "{}"), 403, "forbidden");
   expect_refusal(as(kAdmin, "POST", "/api/v1/leases", R"({"worker":"w"})"), 403, "forbidden",
                  "worker");
@@ -108,10 +109,10 @@ TEST_F(Boundary, AMissingMalformedOrWrongTokenIs401) {
   // The scheme is case-insensitive (RFC 7235), the token is not.
   EXPECT_EQ(raw_http(port, "POST", "/api/v1/sweeps", body, std::string("bearer ") + kAdmin).status,
             201);
-  EXPECT_EQ(raw_http(port, "POST", "/api/v1/leases", R"({"worker":"w"})",
-                     "Bearer WORKER-SECRET-4567")
-                .status,
-            401);
+  EXPECT_EQ(
+      raw_http(port, "POST", "/api/v1/leases", R"({"worker":"w"})", "Bearer WORKER-SECRET-4567")
+          .status,
+      401);
 }
 
 TEST_F(Boundary, RefusalsNeverEchoATokenBack) {
@@ -302,9 +303,13 @@ TEST_F(Uploads, ANonFiniteValueIsRefusedAndNothingIsStored) {
 
 TEST(UploadChecks, ANonFiniteValueInASampleIsRefusedNamingIt) {
   // What a client could send were the JSON parser lenient: the check stands behind it.
-  const ExperimentSpec spec = spec_from_json(
-      json{{"phi", 0.85}, {"L_y", 8.0}, {"aspect", 1.0}, {"bin_height", 2.0}, {"t_end", 1.0},
-           {"sample_interval", 0.25}, {"seed", 1}});
+  const ExperimentSpec spec = spec_from_json(json{{"phi", 0.85},
+                                                  {"L_y", 8.0},
+                                                  {"aspect", 1.0},
+                                                  {"bin_height", 2.0},
+                                                  {"t_end", 1.0},
+                                                  {"sample_interval", 0.25},
+                                                  {"seed", 1}});
   Sample sample = sample_from_json(testing::fake_sample(0));
   EXPECT_NO_THROW(check_sample_fits_job(sample, spec, 0));
   sample.dvy2[2] = std::nan("");

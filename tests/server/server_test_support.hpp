@@ -1,10 +1,11 @@
 #pragma once
 
+#include <unistd.h>
+
 #include <atomic>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "json/spec_json.hpp"
 #include "sample.hpp"

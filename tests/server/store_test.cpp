@@ -1,3 +1,5 @@
+#include "store.hpp"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -8,7 +10,6 @@
 #include "server_test_support.hpp"
 #include "simulation.hpp"
 #include "sqlite_db.hpp"
-#include "store.hpp"
 #include "store_errors.hpp"
 
 namespace shearflow {
@@ -24,7 +25,8 @@ class StoreTest : public ::testing::Test {
   void SetUp() override { open(); }
   void open(int max_attempts = 3) {
     store.reset();
-    store = std::make_unique<Store>(file.path(), StoreOptions{30.0, max_attempts}, clock.function());
+    store =
+        std::make_unique<Store>(file.path(), StoreOptions{30.0, max_attempts}, clock.function());
   }
   std::int64_t event_count() { return store->counters().events; }
 

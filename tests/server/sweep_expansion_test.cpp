@@ -1,3 +1,5 @@
+#include "sweep_expansion.hpp"
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -7,7 +9,6 @@
 #include "json/spec_json.hpp"
 #include "server_test_support.hpp"
 #include "sha256.hpp"
-#include "sweep_expansion.hpp"
 
 namespace shearflow {
 namespace {
@@ -29,9 +30,9 @@ TEST(Sha256, MatchesTheFipsTestVectors) {
             "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(sha256_hex(std::string_view("abc")),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(sha256_hex(std::string_view(
-                "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq")),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(
+      sha256_hex(std::string_view("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq")),
+      "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
   EXPECT_EQ(sha256_hex(std::string(1000000, 'a')),
             "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
@@ -95,7 +96,8 @@ TEST(SweepExpansion, ALaterTEndIsTheSameJobAndGridPointsOfOneTrajectoryKeepTheLo
   sweep["base"]["t_end"] = 2 * sweep["base"]["t_end"].get<double>();
   const ExpandedSweep longer = expand_sweep(sweep);
   ASSERT_EQ(first.jobs.size(), longer.jobs.size());
-  for (std::size_t i = 0; i < first.jobs.size(); ++i) EXPECT_EQ(first.jobs[i].id, longer.jobs[i].id);
+  for (std::size_t i = 0; i < first.jobs.size(); ++i)
+    EXPECT_EQ(first.jobs[i].id, longer.jobs[i].id);
 
   sweep["grid"]["t_end"] = json::array({100.0, 300.0, 200.0});
   const ExpandedSweep gridded = expand_sweep(sweep);
@@ -106,11 +108,12 @@ TEST(SweepExpansion, ALaterTEndIsTheSameJobAndGridPointsOfOneTrajectoryKeepTheLo
 TEST(SweepExpansion, TheSameSweepGivesTheSameIds) {
   const ExpandedSweep first = expand_sweep(testing::small_sweep());
   json reordered = testing::small_sweep();
-  reordered["base"]["u"] = 0.0;  // overridden by the grid
+  reordered["base"]["u"] = 0.0;       // overridden by the grid
   reordered["base"]["b_n"] = 0.0375;  // the default, spelled out
   const ExpandedSweep second = expand_sweep(reordered);
   ASSERT_EQ(first.jobs.size(), second.jobs.size());
-  for (std::size_t i = 0; i < first.jobs.size(); ++i) EXPECT_EQ(first.jobs[i].id, second.jobs[i].id);
+  for (std::size_t i = 0; i < first.jobs.size(); ++i)
+    EXPECT_EQ(first.jobs[i].id, second.jobs[i].id);
 }
 
 TEST(SweepExpansion, FloatsThatPrintAlikeNameOneJob) {
