@@ -218,7 +218,7 @@ int retry_command(int argc, char** argv) {
   const char* token = std::getenv("SHEARFLOW_ADMIN_TOKEN");
   if (!token || !*token)
     std::fprintf(stderr, "shearflow retry: warning: SHEARFLOW_ADMIN_TOKEN is not set\n");
-  HttpClient client(options.server_url, token ? token : "");
+  HttpClient client(options.server_url, token ? token : "", options.ca_cert_file);
   const json answer = expect_json(client.post_json("/api/v1/jobs/retry", request.dump()), "retry");
   if (options.raw_json) {
     std::printf("%s\n", answer.dump(2).c_str());

@@ -25,6 +25,7 @@ using nlohmann::json;
 
 struct SlurmOptions {
   std::string server_url;
+  std::string ca_cert_file;  // --ca-cert: PEM CAs trusted for https:// ("": the system's)
   int max_tasks = 100;
   int time_limit_minutes = 24 * 60;  // the script's own --time
   std::string script = "scripts/slurm-workers.sbatch";
@@ -47,7 +48,7 @@ int positive_integer(const std::string& flag, const std::string& text) {
 void print_slurm_usage() {
   std::fprintf(stderr,
                "usage: shearflow slurm --server URL [--max-tasks N] [--time-limit MINUTES]\n"
-               "                       [--script PATH] [--submit]\n"
+               "                       [--script PATH] [--ca-cert FILE] [--submit]\n"
                "Prints the sbatch line for a job array of workers: one task a queued or\n"
                "running job, at most --max-tasks (default 100), each with --time-limit\n"
                "minutes (default 1440) and SIGUSR1 early enough to checkpoint. --submit runs\n"
@@ -70,6 +71,8 @@ SlurmOptions parse_slurm_options(int argc, char** argv) {
       options.time_limit_minutes = positive_integer(flag, value());
     } else if (flag == "--script") {
       options.script = value();
+    } else if (flag == "--ca-cert") {
+      options.ca_cert_file = value();
     } else if (flag == "--submit") {
       options.submit = true;
     } else if (flag == "--help" || flag == "-h") {
@@ -90,8 +93,8 @@ SlurmOptions parse_slurm_options(int argc, char** argv) {
 
 // Jobs that want a worker now: queued ones and running ones (a running job's task
 // may leave at its limit and the job then needs another).
-long long jobs_wanting_workers(const std::string& server_url) {
-  worker::HttpClient client(server_url);
+long long jobs_wanting_workers(const SlurmOptions& options) {
+  worker::HttpClient client(options.server_url, "", options.ca_cert_file);
   const worker::HttpResponse response = client.get("/api/v1/status");
   if (!response.ok()) {
     throw std::runtime_error("status: server answered " + std::to_string(response.status));
@@ -160,7 +163,7 @@ std::vector<std::string> sbatch_line(int array_tasks, int time_limit_minutes,
 
 int slurm_command(int argc, char** argv) {
   const SlurmOptions options = parse_slurm_options(argc, argv);
-  const long long wanting = jobs_wanting_workers(options.server_url);
+  const long long wanting = jobs_wanting_workers(options);
   if (wanting == 0) {
     std::fprintf(stderr, "shearflow slurm: %s has no queued or running job; nothing to start\n",
                  options.server_url.c_str());
