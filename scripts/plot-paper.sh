@@ -68,7 +68,7 @@ if fetch tl "/api/v1/tables/tl?phi=0.9&$POINT"; then
   read -r A beta u_l t_s <<< "$fit"
   if [ -n "${beta:-}" ] && [ -n "${t_s:-}" ] && [ "$t_s" != "" ]; then
     r=$(col "$OUT/data/tl.csv" resolved)
-    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; valid(c) = strlen(strcol(c)) > 0; g(x) = f(x) * (x / x0)**(0.5 - $beta); x0 = 0.3; plot '$OUT/data/tl.csv' using (\$1 - $u_l):(strcol($r) eq 'true' ? (\$4 - \$6) / \$6 : NaN):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 7 ps 1.5 title 't_l(u), in the fit', '' using (\$1 - $u_l):(strcol($r) eq 'true' ? NaN : (\$4 - \$6) / \$6):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 6 ps 1.5 title 'unresolved (left out)', f(x) with lines title sprintf('fit, slope %.2f', $beta), g(x) with lines dt 2 lc 'black' title 'slope 0.5 (paper)'"
+    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; g(x) = f(x) * (x / x0)**(0.5 - $beta); x0 = 0.3; plot '$OUT/data/tl.csv' using (\$1 - $u_l):(strcol($r) eq 'true' ? (\$4 - \$6) / \$6 : NaN):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 7 ps 1.5 title 't_l(u), in the fit', '' using (\$1 - $u_l):(strcol($r) eq 'true' ? NaN : (\$4 - \$6) / \$6):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 6 ps 1.5 title 'unresolved (left out)', f(x) with lines title sprintf('fit, slope %.2f', $beta), g(x) with lines dt 2 lc 'black' title 'slope 0.5 (paper)'"
   fi
 fi
 
