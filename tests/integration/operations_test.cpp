@@ -49,7 +49,8 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
   // each of those attempts stored a new checkpoint or new samples.
   const std::vector<std::string> server_flags = {"--lease-seconds", "1"};
   cluster.start_server(server_flags);
-  const json submitted = cluster.submit(tiny_sweep("preempted", {0.364, 0.727}, 1, 24000.0));
+  // Long enough that, even on an idle machine, each job is killed more often than --max-attempts.
+  const json submitted = cluster.submit(tiny_sweep("preempted", {0.364, 0.727}, 1, 96000.0));
   const auto worker_flags = joined({"--checkpoint-interval", "0.3"}, kFastUploads);
 
   constexpr int kMaxKills = 60;
