@@ -82,6 +82,31 @@ void write_job_strain(SqliteDatabase& db, const std::string& job_id, const Point
       .run();
 }
 
+// One job's sums over its steady state, time >= t_end / 2 (job_steady_sums, schema/0003).
+struct JobSteadySums {
+  std::optional<std::vector<double>> sums;
+  std::int64_t samples = 0;
+  std::size_t bins = 0;
+
+  void add(const Sample& sample, const std::vector<double>& values) {
+    if (!sums) {
+      sums.emplace(values.size(), 0.0);
+      bins = sample.v_x.size();
+    }
+    add_into(*sums, values, "job_steady_sums.sums");
+    ++samples;
+  }
+  void write(SqliteDatabase& db, const std::string& job_id, const std::string& point_key) const {
+    if (!sums) return;
+    db.prepare(
+          "INSERT OR REPLACE INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
+          "VALUES (?, ?, ?, ?, ?)")
+        .bind_all(job_id, point_key, samples, static_cast<std::int64_t>(bins))
+        .bind_blob(5, to_blob(*sums))
+        .run();
+  }
+};
+
 }  // namespace
 
 void job_strain_from_row(SqliteStatement& row, int first, analysis::YieldRun& run) {
@@ -289,16 +314,14 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
       "INSERT INTO job_currents (job_id, sample_index, time, current, shear_modulus) "
       "VALUES (?, ?, ?, ?, ?)");
 
-  std::optional<std::vector<double>> steady;
-  std::int64_t steady_samples = 0;
-  std::size_t steady_bins = 0;
+  JobSteadySums steady;
   {
     auto row = db.prepare("SELECT samples, bins, sums FROM job_steady_sums WHERE job_id = ?");
     row.bind_all(job_id);
     if (row.step()) {
-      steady_samples = row.column_int(0);
-      steady_bins = static_cast<std::size_t>(row.column_int(1));
-      steady = padded_to_layout(from_blob(row.column_blob(2)), steady_bins);
+      steady.samples = row.column_int(0);
+      steady.bins = static_cast<std::size_t>(row.column_int(1));
+      steady.sums = padded_to_layout(from_blob(row.column_blob(2)), steady.bins);
     }
   }
 
@@ -309,21 +332,13 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
     const Sample sample = sample_from_json(sample_json);
     if (strain) strain->add(sample.time, sample.strain);
     const std::vector<double> values = aggregate_values(sample);
-    const std::size_t bins = sample.v_x.size();
     const auto index = static_cast<std::int64_t>(sample.index);
 
     claim_seed_sample.bind_all(job.point_key, job.seed, index).run();
     claim_seed_sample.reset();
     if (db.changes() > 0)
       point_sums.add(job, sample, values);  // else another job of the seed has it
-    if (sample.time >= 0.5 * job.t_end) {
-      if (!steady) {
-        steady.emplace(values.size(), 0.0);
-        steady_bins = bins;
-      }
-      add_into(*steady, values, "job_steady_sums.sums");
-      ++steady_samples;
-    }
+    if (sample.time >= 0.5 * job.t_end) steady.add(sample, values);
 
     if (job.shear_wave) {
       write_current.bind_all(job_id, index, sample.time);
@@ -334,14 +349,7 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
   }
 
   if (strain) write_job_strain(db, job_id, job, *strain);
-  if (steady) {
-    db.prepare(
-          "INSERT OR REPLACE INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
-          "VALUES (?, ?, ?, ?, ?)")
-        .bind_all(job_id, job.point_key, steady_samples, static_cast<std::int64_t>(steady_bins))
-        .bind_blob(5, to_blob(*steady))
-        .run();
-  }
+  steady.write(db, job_id, job.point_key);
 }
 
 void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& event) {
@@ -357,29 +365,14 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
 
   auto rows = db.prepare("SELECT data FROM samples WHERE job_id = ? ORDER BY sample_index");
   rows.bind_all(job_id);
-  std::optional<std::vector<double>> steady;
-  std::int64_t steady_samples = 0;
-  std::size_t steady_bins = 0;
+  JobSteadySums steady;
   while (rows.step()) {
     const Sample sample = sample_from_json(json::parse(rows.column_text(0)));
     if (strain) strain->add(sample.time, sample.strain);
-    if (sample.time < 0.5 * t_end) continue;
-    const std::vector<double> values = aggregate_values(sample);
-    if (!steady) {
-      steady.emplace(values.size(), 0.0);
-      steady_bins = sample.v_x.size();
-    }
-    add_into(*steady, values, "job_steady_sums.sums");
-    ++steady_samples;
+    if (sample.time >= 0.5 * t_end) steady.add(sample, aggregate_values(sample));
   }
   if (strain && strain->samples > 0) write_job_strain(db, job_id, job, *strain);
-  if (!steady) return;
-  db.prepare(
-        "INSERT INTO job_steady_sums (job_id, point_key, samples, bins, sums) "
-        "VALUES (?, ?, ?, ?, ?)")
-      .bind_all(job_id, job.point_key, steady_samples, static_cast<std::int64_t>(steady_bins))
-      .bind_blob(5, to_blob(*steady))
-      .run();
+  steady.write(db, job_id, job.point_key);
 }
 
 }  // namespace shearflow
