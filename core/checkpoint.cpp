@@ -82,9 +82,11 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
     out.put(value);
   }
   out.put(static_cast<std::uint8_t>(spec.protocol));
+  out.put(spec.b_t);  // version 3
+  out.put(spec.bulk_temperature);
 }
 
-ExperimentSpec get_spec(ByteReader& in) {
+ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   ExperimentSpec spec;
   spec.phi = in.get<double>();
   spec.u = in.get<double>();
@@ -105,6 +107,10 @@ ExperimentSpec get_spec(ByteReader& in) {
   const auto protocol = in.get<std::uint8_t>();
   if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
   spec.protocol = static_cast<Protocol>(protocol);
+  if (version >= 3) {
+    spec.b_t = in.get<double>();
+    spec.bulk_temperature = in.get<double>();
+  }
   try {
     spec.validate();
   } catch (const std::invalid_argument& error) {
@@ -196,6 +202,8 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
                             &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
     payload.put_vector(*array);
   }
+  payload.put_vector(s.omega);  // version 3
+  payload.put_vector(s.torque);
 
   ByteWriter file;
   for (char c : kMagic) file.put(c);
@@ -212,7 +220,7 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
   const Payload payload = payload_of(bytes);
   ByteReader in(payload.bytes);
   SimulationState state;
-  state.spec = get_spec(in);
+  state.spec = get_spec(in, payload.version);
   state.step = in.get<std::uint64_t>();
   state.samples_done = in.get<std::uint64_t>();
   state.rng_state = in.get<std::array<std::uint64_t, 4>>();
@@ -256,13 +264,21 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
       sums.phase_sum_vy2 = sums.sum_vy2;
     }
   }
+  if (payload.version >= 3) {
+    s.omega = in.get_vector<double>();
+    s.torque = in.get_vector<double>();
+  } else {  // written before dynamic friction: b_t = 0, nothing rotates
+    s.omega.assign(s.x.size(), 0.0);
+    s.torque.assign(s.x.size(), 0.0);
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
   const int bins = state.spec.bin_count();
   bool consistent = n > 0 && s.y.size() == n && s.vx.size() == n && s.vy.size() == n &&
                     s.fx.size() == n && s.fy.size() == n && s.diameter.size() == n &&
-                    s.role.size() == n && state.x_ref.size() == n && state.y_ref.size() == n &&
+                    s.role.size() == n && s.omega.size() == n && s.torque.size() == n &&
+                    state.x_ref.size() == n && state.y_ref.size() == n &&
                     state.walls.rest_y.size() == n - s.count(ParticleRole::Bulk) &&
                     sums.count.size() == static_cast<std::size_t>(bins);
   for (const auto* array : {&sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
@@ -282,7 +298,7 @@ CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
   ByteReader in(payload.bytes);
   CheckpointInfo info;
   info.format_version = payload.version;
-  info.spec = get_spec(in);
+  info.spec = get_spec(in, payload.version);
   info.step = in.get<std::uint64_t>();
   info.samples_done = in.get<std::uint64_t>();
   info.time = static_cast<double>(info.step) * info.spec.dt;

@@ -26,13 +26,15 @@ struct SimulationState {
   double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
 };
 
-// Binary checkpoint, format version 2, little-endian host layout:
+// Binary checkpoint, format version 3, little-endian host layout:
 //   "SHFLCKPT" | u32 version | u32 reserved | u64 payload bytes | payload | u64 FNV-1a-64
 // of everything before it. The payload is the state, field by field. Version 2 appends
 // the per-phase sums of SampleSums (phase_count, phase_sum_theta, phase_sum_theta2,
 // phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy) to the payload of version 1; version 1 is still
-// read (see decode_checkpoint).
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+// read (see decode_checkpoint). Version 3 appends b_t and bulk_temperature to the spec
+// and the angular velocities and torques (omega, torque) to the end of the payload;
+// versions 1 and 2 read as b_t = 0, bulk_temperature = 0, omega = torque = 0.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);

@@ -173,11 +173,48 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
 
 void ForceCompute::compute(ParticleSystem& system, const NeighborList& list) const {
   loop<false>(system, list);
+  if (tangential_.b_t > 0.0) tangential_pass(system, list);
 }
 
 PairObservables ForceCompute::compute_observed(ParticleSystem& system,
                                                const NeighborList& list) const {
-  return loop<true>(system, list);
+  PairObservables observed = loop<true>(system, list);
+  if (tangential_.b_t > 0.0) observed.virial_xy_damping += tangential_pass(system, list);
+  return observed;
+}
+
+double ForceCompute::tangential_pass(ParticleSystem& system, const NeighborList& list) const {
+  std::fill(system.torque.begin(), system.torque.end(), 0.0);
+  double virial_xy = 0.0;
+  for (std::size_t p = 0; p < list.pair_count(); ++p) {
+    const int i = list.first[p];
+    const int j = list.second[p];
+    ContactGeometry contact;
+    contact.dx = system.x[i] - system.x[j] + list.shift_x[p];
+    contact.dy = system.y[i] - system.y[j] + list.shift_y[p];
+    contact.s = list.sigma[p];
+    const double r2 = contact.dx * contact.dx + contact.dy * contact.dy;
+    if (r2 >= contact.s * contact.s) continue;
+    contact.r = std::sqrt(r2);
+    contact.nx = contact.dx / contact.r;
+    contact.ny = contact.dy / contact.r;
+    const double radius_i = 0.5 * system.diameter[i];
+    const double radius_j = 0.5 * system.diameter[j];
+    const double v_t = TangentialDampedContact::tangential_velocity(
+        contact, system.vx[i] - system.vx[j], system.vy[i] - system.vy[j], radius_i,
+        system.omega[i], radius_j, system.omega[j]);
+    const double f_t = tangential_.force(v_t);
+    const double ftx = -f_t * contact.ny;  // f_t t, t = (-n_y, n_x)
+    const double fty = f_t * contact.nx;
+    system.fx[i] += ftx;
+    system.fy[i] += fty;
+    system.fx[j] -= ftx;
+    system.fy[j] -= fty;
+    system.torque[i] -= TangentialDampedContact::lever_arm(contact, radius_i) * f_t;
+    system.torque[j] -= TangentialDampedContact::lever_arm(contact, radius_j) * f_t;
+    virial_xy += contact.dx * fty;
+  }
+  return virial_xy;
 }
 
 double ForceCompute::potential_energy(const ParticleSystem& system,

@@ -17,10 +17,12 @@ struct PairObservables {
 };
 
 // Computes the pair forces of the contact law over a neighbour list, using Newton's
-// third law (each pair once). Overwrites fx, fy of every particle.
+// third law (each pair once). Overwrites fx, fy of every particle; with b_t > 0 (dynamic
+// friction) also the torques, from a separate tangential pass (the b_t = 0 path is the
+// normal loop alone, and leaves torque untouched).
 class ForceCompute {
  public:
-  explicit ForceCompute(double b_n) : law_{b_n} {}
+  explicit ForceCompute(double b_n, double b_t = 0.0) : law_{b_n}, tangential_{b_t} {}
 
   void compute(ParticleSystem& system, const NeighborList& list) const;
   PairObservables compute_observed(ParticleSystem& system, const NeighborList& list) const;
@@ -31,7 +33,12 @@ class ForceCompute {
   template <bool kObserve>
   PairObservables loop(ParticleSystem& system, const NeighborList& list) const;
 
+  // Adds the tangential damping forces and torques of every overlapping pair; returns
+  // sum r_ij,x F_t,ij,y over them (the virial of the tangential damping).
+  double tangential_pass(ParticleSystem& system, const NeighborList& list) const;
+
   HarmonicDampedContact law_;
+  TangentialDampedContact tangential_;
 };
 
 }  // namespace shearflow

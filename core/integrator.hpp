@@ -2,6 +2,7 @@
 
 #include <cstddef>
 
+#include "contact_law.hpp"
 #include "particle_system.hpp"
 
 namespace shearflow {
@@ -39,6 +40,17 @@ class VelocityVerlet {
     for (std::size_t i = 0; i < bulk; ++i) {
       vx[i] += half_dt * fx[i];
       vy[i] += half_dt * fy[i];
+    }
+  }
+
+  // Half kick of the angular velocities of the bulk disks by their torques (dynamic
+  // friction only), omega += dt/2 tau / I with I = sigma^2 / 8: called after first_half
+  // and after second_half, as LAMMPS' fix nve/sphere (disc) does. Disks carry no
+  // orientation: an isotropic disk's angle enters no force.
+  void rotation_half(ParticleSystem& system, std::size_t bulk) const {
+    const double half_dt = 0.5 * dt_;
+    for (std::size_t i = 0; i < bulk; ++i) {
+      system.omega[i] += half_dt * system.torque[i] / disk_moment_of_inertia(system.diameter[i]);
     }
   }
 

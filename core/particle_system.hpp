@@ -18,6 +18,9 @@ struct ParticleSystem {
   std::vector<double> x, y;
   std::vector<double> vx, vy;
   std::vector<double> fx, fy;
+  // Angular velocity and torque about z: zero, and untouched, without dynamic friction
+  // (b_t = 0); wall particles do not rotate (the planar walls translate).
+  std::vector<double> omega, torque;
   std::vector<double> diameter;
   std::vector<ParticleRole> role;
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bulk_thermostat.hpp"
 #include "checkpoint.hpp"
 #include "force_compute.hpp"
 #include "integrator.hpp"
@@ -49,6 +50,9 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
        number(b.sample_interval)},
       {"bin_height", a.bin_height != b.bin_height, number(a.bin_height), number(b.bin_height)},
       {"protocol", a.protocol != b.protocol, to_string(a.protocol), to_string(b.protocol)},
+      {"b_t", a.b_t != b.b_t, number(a.b_t), number(b.b_t)},
+      {"bulk_temperature", a.bulk_temperature != b.bulk_temperature, number(a.bulk_temperature),
+       number(b.bulk_temperature)},
   };
   for (const auto& field : fields) {
     if (field.differs) {
@@ -101,14 +105,23 @@ struct Simulation::Impl {
   SampleAccumulator accumulator;
   VelocityVerlet integrator;
   std::uint64_t stride;
+  bool rotating;  // dynamic friction: the disks' angular velocities are integrated
+  BulkThermostat thermostat;
+  bool thermostatted;  // bulk_temperature > 0
+  Rng rng;             // the thermostat's noise; its state is the checkpoint's rng_state
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
-        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n),
+        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n, state.spec.b_t),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
-        stride(observation_stride(state.spec)) {}
+        stride(observation_stride(state.spec)),
+        rotating(state.spec.b_t > 0.0),
+        thermostat(state.spec, walls.bulk_count()),
+        thermostatted(state.spec.bulk_temperature > 0.0) {
+    rng.set_state(state.rng_state);
+  }
 
   // One step: the integrator's kick and drift, the walls' motion, the forces at the
   // new positions (damping sees half-step bulk velocities), the final kick, and the
@@ -117,6 +130,7 @@ struct Simulation::Impl {
     ParticleSystem& s = state.system;
     const std::size_t bulk = walls.bulk_count();
     integrator.first_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
     const std::uint64_t next = state.step + 1;
     const double t_new = static_cast<double>(next) * state.spec.dt;
     walls.move(s, state.walls, t_new);
@@ -128,7 +142,9 @@ struct Simulation::Impl {
     } else {
       forces.compute(s, list);
     }
+    if (thermostatted) thermostat.apply(s, rng);
     integrator.second_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {
@@ -226,6 +242,7 @@ const ParticleSystem& Simulation::system() const {
 
 std::vector<std::uint8_t> Simulation::checkpoint() const {
   SimulationState copy = impl_->state;
+  copy.rng_state = impl_->rng.state();
   copy.x_ref = impl_->list.x_reference();
   copy.y_ref = impl_->list.y_reference();
   return encode_checkpoint(copy);

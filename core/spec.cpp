@@ -112,6 +112,15 @@ void ExperimentSpec::validate() const {
           "spec: 'protocol' = \"shear_wave\" needs mode 'velocity' and vibrated_wall 'none'");
     }
   }
+  require_range("b_t", b_t, 0.0, 10.0, true, true);
+  require_range("bulk_temperature", bulk_temperature, 0.0, 1.0, true, true);
+  if (protocol == Protocol::ShearWave && b_t != 0.0) {
+    reject("b_t", b_t, "must be 0 in protocol 'shear_wave' (an undamped packing)");
+  }
+  if (protocol == Protocol::ShearWave && bulk_temperature != 0.0) {
+    reject("bulk_temperature", bulk_temperature,
+           "must be 0 in protocol 'shear_wave' (an undamped packing)");
+  }
   if (mode == DriveMode::Stress && u != 0.0) {
     reject("u", u, "must be 0 in mode 'stress' (the top wall moves under the applied stress)");
   }
@@ -136,7 +145,7 @@ bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
          a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
          a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
          a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
-         a.protocol == b.protocol;
+         a.protocol == b.protocol && a.b_t == b.b_t && a.bulk_temperature == b.bulk_temperature;
 }
 
 }  // namespace shearflow

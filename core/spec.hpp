@@ -38,6 +38,12 @@ struct ExperimentSpec {
   double sample_interval = 10.0;  // time between samples
   double bin_height = 2.8;        // target bin height, about 2 large diameters
   Protocol protocol = Protocol::Shear;
+  // Dynamic friction: tangential damping coefficient of every contact (contact_law.hpp,
+  // TangentialDampedContact); 0: frictionless disks, the paper's model.
+  double b_t = 0.0;
+  // Temperature <dv_y^2> at which a profile-unbiased Langevin thermostat holds the bulk
+  // (bulk_thermostat.hpp); 0: no thermostat, the paper's athermal system.
+  double bulk_temperature = 0.0;
 
   void validate() const;
 

@@ -19,7 +19,7 @@ using nlohmann::json;
 // The spec keys a query may name, with their defaults.
 const json& default_point_values() {
   static const json defaults = [] {
-    json values = spec_to_json(ExperimentSpec{});
+    json values = spec_defaults_json();
     values.erase("seed");
     values.erase("t_end");
     return values;
@@ -126,7 +126,10 @@ std::vector<PointSummary> read_points(SqliteDatabase& db, const std::optional<st
   while (rows.step()) {
     PointSummary point;
     point.key = rows.column_text(0);
-    point.spec = json::parse(rows.column_text(1));
+    // A point's stored spec leaves out the keys spec_to_json omits at 0: every key of
+    // the defaults, overwritten by the point's own.
+    point.spec = default_point_values();
+    point.spec.update(json::parse(rows.column_text(1)));
     point.jobs = rows.column_int(2);
     point.completed = rows.column_int(3);
     point.with_samples = rows.column_int(4);

@@ -20,7 +20,7 @@ constexpr std::size_t kMaxNameLength = 200;
 const std::set<std::string>& grid_keys() {
   static const std::set<std::string> keys = [] {
     std::set<std::string> names;
-    const json defaults = spec_to_json(ExperimentSpec{});  // named: items() must not outlive it
+    const json defaults = spec_defaults_json();  // named: items() must not outlive it
     for (const auto& item : defaults.items()) names.insert(item.key());
     names.erase("seed");
     return names;

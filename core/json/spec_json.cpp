@@ -12,10 +12,24 @@ namespace {
 
 using nlohmann::json;
 
+// Keys added after the first engine: numbers that spec_to_json leaves out while they are 0
+// (their default, the model before them), so that every older spec keeps its canonical
+// form and job id.
+struct OmittedWhenZero {
+  const char* key;
+  double ExperimentSpec::*field;
+};
+constexpr OmittedWhenZero kOmittedWhenZero[] = {
+    {"b_t", &ExperimentSpec::b_t}, {"bulk_temperature", &ExperimentSpec::bulk_temperature}};
+
 const std::set<std::string>& known_keys() {
-  static const std::set<std::string> keys = {
-      "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
-      "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> names = {
+        "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
+        "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
+    for (const auto& optional : kOmittedWhenZero) names.insert(optional.key);
+    return names;
+  }();
   return keys;
 }
 
@@ -89,6 +103,7 @@ ExperimentSpec spec_from_json(const json& object) {
   optional_number("dt", spec.dt);
   optional_number("sample_interval", spec.sample_interval);
   optional_number("bin_height", spec.bin_height);
+  for (const auto& optional : kOmittedWhenZero) optional_number(optional.key, spec.*optional.field);
   if (object.contains("vibrated_wall")) {
     spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
   }
@@ -99,7 +114,7 @@ ExperimentSpec spec_from_json(const json& object) {
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
-  return json{{"phi", spec.phi},
+  json object{{"phi", spec.phi},
               {"u", spec.u},
               {"b_n", spec.b_n},
               {"seed", spec.seed},
@@ -115,6 +130,16 @@ json spec_to_json(const ExperimentSpec& spec) {
               {"sample_interval", spec.sample_interval},
               {"bin_height", spec.bin_height},
               {"protocol", to_string(spec.protocol)}};
+  for (const auto& optional : kOmittedWhenZero) {
+    if (spec.*optional.field != 0.0) object[optional.key] = spec.*optional.field;
+  }
+  return object;
+}
+
+json spec_defaults_json() {
+  json defaults = spec_to_json(ExperimentSpec{});
+  for (const auto& optional : kOmittedWhenZero) defaults[optional.key] = 0.0;
+  return defaults;
 }
 
 namespace {

@@ -11,7 +11,11 @@ namespace shearflow {
 // Parses and validates a spec; unknown keys, wrong types and bad values throw
 // std::invalid_argument naming the key and the value.
 ExperimentSpec spec_from_json(const nlohmann::json& object);
+// Every key of the spec; b_t and bulk_temperature only when not 0 (so that the specs of
+// engines before them keep their canonical form and job id).
 nlohmann::json spec_to_json(const ExperimentSpec& spec);
+// Every spec key with its default value, those that spec_to_json omits at 0 included.
+nlohmann::json spec_defaults_json();
 
 // The canonical form of a spec: every key, sorted, floats quantised to 12 significant
 // digits, plus the engine version.

@@ -67,6 +67,12 @@ TEST(Checkpoint, ResumeIsBitExactMidInterval) {
   expect_resume_is_bit_exact(short_run(20.0), 737);  // not on a sample boundary
 }
 
+TEST(Checkpoint, ResumeIsBitExactWithDynamicFriction) {
+  ExperimentSpec friction = short_run(12.0);
+  friction.b_t = 0.05;
+  expect_resume_is_bit_exact(friction, 529);
+}
+
 TEST(Checkpoint, ResumeIsBitExactWithVibrationAndStressMode) {
   ExperimentSpec vibrated = short_run(12.0);
   vibrated.vibrated_wall = VibratedWall::Bottom;
@@ -112,12 +118,20 @@ TEST(Checkpoint, RoundTripKeepsThePhaseResolvedSums) {
   EXPECT_EQ(encode_checkpoint(state), run.bytes);
 }
 
-// A version 1 file of the same state: the payload without the six per-phase vectors
-// (its last bytes), version 1, and the checksum recomputed.
-std::vector<std::uint8_t> as_version_1(const std::vector<std::uint8_t>& bytes, std::size_t slots) {
-  const std::size_t phase_bytes = 6 * (8 + 8 * slots);
-  std::vector<std::uint8_t> old(bytes.begin(), bytes.end() - 8 - phase_bytes);
-  const std::uint32_t version = 1;
+// Bytes of the spec in a version 1 or 2 file (put_spec before b_t, bulk_temperature):
+// phi, u, b_n, seed, omega, vibrated_wall, amplitude, mode, seven doubles, protocol.
+constexpr std::size_t kVersion2SpecBytes = 3 * 8 + 8 + 8 + 1 + 8 + 1 + 7 * 8 + 1;
+
+// An older file of the same state (b_t = bulk_temperature = 0): without version 3's two
+// spec doubles and its omega and torque vectors (the payload's last bytes), for version 1
+// also without the six per-phase vectors before them; the checksum recomputed.
+std::vector<std::uint8_t> as_version(const std::vector<std::uint8_t>& bytes, std::uint32_t version,
+                                     std::size_t slots, std::size_t particles) {
+  const std::size_t rotation_bytes = 2 * (8 + 8 * particles);
+  const std::size_t phase_bytes = version < 2 ? 6 * (8 + 8 * slots) : 0;
+  std::vector<std::uint8_t> old(bytes.begin(), bytes.end() - 8 - rotation_bytes - phase_bytes);
+  const auto spec_end = old.begin() + 24 + kVersion2SpecBytes;
+  old.erase(spec_end, spec_end + 16);
   std::memcpy(old.data() + 8, &version, sizeof version);
   const std::uint64_t payload = old.size() - 24;
   std::memcpy(old.data() + 16, &payload, sizeof payload);
@@ -125,6 +139,30 @@ std::vector<std::uint8_t> as_version_1(const std::vector<std::uint8_t>& bytes, s
   const auto* raw = reinterpret_cast<const std::uint8_t*>(&checksum);
   old.insert(old.end(), raw, raw + sizeof checksum);
   return old;
+}
+
+std::vector<std::uint8_t> as_version_1(const std::vector<std::uint8_t>& bytes, std::size_t slots) {
+  return as_version(bytes, 1, slots, decode_checkpoint(bytes).system.size());
+}
+
+TEST(Checkpoint, Version2IsStillReadWithoutRotationAndResumesBitExactly) {
+  Simulation simulation(short_run(6.0));
+  simulation.advance(333, nullptr);
+  const auto bytes = simulation.checkpoint();
+  const SimulationState state = decode_checkpoint(bytes);
+  const auto old_bytes = as_version(bytes, 2, 0, state.system.size());
+  EXPECT_EQ(inspect_checkpoint(old_bytes).format_version, 2u);
+  const SimulationState old = decode_checkpoint(old_bytes);
+  EXPECT_EQ(old.spec.b_t, 0.0);
+  EXPECT_EQ(old.spec.bulk_temperature, 0.0);
+  EXPECT_EQ(old.system.omega, std::vector<double>(state.system.size(), 0.0));
+  EXPECT_EQ(encode_checkpoint(old), bytes);
+  Simulation resumed = Simulation::resume(short_run(6.0), old_bytes);
+  Simulation straight = Simulation::resume(short_run(6.0), bytes);
+  const std::vector<Sample> samples = collect(resumed);
+  const std::vector<Sample> reference = collect(straight);
+  ASSERT_EQ(samples.size(), reference.size());
+  for (std::size_t k = 0; k < samples.size(); ++k) expect_identical(samples[k], reference[k]);
 }
 
 TEST(Checkpoint, Version1IsStillReadWithEmptyPhaseSumsUnderVibration) {
