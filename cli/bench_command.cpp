@@ -40,6 +40,7 @@ namespace fs = std::filesystem;
 constexpr const char* kUsage =
     "usage: shearflow bench [--json] [--steps N] [--warmup N] [--repeats R] [--seed S]\n"
     "                       [--lammps BINARY] [--workdir DIR] [--check] [--check-steps N]\n"
+    "                       [--b_t B]\n"
     "  times N steps (default 20000, after a warm-up of 2000) of the paper's standard\n"
     "  system (phi 0.90, u 0.364, b_n 0.0375, L_y 72.7, L_x/L_y 0.25, default dt) in\n"
     "  this engine and in LAMMPS (pair_style granular, one thread) on the same prepared\n"
@@ -49,7 +50,11 @@ constexpr const char* kUsage =
     "  --lammps BINARY  LAMMPS executable (default: lmp on the PATH)\n"
     "  --workdir DIR    keep the LAMMPS data, input and log files in DIR\n"
     "  --check          also run both engines for --check-steps steps (default 500)\n"
-    "                   from the same configuration and compare their trajectories\n";
+    "                   from the same configuration and compare their trajectories\n"
+    "  --b_t B          dynamic friction: tangential damping b_t (default 0) in both\n"
+    "                   engines, LAMMPS' tangential linear_nohistory with x_gamma_t =\n"
+    "                   b_t / b_n, no Coulomb limit, fix nve/sphere disc; --check then\n"
+    "                   also compares the angular velocities\n";
 
 struct BenchOptions {
   bool json = false;
@@ -61,6 +66,7 @@ struct BenchOptions {
   std::string workdir;        // empty: a temporary directory, removed afterwards
   bool check = false;
   std::uint64_t check_steps = 500;
+  double b_t = 0.0;
 };
 
 std::uint64_t parse_count(const std::string& flag, const std::string& text, bool allow_zero) {
@@ -104,6 +110,17 @@ BenchOptions parse_options(int argc, char** argv) {
       options.check = true;
     } else if (flag == "--check-steps") {
       options.check_steps = parse_count(flag, value(), false);
+    } else if (flag == "--b_t") {
+      const std::string text = value();
+      std::size_t used = 0;
+      try {
+        options.b_t = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != text.size() || text.empty() || !(options.b_t >= 0.0 && options.b_t <= 10.0)) {
+        throw std::invalid_argument("--b_t '" + text + "' is invalid: must be a number in [0, 10]");
+      }
     } else {
       throw std::invalid_argument("unknown option '" + flag + "'");
     }
@@ -120,6 +137,7 @@ ExperimentSpec standard_spec(const BenchOptions& options) {
   spec.L_y = 72.7;
   spec.aspect = 0.25;
   spec.seed = options.seed;
+  spec.b_t = options.b_t;
   // Samples as in a real run: the default interval (10 time units, 1000 steps at
   // the default dt), so the per-step accumulation and sample output are timed too.
   const std::uint64_t all_steps =
@@ -171,12 +189,21 @@ struct LammpsRunSpec {
   double skin = 0.0;
   std::vector<std::uint64_t> runs;  // consecutive 'run' commands
   std::uint64_t dump_every = 0;     // 0: no dump; otherwise positions and velocities
+  double b_t = 0.0;                 // dynamic friction (0: the frictionless model)
 };
+
+// LAMMPS' Coulomb limit mu_t |F_n| of the tangential force, set so high that it never
+// acts: our tangential damping has none.
+constexpr double kLammpsUnlimitedFriction = 1e12;
 
 // LAMMPS input for the paper's model: Eq. (1) as hooke with k_n = 1/s_ij^2 per type
 // pair (F = k_n overlap), Eq. (2) as 'damping velocity' with eta_n = b_n, no
 // tangential force (linear_nohistory with zero damping and friction), wall-wall
-// pairs excluded, bottom wall frozen, top wall moved at u by fix move.
+// pairs excluded, bottom wall frozen, top wall moved at u by fix move. With b_t > 0 the
+// tangential damping of contact_law.hpp: linear_nohistory with eta_t = x_gamma_t eta_n =
+// b_t (x_gamma_t = b_t / b_n, eta_n = b_n under 'damping velocity'), the same v_t (radii
+// R_i) and lever arms (R_i - delta/2), and the bulk integrated with rotation by fix
+// nve/sphere disc (I = m r^2 / 2 = m sigma^2 / 8).
 std::string lammps_input(const LammpsRunSpec& run) {
   std::ostringstream in;
   in << "# shearflow bench: planar shear of the paper's model in LAMMPS\n"
@@ -199,7 +226,13 @@ std::string lammps_input(const LammpsRunSpec& run) {
     for (int j = i; j <= 6; ++j) {
       const double contact = 0.5 * (type_diameter(i) + type_diameter(j));
       in << "pair_coeff " << i << ' ' << j << " hooke " << exact(1.0 / (contact * contact)) << ' '
-         << exact(run.b_n) << " tangential linear_nohistory 0 0 damping velocity\n";
+         << exact(run.b_n);
+      if (run.b_t > 0.0) {
+        in << " tangential linear_nohistory " << exact(run.b_t / run.b_n) << ' '
+           << exact(kLammpsUnlimitedFriction) << " damping velocity\n";
+      } else {
+        in << " tangential linear_nohistory 0 0 damping velocity\n";
+      }
     }
   }
   in << "neighbor " << exact(run.skin) << " bin\n"
@@ -212,7 +245,9 @@ std::string lammps_input(const LammpsRunSpec& run) {
         "velocity top set "
      << exact(run.u)
      << " 0 0\n"
-        "fix integrate bulk nve\n"
+        "fix integrate bulk "
+     << (run.b_t > 0.0 ? "nve/sphere disc" : "nve")
+     << "\n"
         "fix drive top move linear "
      << exact(run.u)
      << " 0 0\n"
@@ -220,7 +255,8 @@ std::string lammps_input(const LammpsRunSpec& run) {
         "timestep "
      << exact(run.dt) << "\nthermo 0\n";
   if (run.dump_every > 0) {
-    in << "dump trajectory all custom " << run.dump_every << " trajectory.dump id x y vx vy\n"
+    in << "dump trajectory all custom " << run.dump_every
+       << " trajectory.dump id x y vx vy omegaz\n"
        << "dump_modify trajectory sort id format float %.17g\n";
   }
   for (std::uint64_t steps : run.runs) in << "run " << steps << "\n";
@@ -359,10 +395,10 @@ double bulk_kinetic_energy(const ParticleSystem& system) {
 
 struct Frame {
   std::uint64_t step = 0;
-  std::vector<double> x, y, vx, vy;  // by particle index (LAMMPS id - 1)
+  std::vector<double> x, y, vx, vy, omega;  // by particle index (LAMMPS id - 1)
 };
 
-// The frames of a LAMMPS 'dump custom ... id x y vx vy' file, sorted by id.
+// The frames of a LAMMPS 'dump custom ... id x y vx vy omegaz' file, sorted by id.
 std::vector<Frame> read_dump(const fs::path& path, std::size_t particles) {
   std::ifstream in(path);
   std::vector<Frame> frames;
@@ -378,11 +414,13 @@ std::vector<Frame> read_dump(const fs::path& path, std::size_t particles) {
     if (count != particles) throw std::runtime_error("LAMMPS dump: unexpected atom count");
     for (int skip = 0; skip < 6; ++skip) std::getline(in, line);  // box bounds, ITEM: ATOMS
     frame.x.resize(count), frame.y.resize(count), frame.vx.resize(count), frame.vy.resize(count);
+    frame.omega.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
       std::size_t id = 0;
       in >> id;
       if (id < 1 || id > count) throw std::runtime_error("LAMMPS dump: bad atom id");
-      in >> frame.x[id - 1] >> frame.y[id - 1] >> frame.vx[id - 1] >> frame.vy[id - 1];
+      in >> frame.x[id - 1] >> frame.y[id - 1] >> frame.vx[id - 1] >> frame.vy[id - 1] >>
+          frame.omega[id - 1];
     }
     frames.push_back(std::move(frame));
   }
@@ -395,6 +433,8 @@ struct CheckRow {
   double kinetic_energy_lammps = 0.0;
   double max_position_difference = 0.0;  // over bulk particles, minimum image in x
   double max_velocity_difference = 0.0;
+  double max_omega_difference = 0.0;  // angular velocities (0 = 0 without friction)
+  double max_omega = 0.0;             // ours, the scale of the spins compared
 };
 
 // Compares one of our states with a LAMMPS frame of the same step.
@@ -415,6 +455,9 @@ CheckRow compare(const ParticleSystem& system, const Frame& frame) {
     row.max_velocity_difference =
         std::max(row.max_velocity_difference,
                  std::hypot(system.vx[i] - frame.vx[i], system.vy[i] - frame.vy[i]));
+    row.max_omega_difference =
+        std::max(row.max_omega_difference, std::abs(system.omega[i] - frame.omega[i]));
+    row.max_omega = std::max(row.max_omega, std::abs(system.omega[i]));
   }
   row.kinetic_energy_lammps = bulk ? energy / static_cast<double>(bulk) : 0.0;
   return row;
@@ -533,7 +576,8 @@ int bench_command(int argc, char** argv) {
     out.close();
     if (!out) throw std::runtime_error("cannot write the LAMMPS data file");
   }
-  LammpsRunSpec lammps_run{data_file, spec.u, spec.b_n, spec.dt, NeighborList::kDefaultSkin, {}, 0};
+  LammpsRunSpec lammps_run{data_file, spec.u, spec.b_n, spec.dt, NeighborList::kDefaultSkin,
+                           {},        0,      spec.b_t};
   const SampleSink count_samples = [&](const Sample&) { ++result.samples; };
 
   // Physics check: both engines from the same configuration, compared every 50 steps.
@@ -630,6 +674,7 @@ int bench_command(int argc, char** argv) {
         {"warmup_steps", options.warmup},
         {"dt", spec.dt},
         {"neighbor_skin", NeighborList::kDefaultSkin},
+        {"b_t", spec.b_t},
         {"sample_interval", spec.sample_interval},
         {"samples_per_timed_run", result.samples},
         {"seed", spec.seed},
@@ -654,7 +699,9 @@ int bench_command(int argc, char** argv) {
                         {"kinetic_energy", row.kinetic_energy_ours},
                         {"lammps_kinetic_energy", row.kinetic_energy_lammps},
                         {"max_position_difference", row.max_position_difference},
-                        {"max_velocity_difference", row.max_velocity_difference}});
+                        {"max_velocity_difference", row.max_velocity_difference},
+                        {"max_omega_difference", row.max_omega_difference},
+                        {"max_omega", row.max_omega}});
       }
       report["check"] = rows;
       nlohmann::json restitution = nlohmann::json::object();
@@ -691,12 +738,14 @@ int bench_command(int argc, char** argv) {
   }
   if (!result.check.empty()) {
     std::printf("\ntrajectory check from the same configuration:\n");
-    std::printf("%8s %14s %14s %12s %12s\n", "step", "KE/bulk ours", "KE/bulk LAMMPS", "max |dr|",
-                "max |dv|");
+    std::printf("b_t %g\n", spec.b_t);
+    std::printf("%8s %14s %14s %12s %12s %12s %12s\n", "step", "KE/bulk ours", "KE/bulk LAMMPS",
+                "max |dr|", "max |dv|", "max |domega|", "max |omega|");
     for (const CheckRow& row : result.check) {
-      std::printf("%8llu %14.8g %14.8g %12.3g %12.3g\n", static_cast<unsigned long long>(row.step),
-                  row.kinetic_energy_ours, row.kinetic_energy_lammps, row.max_position_difference,
-                  row.max_velocity_difference);
+      std::printf("%8llu %14.8g %14.8g %12.3g %12.3g %12.3g %12.3g\n",
+                  static_cast<unsigned long long>(row.step), row.kinetic_energy_ours,
+                  row.kinetic_energy_lammps, row.max_position_difference,
+                  row.max_velocity_difference, row.max_omega_difference, row.max_omega);
     }
     std::printf("\nLAMMPS binary collisions (relative speed 1, b_n %g):\n", spec.b_n);
     for (const Restitution& row : result.restitution) {

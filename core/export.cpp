@@ -83,7 +83,8 @@ __attribute__((format(printf, 2, 3))) void print(std::ostream& out, const char* 
 
 }  // namespace
 
-// LAMMPS data file for atom_style sphere (columns: id type diameter density x y z).
+// LAMMPS data file for atom_style sphere (columns: id type diameter density x y z;
+// velocities: id vx vy vz wx wy wz, the angular velocity about z last).
 // read_data sets mass = 4/3 pi r^3 density even with 'dimension 2' (checked with
 // LAMMPS 29 Sep 2021, Debian 20220106: diameter 1, density 1 gives mass 0.5236; the
 // same in current sources; only 'set density/disc' is areal), so the density
@@ -106,7 +107,7 @@ void write_lammps_data(std::ostream& out, const ParticleSystem& system) {
   }
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < system.size(); ++i) {
-    print(out, "%zu %.17g %.17g 0 0 0 0\n", i + 1, system.vx[i], system.vy[i]);
+    print(out, "%zu %.17g %.17g 0 0 0 %.17g\n", i + 1, system.vx[i], system.vy[i], system.omega[i]);
   }
 }
 

@@ -100,7 +100,15 @@ bool point_matches(const json& point_spec, const json& wanted,
                    const std::set<std::string>& ignored) {
   for (const auto& item : wanted.items()) {
     if (ignored.contains(item.key())) continue;
-    if (!point_spec.contains(item.key())) return false;
+    if (!point_spec.contains(item.key())) {
+      // A key that spec_to_json leaves out at its default (b_t, bulk_temperature).
+      const json& defaults = default_point_values();
+      if (!defaults.contains(item.key()) ||
+          compared_value(defaults.at(item.key())) != compared_value(item.value())) {
+        return false;
+      }
+      continue;
+    }
     if (compared_value(point_spec.at(item.key())) != compared_value(item.value())) return false;
   }
   return true;

@@ -722,5 +722,31 @@ TEST(AggregateQuery, UnspecifiedKeysTakeTheSpecDefaults) {
   EXPECT_TRUE(point_matches(parameter_point(spec).spec, query.values, {"omega", "vibrated_wall"}));
 }
 
+TEST(AggregateQuery, PointsWithoutFrictionOrThermostatMatchTheirZeroDefaults) {
+  ExperimentSpec spec;
+  spec.phi = 0.84;
+  spec.u = 0.364;
+  spec.seed = 1;
+  spec.t_end = 100.0;
+  const json frictionless = parameter_point(spec).spec;
+  EXPECT_FALSE(frictionless.contains("b_t"));  // the point key of older runs is kept
+  const PointQuery plain = parse_point_query({{"phi", "0.84"}, {"u", "0.364"}}, {});
+  const PointQuery zero = parse_point_query({{"phi", "0.84"}, {"u", "0.364"}, {"b_t", "0"}}, {});
+  const PointQuery rough =
+      parse_point_query({{"phi", "0.84"}, {"u", "0.364"}, {"b_t", "0.00452"}}, {});
+  EXPECT_TRUE(point_matches(frictionless, plain.values, {}));
+  EXPECT_TRUE(point_matches(frictionless, zero.values, {}));
+  EXPECT_FALSE(point_matches(frictionless, rough.values, {}));
+  spec.b_t = 0.00452;
+  const ParameterPoint with_friction = parameter_point(spec);
+  EXPECT_TRUE(point_matches(with_friction.spec, rough.values, {}));
+  EXPECT_FALSE(point_matches(with_friction.spec, plain.values, {}));
+  spec.bulk_temperature = 0.003;
+  const PointQuery warm = parse_point_query(
+      {{"phi", "0.84"}, {"u", "0.364"}, {"b_t", "0.00452"}, {"bulk_temperature", "0.003"}}, {});
+  EXPECT_TRUE(point_matches(parameter_point(spec).spec, warm.values, {}));
+  EXPECT_FALSE(point_matches(parameter_point(spec).spec, rough.values, {}));
+}
+
 }  // namespace
 }  // namespace shearflow

@@ -50,6 +50,23 @@ TEST(SweepExpansion, MakesOneJobPerGridPointAndSeed) {
   EXPECT_EQ(points.size(), sweep.jobs.size());
 }
 
+TEST(SweepExpansion, AGridOverBtKeepsTheFrictionlessJobId) {
+  json request = testing::small_sweep();
+  request["grid"] = {{"b_t", {0, 0.00452}}};
+  const ExpandedSweep sweep = expand_sweep(request);
+  json plain = testing::small_sweep();
+  plain.erase("grid");
+  const ExpandedSweep frictionless = expand_sweep(plain);
+  ASSERT_EQ(sweep.jobs.size(), 2u * frictionless.jobs.size());
+  EXPECT_EQ(sweep.jobs[0].id, frictionless.jobs[0].id);  // b_t = 0: the id without b_t
+  EXPECT_NE(sweep.jobs[1].id, frictionless.jobs[0].id);
+  EXPECT_DOUBLE_EQ(sweep.jobs[1].spec.b_t, 0.00452);
+  EXPECT_NE(
+      rejection({{"name", "x"}, {"base", {{"phi", 0.9}, {"t_end", 10}, {"b_t", -1}}}, {"seeds", 1}})
+          .find("'b_t'"),
+      std::string::npos);
+}
+
 TEST(SweepExpansion, VariesSeedsSlowestSoEveryPointGetsAFirstSeedEarly) {
   const ExpandedSweep sweep = expand_sweep(testing::small_sweep());
   ASSERT_EQ(sweep.jobs.size(), 4u);
