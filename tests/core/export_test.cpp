@@ -36,6 +36,8 @@ class ExportTest : public ::testing::Test {
       system.vy.push_back(0.01 * static_cast<double>(system.x.size()));
       system.fx.push_back(0.0);
       system.fy.push_back(0.0);
+      system.omega.push_back(0.0);
+      system.torque.push_back(0.0);
       system.diameter.push_back(diameter);
       system.role.push_back(role);
     };

@@ -1,0 +1,25 @@
+#!/bin/bash
+# The served CSVs behind docs/REPRODUCTION.md's "Dynamic friction (b_t)" and "A sheared
+# system held at a uniform temperature" (examples/paper/friction.json,
+# uniform-temperature.json), written as served into OUT_DIR.
+# Usage: scripts/friction-tables.sh URL OUT_DIR
+set -euo pipefail
+URL=${1:?usage: friction-tables.sh URL OUT_DIR}
+OUT=${2:?usage: friction-tables.sh URL OUT_DIR}
+mkdir -p "$OUT"
+CELL="L_y=36.35&aspect=0.25&dt=0.04&sample_interval=20"
+get() {  # get FILE ROUTE?QUERY
+  curl -sf "$URL$2&format=csv" -o "$OUT/$1" && echo "friction-tables: $1 <- $2" ||
+    { echo "friction-tables: $1: no data at $2" >&2; rm -f "$OUT/$1"; }
+}
+for b in 0 0.00452 0.0452; do
+  P="phi=0.84&b_n=0.00452&b_t=$b&$CELL"
+  get "friction_tl_bt$b.csv" "/api/v1/tables/tl?$P"
+  get "friction_nonlinearity_bt$b.csv" "/api/v1/curves/nonlinearity?$P"
+done
+for T in 0.003 0.001 0; do
+  P="phi=0.9&b_n=0.0375&bulk_temperature=$T&$CELL"
+  get "uniform_tl_T$T.csv" "/api/v1/tables/tl?$P"
+  get "uniform_steady_profiles_T$T.csv" "/api/v1/curves/steady_profiles?$P&vary=u"
+  get "uniform_nonlinearity_linear_T$T.csv" "/api/v1/curves/nonlinearity?$P&reference=linear"
+done
