@@ -5,7 +5,8 @@
 namespace shearflow {
 
 void ParticleSystem::resize(std::size_t n) {
-  for (auto* array : {&x, &y, &vx, &vy, &fx, &fy, &omega, &torque, &diameter}) array->assign(n, 0.0);
+  for (auto* array : {&x, &y, &vx, &vy, &fx, &fy, &omega, &torque, &diameter})
+    array->assign(n, 0.0);
   role.assign(n, ParticleRole::Bulk);
 }
 
