@@ -16,6 +16,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -28,9 +29,11 @@
 
 #include "commands.hpp"
 #include "export.hpp"
+#include "force_compute.hpp"
 #include "neighbor_list.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
+#include "spec_file.hpp"
 
 namespace shearflow::cli {
 namespace {
@@ -38,14 +41,22 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: shearflow bench [--json] [--steps N] [--warmup N] [--repeats R] [--seed S]\n"
+    "usage: shearflow bench [--json] [--spec FILE] [--seconds T] [--steps N] [--warmup N]\n"
+    "                       [--repeats R] [--max-repeats M] [--spread S] [--seed S]\n"
     "                       [--lammps BINARY] [--workdir DIR] [--check] [--check-steps N]\n"
-    "  times N steps (default 20000, after a warm-up of 2000) of the paper's standard\n"
-    "  system (phi 0.90, u 0.364, b_n 0.0375, L_y 72.7, L_x/L_y 0.25, default dt) in\n"
-    "  this engine and in LAMMPS (pair_style granular, one thread) on the same prepared\n"
-    "  configuration, R times each (default 3), alternating the engines, and reports the\n"
-    "  fastest of each. Figures are particle-steps per second, where particles counts\n"
-    "  every particle in the system: bulk plus both walls, the same for both engines.\n"
+    "  times the paper's standard system (phi 0.90, u 0.364, b_n 0.0375, L_y 72.7,\n"
+    "  L_x/L_y 0.25, default dt), or the spec of FILE, in this engine and in LAMMPS\n"
+    "  (pair_style granular, one thread) on the same prepared configuration, alternating\n"
+    "  the engines: timed runs of about T seconds each (default 4) after a warm-up of N\n"
+    "  steps (default 2000), repeated (at least R = 3, at most M = 10 times) until the\n"
+    "  fastest three runs of each engine lie within S (default 0.03) of the fastest, by\n"
+    "  wall clock and by CPU time; reports the fastest of each and that spread. Figures\n"
+    "  are particle-steps per second, where particles counts every particle in the\n"
+    "  system: bulk plus both walls, the same for both engines.\n"
+    "  --spec FILE      a spec JSON file (its t_end is ignored); LAMMPS runs it when the\n"
+    "                   top wall moves at fixed velocity and no wall vibrates\n"
+    "  --steps N        a fixed number of steps per timed run instead of --seconds\n"
+    "  --seed S         the seed of the prepared packing (default 1, or the spec's)\n"
     "  --lammps BINARY  LAMMPS executable (default: lmp on the PATH)\n"
     "  --workdir DIR    keep the LAMMPS data, input and log files in DIR\n"
     "  --check          also run both engines for --check-steps steps (default 500)\n"
@@ -53,10 +64,14 @@ constexpr const char* kUsage =
 
 struct BenchOptions {
   bool json = false;
-  std::uint64_t steps = 20000;
+  std::string spec_file;  // empty: the standard system
+  double seconds = 4.0;
+  std::uint64_t steps = 0;  // 0: as many as take `seconds`
   std::uint64_t warmup = 2000;
-  std::uint64_t seed = 1;
+  std::optional<std::uint64_t> seed;
   std::uint64_t repeats = 3;
+  std::uint64_t max_repeats = 10;
+  double spread = 0.03;
   std::string lammps_binary;  // empty: look for lmp on the PATH
   std::string workdir;        // empty: a temporary directory, removed afterwards
   bool check = false;
@@ -78,6 +93,20 @@ std::uint64_t parse_count(const std::string& flag, const std::string& text, bool
   return value;
 }
 
+double parse_positive(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || !(value > 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(flag + " '" + text + "' is invalid: must be a positive number");
+  }
+  return value;
+}
+
 BenchOptions parse_options(int argc, char** argv) {
   BenchOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -88,12 +117,20 @@ BenchOptions parse_options(int argc, char** argv) {
     };
     if (flag == "--json") {
       options.json = true;
+    } else if (flag == "--spec") {
+      options.spec_file = value();
+    } else if (flag == "--seconds") {
+      options.seconds = parse_positive(flag, value());
     } else if (flag == "--steps") {
       options.steps = parse_count(flag, value(), false);
     } else if (flag == "--warmup") {
       options.warmup = parse_count(flag, value(), true);
     } else if (flag == "--repeats") {
       options.repeats = parse_count(flag, value(), false);
+    } else if (flag == "--max-repeats") {
+      options.max_repeats = parse_count(flag, value(), false);
+    } else if (flag == "--spread") {
+      options.spread = parse_positive(flag, value());
     } else if (flag == "--seed") {
       options.seed = parse_count(flag, value(), true);
     } else if (flag == "--lammps") {
@@ -108,25 +145,58 @@ BenchOptions parse_options(int argc, char** argv) {
       throw std::invalid_argument("unknown option '" + flag + "'");
     }
   }
+  options.max_repeats = std::max(options.max_repeats, options.repeats);
   return options;
 }
 
-// The paper's standard system (Fig. 2): phi 0.90, u 0.364, b_n 0.0375, L_y 72.7.
-ExperimentSpec standard_spec(const BenchOptions& options) {
+// The spec to time: FILE's, or the paper's standard system (Fig. 2): phi 0.90,
+// u 0.364, b_n 0.0375, L_y 72.7. t_end far beyond any bench, so that the runs never
+// reach it; samples as in a real run (the spec's interval, by default 10 time units),
+// so the per-step accumulation and sample output are timed too.
+ExperimentSpec bench_spec(const BenchOptions& options) {
   ExperimentSpec spec;
-  spec.phi = 0.90;
-  spec.u = 0.364;
-  spec.b_n = 0.0375;
-  spec.L_y = 72.7;
-  spec.aspect = 0.25;
-  spec.seed = options.seed;
-  // Samples as in a real run: the default interval (10 time units, 1000 steps at
-  // the default dt), so the per-step accumulation and sample output are timed too.
-  const std::uint64_t all_steps =
-      options.check_steps * options.check + options.warmup + options.repeats * options.steps;
-  spec.t_end = static_cast<double>(all_steps + 1) * spec.dt;
+  if (!options.spec_file.empty()) {
+    spec = read_spec_file(options.spec_file);
+  } else {
+    spec.phi = 0.90;
+    spec.u = 0.364;
+    spec.b_n = 0.0375;
+    spec.L_y = 72.7;
+    spec.aspect = 0.25;
+    spec.seed = 1;
+  }
+  if (options.seed) spec.seed = *options.seed;
+  spec.t_end = std::min(1e9, 1e9 * spec.dt);
   spec.validate();
   return spec;
+}
+
+// Why LAMMPS cannot run `spec` with the bench's input (which drives the top wall at
+// fixed velocity), or nullopt when it can.
+std::optional<std::string> lammps_unsupported(const ExperimentSpec& spec) {
+  if (spec.protocol != Protocol::Shear) return "'protocol' is " + to_string(spec.protocol);
+  if (spec.mode != DriveMode::Velocity) return "'mode' is " + to_string(spec.mode);
+  if (spec.vibrated_wall != VibratedWall::None) {
+    return "'vibrated_wall' is " + to_string(spec.vibrated_wall);
+  }
+  return std::nullopt;
+}
+
+// The relative spread of the fastest runs: (fastest - third fastest) / fastest over
+// rates (all runs when there are fewer than three).
+double spread_of_fastest(std::vector<double> rates) {
+  if (rates.size() < 2) return 0.0;
+  std::sort(rates.begin(), rates.end(), std::greater<>());
+  const double third = rates[std::min<std::size_t>(2, rates.size() - 1)];
+  return (rates.front() - third) / rates.front();
+}
+
+// The 1-minute load average (the machine is shared), or -1 when unreadable.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1.0;
+  in >> load;
+  return in ? load : -1.0;
 }
 
 // The LAMMPS executable: the given path, or lmp on the PATH; nullopt when absent.
@@ -476,23 +546,48 @@ std::vector<Restitution> lammps_restitution(const std::string& binary, const fs:
   return result;
 }
 
+// The timed runs of one engine: steps, wall-clock and CPU seconds of each.
+struct TimedRuns {
+  std::vector<std::uint64_t> steps;
+  std::vector<double> seconds, cpu_seconds;
+
+  void add(std::uint64_t run_steps, double run_seconds, double run_cpu_seconds) {
+    steps.push_back(run_steps);
+    seconds.push_back(run_seconds);
+    cpu_seconds.push_back(run_cpu_seconds);
+  }
+  // Particle-steps per second of each run, by wall clock or by CPU time.
+  std::vector<double> rates(std::size_t particles, bool cpu) const {
+    std::vector<double> result;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      const double time = cpu ? cpu_seconds[k] : seconds[k];
+      if (time > 0.0) {
+        result.push_back(static_cast<double>(particles) * static_cast<double>(steps[k]) / time);
+      }
+    }
+    return result;
+  }
+  double best(std::size_t particles, bool cpu) const {
+    const std::vector<double> all = rates(particles, cpu);
+    return all.empty() ? 0.0 : *std::max_element(all.begin(), all.end());
+  }
+  double spread(std::size_t particles, bool cpu) const {
+    return spread_of_fastest(rates(particles, cpu));
+  }
+};
+
 struct BenchResult {
   std::size_t particles = 0, bulk = 0, bottom_wall = 0, top_wall = 0;
   double prepare_seconds = 0.0;
-  std::vector<double> seconds;  // one per repeat
-  std::vector<double> cpu_seconds;
+  TimedRuns ours, lammps;
   std::uint64_t samples = 0;
+  std::uint64_t neighbor_builds = 0;  // during our timed runs
   std::optional<std::string> lammps_binary;
+  std::optional<std::string> lammps_skipped;  // why LAMMPS did not run
   std::string lammps_version;
-  std::vector<double> lammps_seconds;  // LAMMPS' loop time, one per repeat
-  std::vector<double> lammps_cpu_seconds;
   std::vector<CheckRow> check;
   std::vector<Restitution> restitution;
 };
-
-double particle_steps_per_second(std::size_t particles, std::uint64_t steps, double seconds) {
-  return static_cast<double>(particles) * static_cast<double>(steps) / seconds;
-}
 
 }  // namespace
 
@@ -511,12 +606,26 @@ int bench_command(int argc, char** argv) {
     return 2;
   }
 
-  const ExperimentSpec spec = standard_spec(options);
+  ExperimentSpec spec;
+  try {
+    spec = bench_spec(options);
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "shearflow bench: %s\n", error.what());
+    return 2;
+  }
   BenchResult result;
   result.lammps_binary = find_lammps(options.lammps_binary);
+  result.lammps_skipped = lammps_unsupported(spec);
+  if (!result.lammps_binary && !result.lammps_skipped) {
+    result.lammps_skipped = "no lmp on the PATH (install the Debian package lammps)";
+  }
+  if (result.lammps_skipped) result.lammps_binary.reset();
   const WorkDirectory workdir(options.workdir);
+  const double load_before = load_average();
+  const std::string system_name =
+      options.spec_file.empty() ? "standard system" : "spec " + options.spec_file;
 
-  if (!options.json) std::fprintf(stderr, "preparing the standard system ...\n");
+  if (!options.json) std::fprintf(stderr, "preparing the %s ...\n", system_name.c_str());
   const auto prepare_start = std::chrono::steady_clock::now();
   Simulation simulation(spec);
   result.prepare_seconds = seconds_since(prepare_start);
@@ -526,7 +635,7 @@ int bench_command(int argc, char** argv) {
   result.bottom_wall = system.count(ParticleRole::BottomWall);
   result.top_wall = system.count(ParticleRole::TopWall);
 
-  const std::string data_file = "standard.data";
+  const std::string data_file = "bench.data";
   {
     std::ofstream out(workdir.path() / data_file, std::ios::binary | std::ios::trunc);
     write_lammps_data(out, system);
@@ -556,96 +665,150 @@ int bench_command(int argc, char** argv) {
     }
   }
 
+  // The warm-up, which also sizes our timed runs to about `seconds` each.
+  const auto warmup_start = std::chrono::steady_clock::now();
+  simulation.advance(options.warmup, count_samples);
+  const double warmup_seconds = seconds_since(warmup_start);
+  std::uint64_t steps = options.steps;
+  if (steps == 0) {
+    const double steps_per_second =
+        options.warmup > 0 && warmup_seconds > 0.0 ? options.warmup / warmup_seconds : 1e4;
+    steps = std::max<std::uint64_t>(100, std::llround(options.seconds * steps_per_second));
+  }
+  // LAMMPS' first run is a tenth as long (about ten times slower), later ones sized
+  // from the last; runs shorter than half of `seconds` only size the next one.
+  std::uint64_t lammps_steps =
+      options.steps ? options.steps : std::max<std::uint64_t>(100, steps / 10);
+
   // The engines alternate, so that a load spike on a shared machine hits both alike;
   // each repeat of ours continues the trajectory, each of LAMMPS starts afresh from
   // the prepared configuration with its own warm-up.
-  simulation.advance(options.warmup, count_samples);
   result.samples = 0;
-  lammps_run.runs = {options.warmup, options.steps};
-  if (options.warmup == 0) lammps_run.runs = {options.steps};
-  if (result.lammps_binary) write_text(workdir.path() / "in.bench", lammps_input(lammps_run));
-  for (std::uint64_t repeat = 0; repeat < options.repeats; ++repeat) {
-    const double cpu_start = process_cpu_seconds();
-    const auto start = std::chrono::steady_clock::now();
-    const std::uint64_t taken = simulation.advance(options.steps, count_samples);
-    result.seconds.push_back(seconds_since(start));
-    result.cpu_seconds.push_back(process_cpu_seconds() - cpu_start);
-    if (taken != options.steps) throw std::logic_error("bench: the engine stopped early");
-    if (!result.lammps_binary) continue;
-    if (!options.json) {
-      std::fprintf(stderr, "running LAMMPS (%s), repeat %llu ...\n", result.lammps_binary->c_str(),
-                   static_cast<unsigned long long>(repeat + 1));
+  const std::uint64_t builds_before = simulation.neighbor_builds();
+  auto settled = [&]() {
+    const TimedRuns* engines[2] = {&result.ours, &result.lammps};
+    for (const TimedRuns* runs : engines) {
+      if (runs == &result.lammps && !result.lammps_binary) continue;
+      if (runs->steps.size() < options.repeats) return false;
+      for (const bool cpu : {false, true}) {
+        if (runs->spread(result.particles, cpu) > options.spread) return false;
+      }
     }
+    return true;
+  };
+  for (std::uint64_t repeat = 0; repeat < 2 * options.max_repeats && !settled(); ++repeat) {
+    if (result.ours.steps.size() < options.max_repeats) {
+      const double cpu_start = process_cpu_seconds();
+      const auto start = std::chrono::steady_clock::now();
+      const std::uint64_t taken = simulation.advance(steps, count_samples);
+      const double seconds = seconds_since(start);
+      result.ours.add(steps, seconds, process_cpu_seconds() - cpu_start);
+      if (taken != steps) throw std::logic_error("bench: the engine stopped early");
+    }
+    if (!result.lammps_binary || result.lammps.steps.size() >= options.max_repeats) {
+      if (result.ours.steps.size() >= options.max_repeats) break;
+      continue;
+    }
+    if (!options.json) {
+      std::fprintf(stderr, "running LAMMPS (%s), %llu steps ...\n", result.lammps_binary->c_str(),
+                   static_cast<unsigned long long>(lammps_steps));
+    }
+    lammps_run.runs = {options.warmup, lammps_steps};
+    if (options.warmup == 0) lammps_run.runs = {lammps_steps};
+    write_text(workdir.path() / "in.bench", lammps_input(lammps_run));
     run_lammps(*result.lammps_binary, workdir.path(), "in.bench");
     const std::string log = read_text(workdir.path() / "log.lammps");
     const std::vector<LoopTime> loops = parse_loop_times(log);
-    if (loops.empty() || loops.back().steps != options.steps ||
+    if (loops.empty() || loops.back().steps != lammps_steps ||
         loops.back().atoms != result.particles) {
-      throw std::runtime_error("LAMMPS log: no loop time for " + std::to_string(options.steps) +
+      throw std::runtime_error("LAMMPS log: no loop time for " + std::to_string(lammps_steps) +
                                " steps with " + std::to_string(result.particles) + " atoms");
     }
-    result.lammps_seconds.push_back(loops.back().seconds);
-    result.lammps_cpu_seconds.push_back(loops.back().cpu_seconds);
     result.lammps_version = parse_lammps_version(log);
+    const LoopTime& loop = loops.back();
+    if (options.steps || loop.seconds >= 0.5 * options.seconds) {
+      result.lammps.add(lammps_steps, loop.seconds, loop.cpu_seconds);
+    }
+    if (!options.steps && loop.seconds > 0.0) {
+      lammps_steps = std::max<std::uint64_t>(
+          100, std::llround(options.seconds * static_cast<double>(lammps_steps) / loop.seconds));
+    }
   }
-  result.samples /= options.repeats;
+  result.neighbor_builds = simulation.neighbor_builds() - builds_before;
+  const double load_after = load_average();
+  const std::size_t n = result.particles;
+  const std::uint64_t timed_steps = steps * result.ours.steps.size();
+  result.samples /= std::max<std::size_t>(1, result.ours.steps.size());
 
-  const double best_seconds = *std::min_element(result.seconds.begin(), result.seconds.end());
-  const double ours = particle_steps_per_second(result.particles, options.steps, best_seconds);
-  std::optional<double> theirs, ratio;
-  double best_lammps_seconds = 0.0;
-  if (result.lammps_binary) {
-    best_lammps_seconds =
-        *std::min_element(result.lammps_seconds.begin(), result.lammps_seconds.end());
-    theirs = particle_steps_per_second(result.particles, options.steps, best_lammps_seconds);
+  const double ours = result.ours.best(n, false);
+  const double ours_cpu = result.ours.best(n, true);
+  std::optional<double> theirs, ratio, theirs_cpu, ratio_cpu;
+  if (result.lammps_binary && !result.lammps.steps.empty()) {
+    theirs = result.lammps.best(n, false);
     ratio = ours / *theirs;
+    if (result.lammps.best(n, true) > 0.0) {
+      theirs_cpu = result.lammps.best(n, true);
+      ratio_cpu = ours_cpu / *theirs_cpu;
+    }
   }
-  // The same from CPU time, which a busy shared machine disturbs less than wall time.
-  auto fastest = [](const std::vector<double>& values) {
-    return *std::min_element(values.begin(), values.end());
-  };
-  const double ours_cpu =
-      particle_steps_per_second(result.particles, options.steps, fastest(result.cpu_seconds));
-  std::optional<double> theirs_cpu, ratio_cpu;
-  if (result.lammps_binary && fastest(result.lammps_cpu_seconds) > 0.0) {
-    theirs_cpu = particle_steps_per_second(result.particles, options.steps,
-                                           fastest(result.lammps_cpu_seconds));
-    ratio_cpu = ours_cpu / *theirs_cpu;
-  }
+  const double best_seconds =
+      *std::min_element(result.ours.seconds.begin(), result.ours.seconds.end());
 
   if (options.json) {
     auto nullable = [](const std::optional<double>& value) {
       return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
     };
+    auto spread_or_null = [&](const TimedRuns& runs, bool cpu) {
+      return runs.steps.empty() ? nlohmann::json(nullptr) : nlohmann::json(runs.spread(n, cpu));
+    };
     nlohmann::json report = {
+        {"system", system_name},
+        {"spec", spec_to_json(spec)},
         {"particle_steps_per_second", ours},
         {"lammps_particle_steps_per_second", nullable(theirs)},
         {"ratio", nullable(ratio)},
-        {"particles", result.particles},
+        {"cpu_particle_steps_per_second", ours_cpu},
+        {"lammps_cpu_particle_steps_per_second", nullable(theirs_cpu)},
+        {"cpu_ratio", nullable(ratio_cpu)},
+        {"spread", result.ours.spread(n, false)},
+        {"cpu_spread", result.ours.spread(n, true)},
+        {"lammps_spread", spread_or_null(result.lammps, false)},
+        {"lammps_cpu_spread", spread_or_null(result.lammps, true)},
+        {"spread_definition", "(fastest - third fastest) / fastest, over the timed runs' rates"},
+        {"particles", n},
         {"particles_counted", "all: bulk + bottom wall + top wall"},
         {"bulk_particles", result.bulk},
         {"bottom_wall_particles", result.bottom_wall},
         {"top_wall_particles", result.top_wall},
-        {"steps", options.steps},
+        {"steps", steps},
+        {"lammps_steps_each", result.lammps.steps},
         {"warmup_steps", options.warmup},
         {"dt", spec.dt},
         {"neighbor_skin", NeighborList::kDefaultSkin},
+        {"neighbor_builds_per_1000_steps",
+         timed_steps ? 1000.0 * static_cast<double>(result.neighbor_builds) / timed_steps : 0.0},
+        {"force_kernel", to_string(ForceCompute::best_kernel())},
         {"sample_interval", spec.sample_interval},
         {"samples_per_timed_run", result.samples},
         {"seed", spec.seed},
         {"prepare_seconds", result.prepare_seconds},
-        {"repeats", options.repeats},
+        {"repeats", result.ours.steps.size()},
+        {"lammps_repeats", result.lammps.steps.size()},
         {"seconds", best_seconds},
-        {"lammps_seconds", result.lammps_binary ? nlohmann::json(best_lammps_seconds) : nullptr},
-        {"seconds_each", result.seconds},
-        {"lammps_seconds_each", result.lammps_seconds},
-        {"cpu_particle_steps_per_second", ours_cpu},
-        {"lammps_cpu_particle_steps_per_second", nullable(theirs_cpu)},
-        {"cpu_ratio", nullable(ratio_cpu)},
-        {"cpu_seconds_each", result.cpu_seconds},
-        {"lammps_cpu_seconds_each", result.lammps_cpu_seconds},
+        {"lammps_seconds", result.lammps.seconds.empty()
+                               ? nlohmann::json(nullptr)
+                               : nlohmann::json(*std::min_element(result.lammps.seconds.begin(),
+                                                                  result.lammps.seconds.end()))},
+        {"seconds_each", result.ours.seconds},
+        {"lammps_seconds_each", result.lammps.seconds},
+        {"cpu_seconds_each", result.ours.cpu_seconds},
+        {"lammps_cpu_seconds_each", result.lammps.cpu_seconds},
+        {"load_average_before", load_before},
+        {"load_average_after", load_after},
         {"lammps_version",
          result.lammps_binary ? nlohmann::json(result.lammps_version) : nlohmann::json(nullptr)},
+        {"lammps_skipped",
+         result.lammps_skipped ? nlohmann::json(*result.lammps_skipped) : nlohmann::json(nullptr)},
     };
     if (!result.check.empty()) {
       nlohmann::json rows = nlohmann::json::array();
@@ -668,26 +831,37 @@ int bench_command(int argc, char** argv) {
   }
 
   std::printf(
-      "standard system: %zu particles (%zu bulk, %zu bottom wall, %zu top wall), "
-      "dt %g, skin %g, sample interval %g\n",
-      result.particles, result.bulk, result.bottom_wall, result.top_wall, spec.dt,
-      NeighborList::kDefaultSkin, spec.sample_interval);
-  std::printf("prepared in %.2f s; timed %llu steps after %llu warm-up steps, fastest of %llu\n",
-              result.prepare_seconds, static_cast<unsigned long long>(options.steps),
-              static_cast<unsigned long long>(options.warmup),
-              static_cast<unsigned long long>(options.repeats));
-  std::printf("particle-steps/s counts all particles (bulk + walls) in both engines\n");
-  std::printf("shearflow: %10.4g particle-steps/s (%.3f s)\n", ours, best_seconds);
-  if (result.lammps_binary) {
-    std::printf("LAMMPS:    %10.4g particle-steps/s (%.3f s loop time, LAMMPS %s, 1 thread)\n",
-                *theirs, best_lammps_seconds, result.lammps_version.c_str());
-    std::printf("ratio:     %.2f\n", *ratio);
-    if (ratio_cpu) {
-      std::printf("by CPU time: shearflow %.4g, LAMMPS %.4g particle-steps/s, ratio %.2f\n",
-                  ours_cpu, *theirs_cpu, *ratio_cpu);
-    }
+      "%s: %zu particles (%zu bulk, %zu bottom wall, %zu top wall), "
+      "dt %g, skin %g, sample interval %g, force kernel %s\n",
+      system_name.c_str(), result.particles, result.bulk, result.bottom_wall, result.top_wall,
+      spec.dt, NeighborList::kDefaultSkin, spec.sample_interval,
+      to_string(ForceCompute::best_kernel()));
+  std::printf(
+      "prepared in %.2f s; %zu timed runs of %llu steps after %llu warm-up steps; "
+      "%.2f neighbour builds per 1000 steps; load average %.2f before, %.2f after\n",
+      result.prepare_seconds, result.ours.steps.size(), static_cast<unsigned long long>(steps),
+      static_cast<unsigned long long>(options.warmup),
+      timed_steps ? 1000.0 * static_cast<double>(result.neighbor_builds) / timed_steps : 0.0,
+      load_before, load_after);
+  std::printf(
+      "particle-steps/s counts all particles (bulk + walls) in both engines; the fastest\n"
+      "run of each; spread = (fastest - third fastest) / fastest\n");
+  std::printf(
+      "shearflow: %10.4g particle-steps/s wall clock (spread %.3f), %10.4g by CPU time "
+      "(spread %.3f)\n",
+      ours, result.ours.spread(n, false), ours_cpu, result.ours.spread(n, true));
+  if (theirs) {
+    std::printf(
+        "LAMMPS:    %10.4g particle-steps/s wall clock (spread %.3f), %10.4g by CPU time "
+        "(spread %.3f); LAMMPS %s, 1 thread, %zu runs\n",
+        *theirs, result.lammps.spread(n, false), theirs_cpu.value_or(0.0),
+        result.lammps.spread(n, true), result.lammps_version.c_str(), result.lammps.steps.size());
+    std::printf("ratio:     %.2f wall clock", *ratio);
+    if (ratio_cpu) std::printf(", %.2f by CPU time", *ratio_cpu);
+    std::printf("\n");
   } else {
-    std::printf("LAMMPS:    missing (no lmp on the PATH; install the Debian package lammps)\n");
+    std::printf("LAMMPS:    skipped: %s\n",
+                result.lammps_skipped ? result.lammps_skipped->c_str() : "no run long enough");
   }
   if (!result.check.empty()) {
     std::printf("\ntrajectory check from the same configuration:\n");
@@ -704,7 +878,8 @@ int bench_command(int argc, char** argv) {
                   row.analytic);
     }
   } else if (options.check) {
-    std::printf("trajectory check skipped: LAMMPS is missing\n");
+    std::printf("trajectory check skipped: LAMMPS %s\n",
+                result.lammps_skipped ? result.lammps_skipped->c_str() : "is missing");
   }
   if (!options.workdir.empty()) {
     std::printf("LAMMPS files kept in %s\n", workdir.path().c_str());

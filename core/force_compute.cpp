@@ -2,182 +2,160 @@
 
 #include <algorithm>
 #include <cmath>
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SHEARFLOW_AVX_PAIR_LOOP 1
-#include <immintrin.h>
-#else
-#define SHEARFLOW_AVX_PAIR_LOOP 0
-#endif
+#include <stdexcept>
+#include <string>
 
 namespace shearflow {
 
+static_assert(static_cast<std::uint8_t>(ParticleRole::Bulk) == 0, "PairArrays::role");
+
 namespace {
 
-// The pair loop over pairs [begin, end). kShifted: the pairs cross a periodic edge
-// and carry an image shift. kObserve: also sum what the observables need.
+// The pair loop over pairs [begin, end), one pair at a time. kShifted: the pairs
+// cross a periodic edge and carry an image shift. kObserve: also sum what the
+// observables need. The SIMD kernels (pair_kernel.hpp) do the same, W pairs at a time.
 template <bool kObserve, bool kShifted>
-void pair_loop(ParticleSystem& system, const NeighborList& list, const HarmonicDampedContact& law,
-               std::size_t begin, std::size_t end, PairObservables& observed) {
-  double* __restrict fx = system.fx.data();
-  double* __restrict fy = system.fy.data();
-  const double* __restrict x = system.x.data();
-  const double* __restrict y = system.y.data();
-  const double* __restrict vx = system.vx.data();
-  const double* __restrict vy = system.vy.data();
-  const std::int32_t* __restrict first = list.first.data();
-  const std::int32_t* __restrict second = list.second.data();
-  const double* __restrict shift_x = list.shift_x.data();
-  const double* __restrict shift_y = list.shift_y.data();
-  const double* __restrict sigma = list.sigma.data();
-  const double* __restrict stiffness = list.stiffness.data();
-
+void pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std::size_t begin,
+               std::size_t end, PairObservables& observed) {
+  double* __restrict fx = a.fx;
+  double* __restrict fy = a.fy;
+  const double* __restrict x = a.x;
+  const double* __restrict y = a.y;
+  const double* __restrict vx = a.vx;
+  const double* __restrict vy = a.vy;
   for (std::size_t p = begin; p < end; ++p) {
-    const int i = first[p];
-    const int j = second[p];
+    const int i = a.first[p];
+    const int j = a.second[p];
     double dx = x[i] - x[j];
     double dy = y[i] - y[j];
     if constexpr (kShifted) {
-      dx += shift_x[p];
-      dy += shift_y[p];
+      dx += a.shift_x[p];
+      dy += a.shift_y[p];
     }
-    const double s = sigma[p];
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= s * s) continue;
-    const double r = std::sqrt(r2);
-    const double inv_r = 1.0 / r;
-    const double nx = dx * inv_r;
-    const double ny = dy * inv_r;
-    const double spring = HarmonicDampedContact::spring_force(r, s, stiffness[p]);
-    const double damping = law.damping_force((vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny);
-    const double magnitude = spring + damping;
-    const double fpx = magnitude * nx;
-    const double fpy = magnitude * ny;
-    fx[i] += fpx;
-    fy[i] += fpy;
-    fx[j] -= fpx;
-    fy[j] -= fpy;
+    const double s = a.sigma[p];
+    if (dx * dx + dy * dy >= s * s) continue;
+    const PairForce<double> f = law.force(dx, dy, s, a.stiffness[p], vx[i] - vx[j], vy[i] - vy[j]);
+    fx[i] += f.fx;
+    fy[i] += f.fy;
+    fx[j] -= f.fx;
+    fy[j] -= f.fy;
     if constexpr (kObserve) {
       // Eq. (4): r_ij,x F_ij,y, split into the spring and damping parts of F_ij.
-      observed.virial_xy_conservative += dx * spring * ny;
-      observed.virial_xy_damping += dx * damping * ny;
-      observed.potential_energy += HarmonicDampedContact::energy(r, s);
-      observed.bulk_contacts +=
-          (system.role[i] == ParticleRole::Bulk) + (system.role[j] == ParticleRole::Bulk);
+      observed.virial_xy_conservative += dx * f.spring * f.ny;
+      observed.virial_xy_damping += dx * f.damping * f.ny;
+      observed.potential_energy += HarmonicDampedContact::energy(f.r, s);
+      observed.bulk_contacts += (a.role[i] == 0) + (a.role[j] == 0);
     }
   }
 }
 
-#if SHEARFLOW_AVX_PAIR_LOOP
-// Forces only, four pairs at a time with AVX; returns where it stopped (the last
-// pairs, fewer than four, are left to the scalar loop). The separations and relative
-// velocities of four listed pairs are gathered, the contact law is evaluated on all
-// four (the same operations in the same order as pair_loop; sqrt and division are
-// correctly rounded in any width and the target enables no FMA, so every value is
-// pair_loop's), and the forces of the overlapping ones are added to the particles in
-// list order, so every sum is pair_loop's too: results are bit-identical with or
-// without AVX. The sqrt and division, which bound the scalar loop, run four-wide.
-template <bool kShifted>
-__attribute__((target("avx"))) std::size_t pair_loop_avx(ParticleSystem& system,
-                                                         const NeighborList& list,
-                                                         const HarmonicDampedContact& law,
-                                                         std::size_t begin, std::size_t end) {
-  double* __restrict fx = system.fx.data();
-  double* __restrict fy = system.fy.data();
-  const double* __restrict x = system.x.data();
-  const double* __restrict y = system.y.data();
-  const double* __restrict vx = system.vx.data();
-  const double* __restrict vy = system.vy.data();
-  const std::int32_t* __restrict first = list.first.data();
-  const std::int32_t* __restrict second = list.second.data();
-  const double* __restrict shift_x = list.shift_x.data();
-  const double* __restrict shift_y = list.shift_y.data();
-  const double* __restrict sigma = list.sigma.data();
-  const double* __restrict stiffness = list.stiffness.data();
-  const __m256d one = _mm256_set1_pd(1.0);
-  const __m256d minus_b = _mm256_set1_pd(-law.b_n);
-  alignas(32) double dx[4], dy[4], dvx[4], dvy[4], fpx[4], fpy[4];
-  std::size_t p = begin;
-  for (; p + 4 <= end; p += 4) {
-    for (int lane = 0; lane < 4; ++lane) {
-      const int i = first[p + lane];
-      const int j = second[p + lane];
-      dx[lane] = x[i] - x[j];
-      dy[lane] = y[i] - y[j];
-      if constexpr (kShifted) {
-        dx[lane] += shift_x[p + lane];
-        dy[lane] += shift_y[p + lane];
-      }
-      dvx[lane] = vx[i] - vx[j];
-      dvy[lane] = vy[i] - vy[j];
+void scalar_pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std::size_t begin,
+                      std::size_t end, bool shifted, PairObservables* observed) {
+  PairObservables unused;
+  if (observed) {
+    if (shifted) {
+      pair_loop<true, true>(a, law, begin, end, *observed);
+    } else {
+      pair_loop<true, false>(a, law, begin, end, *observed);
     }
-    const __m256d vdx = _mm256_load_pd(dx);
-    const __m256d vdy = _mm256_load_pd(dy);
-    const __m256d s = _mm256_loadu_pd(sigma + p);
-    const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(vdx, vdx), _mm256_mul_pd(vdy, vdy));
-    const int overlapping = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(s, s), _CMP_LT_OQ));
-    if (!overlapping) continue;
-    const __m256d r = _mm256_sqrt_pd(r2);
-    const __m256d inv_r = _mm256_div_pd(one, r);
-    const __m256d nx = _mm256_mul_pd(vdx, inv_r);
-    const __m256d ny = _mm256_mul_pd(vdy, inv_r);
-    const __m256d spring = _mm256_mul_pd(_mm256_sub_pd(s, r), _mm256_loadu_pd(stiffness + p));
-    const __m256d normal_velocity = _mm256_add_pd(_mm256_mul_pd(_mm256_load_pd(dvx), nx),
-                                                  _mm256_mul_pd(_mm256_load_pd(dvy), ny));
-    const __m256d magnitude = _mm256_add_pd(spring, _mm256_mul_pd(minus_b, normal_velocity));
-    _mm256_store_pd(fpx, _mm256_mul_pd(magnitude, nx));
-    _mm256_store_pd(fpy, _mm256_mul_pd(magnitude, ny));
-    for (int lane = 0; lane < 4; ++lane) {
-      if (!(overlapping & (1 << lane))) continue;
-      const int i = first[p + lane];
-      const int j = second[p + lane];
-      fx[i] += fpx[lane];
-      fy[i] += fpy[lane];
-      fx[j] -= fpx[lane];
-      fy[j] -= fpy[lane];
-    }
+  } else if (shifted) {
+    pair_loop<false, true>(a, law, begin, end, unused);
+  } else {
+    pair_loop<false, false>(a, law, begin, end, unused);
   }
-  return p;
 }
-
-// True when this CPU runs pair_loop_avx.
-bool avx_available() {
-  static const bool available = __builtin_cpu_supports("avx");
-  return available;
-}
-#endif  // SHEARFLOW_AVX_PAIR_LOOP
 
 }  // namespace
 
-template <bool kObserve>
-PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& list) const {
+const char* to_string(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::Scalar:
+      return "scalar";
+    case PairKernel::Avx2:
+      return "avx2";
+    case PairKernel::Avx512:
+      return "avx512";
+  }
+  return "unknown";
+}
+
+bool ForceCompute::available(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::Scalar:
+      return true;
+#if SHEARFLOW_X86_KERNELS
+    case PairKernel::Avx2:
+      return __builtin_cpu_supports("avx2");
+    case PairKernel::Avx512:
+      return __builtin_cpu_supports("avx512f");
+#else
+    case PairKernel::Avx2:
+    case PairKernel::Avx512:
+      return false;
+#endif
+  }
+  return false;
+}
+
+PairKernel ForceCompute::best_kernel() {
+  static const PairKernel best = available(PairKernel::Avx512) ? PairKernel::Avx512
+                                 : available(PairKernel::Avx2) ? PairKernel::Avx2
+                                                               : PairKernel::Scalar;
+  return best;
+}
+
+ForceCompute::ForceCompute(double b_n, PairKernel kernel) : law_{b_n}, kernel_(kernel) {
+  if (!available(kernel)) {
+    throw std::invalid_argument(std::string("force kernel '") + to_string(kernel) +
+                                "' is not available on this CPU or build");
+  }
+}
+
+PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& list,
+                                   bool observe) const {
   PairObservables observed;
   std::fill(system.fx.begin(), system.fx.end(), 0.0);
   std::fill(system.fy.begin(), system.fy.end(), 0.0);
+  const PairArrays arrays{system.fx.data(),
+                          system.fy.data(),
+                          system.x.data(),
+                          system.y.data(),
+                          system.vx.data(),
+                          system.vy.data(),
+                          reinterpret_cast<const std::uint8_t*>(system.role.data()),
+                          list.first.data(),
+                          list.second.data(),
+                          list.shift_x.data(),
+                          list.shift_y.data(),
+                          list.sigma.data(),
+                          list.stiffness.data()};
+  PairObservables* sums = observe ? &observed : nullptr;
   // The inside pairs, then the wrapped ones, each in list order: the order of the sums.
-  std::size_t inside_done = 0;
-  std::size_t wrapped_done = list.wrapped_begin;
-#if SHEARFLOW_AVX_PAIR_LOOP
-  const bool wide = !kObserve && avx_available();
-  if (wide) inside_done = pair_loop_avx<false>(system, list, law_, 0, list.wrapped_begin);
+  const std::size_t ranges[2][2] = {{0, list.wrapped_begin},
+                                    {list.wrapped_begin, list.pair_count()}};
+  for (int shifted = 0; shifted < 2; ++shifted) {
+    const std::size_t begin = ranges[shifted][0];
+    const std::size_t end = ranges[shifted][1];
+    std::size_t done = begin;
+#if SHEARFLOW_X86_KERNELS
+    if (kernel_ == PairKernel::Avx512) {
+      done = pair_loop_avx512(arrays, law_, begin, end, shifted, sums);
+    } else if (kernel_ == PairKernel::Avx2) {
+      done = pair_loop_avx2(arrays, law_, begin, end, shifted, sums);
+    }
 #endif
-  pair_loop<kObserve, false>(system, list, law_, inside_done, list.wrapped_begin, observed);
-#if SHEARFLOW_AVX_PAIR_LOOP
-  if (wide) {
-    wrapped_done = pair_loop_avx<true>(system, list, law_, list.wrapped_begin, list.pair_count());
+    scalar_pair_loop(arrays, law_, done, end, shifted, sums);
   }
-#endif
-  pair_loop<kObserve, true>(system, list, law_, wrapped_done, list.pair_count(), observed);
   return observed;
 }
 
 void ForceCompute::compute(ParticleSystem& system, const NeighborList& list) const {
-  loop<false>(system, list);
+  loop(system, list, false);
 }
 
 PairObservables ForceCompute::compute_observed(ParticleSystem& system,
                                                const NeighborList& list) const {
-  return loop<true>(system, list);
+  return loop(system, list, true);
 }
 
 double ForceCompute::potential_energy(const ParticleSystem& system,

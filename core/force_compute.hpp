@@ -4,34 +4,39 @@
 
 #include "contact_law.hpp"
 #include "neighbor_list.hpp"
+#include "pair_kernel.hpp"
 #include "particle_system.hpp"
 
 namespace shearflow {
 
-// Pair sums that the observables need, from the same loop that computes forces.
-struct PairObservables {
-  double virial_xy_conservative = 0.0;  // sum over pairs of r_ij,x F_ij,y (spring part)
-  double virial_xy_damping = 0.0;       // the same for the damping part
-  double potential_energy = 0.0;        // sum of V over overlapping pairs
-  std::uint64_t bulk_contacts = 0;      // overlapping pairs counted once per bulk member
-};
-
 // Computes the pair forces of the contact law over a neighbour list, using Newton's
-// third law (each pair once). Overwrites fx, fy of every particle.
+// third law (each pair once). Overwrites fx, fy of every particle. The loop runs on
+// the widest kernel the CPU has (AVX-512, AVX2, scalar); all give the same bits.
 class ForceCompute {
  public:
-  explicit ForceCompute(double b_n) : law_{b_n} {}
+  explicit ForceCompute(double b_n) : ForceCompute(b_n, best_kernel()) {}
+  // With a given kernel (which must be available).
+  ForceCompute(double b_n, PairKernel kernel);
 
   void compute(ParticleSystem& system, const NeighborList& list) const;
   PairObservables compute_observed(ParticleSystem& system, const NeighborList& list) const;
   // Total potential energy of the listed pairs (no forces written).
   double potential_energy(const ParticleSystem& system, const NeighborList& list) const;
 
+  PairKernel kernel() const { return kernel_; }
+  // True when this build and this CPU can run `kernel`.
+  static bool available(PairKernel kernel);
+  // The widest available kernel.
+  static PairKernel best_kernel();
+
  private:
-  template <bool kObserve>
-  PairObservables loop(ParticleSystem& system, const NeighborList& list) const;
+  PairObservables loop(ParticleSystem& system, const NeighborList& list, bool observe) const;
 
   HarmonicDampedContact law_;
+  PairKernel kernel_;
 };
+
+// "scalar", "avx2", "avx512".
+const char* to_string(PairKernel kernel);
 
 }  // namespace shearflow

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "contact_law.hpp"
 
@@ -36,20 +37,54 @@ void NeighborList::build_from_reference(const ParticleSystem& system, std::vecto
 }
 
 bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
-  if (x_ref_.size() != system.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;
+  const std::size_t n = system.size();
+  if (x_ref_.size() != n) return true;
+  if (n == 0) return false;
+  const double limit = skin_ * skin_;
   const double* x = system.x.data();
   const double* y = system.y.data();
   const double* xr = x_ref_.data();
   const double* yr = y_ref_.data();
-  const std::size_t n = system.size();
-  bool moved = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - xr[i];
-    const double dy = y[i] - yr[i];
-    moved |= dx * dx + dy * dy > limit;
+  const std::int32_t* members = band_members_.data();
+  const int bands = static_cast<int>(band_start_.size()) - 1;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Each band's bounding box of the displacements since the build.
+  band_bounds_.resize(4 * static_cast<std::size_t>(bands));
+  double* bounds = band_bounds_.data();
+  double all_min_dy = kInf, all_max_dy = -kInf;
+  for (int b = 0; b < bands; ++b) {
+    double min_dx = kInf, max_dx = -kInf, min_dy = kInf, max_dy = -kInf;
+    for (int k = band_start_[b]; k < band_start_[b + 1]; ++k) {
+      const int i = members[k];
+      const double dx = x[i] - xr[i];
+      const double dy = y[i] - yr[i];
+      min_dx = std::min(min_dx, dx);
+      max_dx = std::max(max_dx, dx);
+      min_dy = std::min(min_dy, dy);
+      max_dy = std::max(max_dy, dy);
+    }
+    bounds[4 * b] = min_dx;
+    bounds[4 * b + 1] = max_dx;
+    bounds[4 * b + 2] = min_dy;
+    bounds[4 * b + 3] = max_dy;
+    all_min_dy = std::min(all_min_dy, min_dy);
+    all_max_dy = std::max(all_max_dy, max_dy);
   }
-  return moved;
+  // y displacements within the skin keep a touching pair in adjacent bands.
+  if (all_max_dy - all_min_dy > skin_) return true;
+  const bool periodic_bands = system.periodic_y && bands >= 3;
+  for (int b = 0; b < bands; ++b) {
+    const double* low = bounds + 4 * b;
+    int above = b + 1;
+    if (above == bands) above = periodic_bands ? 0 : b;
+    const double* high = bounds + 4 * above;
+    const double min_x = std::min(low[0], high[0]);
+    if (min_x == kInf) continue;  // both empty
+    const double spread_x = std::max(low[1], high[1]) - min_x;
+    const double spread_y = std::max(low[3], high[3]) - std::min(low[2], high[2]);
+    if (spread_x * spread_x + spread_y * spread_y > limit) return true;
+  }
+  return false;
 }
 
 bool NeighborList::update(ParticleSystem& system) {
@@ -74,8 +109,8 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   wrapped_begin = 0;
   if (n == 0) return;
 
-  const double max_diameter = *std::max_element(system.diameter.begin(), system.diameter.end());
-  const double reach = max_diameter + skin_;
+  max_diameter_ = *std::max_element(system.diameter.begin(), system.diameter.end());
+  const double reach = max_diameter_ + skin_;
   const double lx = system.box_x;
   const int nx = std::max(1, static_cast<int>(std::floor(lx / reach)));
   double y_min, span_y;
@@ -92,6 +127,27 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   }
   const double cell_w = lx / nx;
   const double cell_h = system.periodic_y ? span_y / ny : reach;
+
+  // The bands of needs_rebuild, by reference y: over the periodic height (three at
+  // least, since band 0 neighbours the last), or over the reference span; each at
+  // least one largest diameter plus the skin high.
+  {
+    const double band_height = (max_diameter_ + skin_) * (1.0 + 1e-9);  // rounding margin
+    int bands = std::max(1, static_cast<int>(std::floor(span_y / band_height)));
+    if (system.periodic_y && bands < 3) bands = 1;
+    const double per_height = bands / std::max(span_y, band_height);
+    std::vector<std::int32_t> band_of(n);
+    band_start_.assign(bands + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      band_of[i] =
+          std::clamp(static_cast<int>(std::floor((y_ref_[i] - y_min) * per_height)), 0, bands - 1);
+      ++band_start_[band_of[i] + 1];
+    }
+    for (int b = 0; b < bands; ++b) band_start_[b + 1] += band_start_[b];
+    band_members_.resize(n);
+    std::vector<std::int32_t> next(band_start_.begin(), band_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) band_members_[next[band_of[i]]++] = static_cast<int>(i);
+  }
 
   // Counting sort of particles into cells (stable, so the order is deterministic).
   const int cells = nx * ny;

@@ -8,10 +8,12 @@
 namespace shearflow {
 
 // Verlet half list built from a cell list: each pair (i, j) once, with the periodic
-// image shift of j. A pair enters when r < s_ij + skin; the list is rebuilt when any
-// particle has moved more than skin / 2 since the last build. Wall-wall pairs are
-// never listed. Positions are wrapped into the box at each build only, so the shifts
-// stay valid between builds.
+// image shift of j. A pair enters when r < s_ij + skin; the list is rebuilt only when
+// two particles that may now touch have moved more than skin relative to each other
+// since the last build (see needs_rebuild), so a rigidly sliding wall and the bulk
+// that moves with it do not force rebuilds. Wall-wall pairs are never listed.
+// Positions are wrapped into the box at each build only, so the shifts stay valid
+// between builds.
 class NeighborList {
  public:
   static constexpr double kDefaultSkin = 0.3;
@@ -23,7 +25,16 @@ class NeighborList {
   // Lists the pairs from saved reference positions (resume): same pairs, same order.
   void build_from_reference(const ParticleSystem& system, std::vector<double> x_ref,
                             std::vector<double> y_ref);
-  // True when some particle moved more than skin / 2 since the last build.
+  // True when the list may miss a touching pair. An unlisted pair was at least
+  // s_ij + skin apart at the build, so it touches only if its two displacements since
+  // then differ by more than the skin. The particles are put in horizontal bands by
+  // their reference y, each one largest diameter plus the skin high; while all y
+  // displacements lie within the skin of each other, a touching pair lies in one band
+  // or two adjacent ones, so it is enough that the displacements of each band and its
+  // upper neighbour spread by no more than the skin. A common drift (the top wall and
+  // the bulk that follows it) costs nothing: the walls' rigid sliding does not force
+  // rebuilds. A function of the positions and the reference positions only, so a
+  // resumed run rebuilds at the same steps.
   bool needs_rebuild(const ParticleSystem& system) const;
   // Rebuilds when needed; returns true if it did.
   bool update(ParticleSystem& system);
@@ -54,7 +65,12 @@ class NeighborList {
   std::vector<std::uint8_t> is_wall_;
 
   double skin_;
+  double max_diameter_ = 0.0;
+  // The bands of needs_rebuild, fixed at each build: band b holds particles
+  // band_members_[band_start_[b] .. band_start_[b + 1]).
+  std::vector<std::int32_t> band_start_, band_members_;
   std::uint64_t builds_ = 0;
+  mutable std::vector<double> band_bounds_;  // per band: min dx, max dx, min dy, max dy
   std::vector<double> x_ref_, y_ref_;
   std::vector<std::int32_t> cell_start_, cell_particles_;
 };

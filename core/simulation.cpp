@@ -224,6 +224,10 @@ const ParticleSystem& Simulation::system() const {
   return impl_->state.system;
 }
 
+std::uint64_t Simulation::neighbor_builds() const {
+  return impl_->list.builds();
+}
+
 std::vector<std::uint8_t> Simulation::checkpoint() const {
   SimulationState copy = impl_->state;
   copy.x_ref = impl_->list.x_reference();

@@ -40,6 +40,8 @@ class Simulation {
   std::uint64_t samples_done() const;
   const ExperimentSpec& spec() const;
   const ParticleSystem& system() const;
+  // Neighbour-list builds since this object was made or resumed (for benchmarks).
+  std::uint64_t neighbor_builds() const;
 
   // The complete state as a versioned, checksummed binary checkpoint.
   std::vector<std::uint8_t> checkpoint() const;

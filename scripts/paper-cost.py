@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""The cost in CPU-hours of the paper's sweeps, from the sweep files and a measured rate.
+
+    scripts/paper-cost.py --bench BENCH.json [--seeds 50] [SWEEP.json ...]
+
+Expands each sweep file (default: every examples/paper/*.json) as the service does:
+the grid's cartesian product over the base spec, times the seeds. A job's cost is
+particles x (t_end / dt) particle-steps, with particles from the spec as the engine
+prepares it (phi in the L_x by L_y + 2 w box, w = 2.8, walls counted, even count).
+A job that differs from one of an earlier file only in t_end continues it (as
+planar-shear-small-u.json extends planar-shear.json), so it costs only its extra
+steps. CPU-hours = particle-steps / rate / 3600, with the rates of `shearflow bench
+--json` (cpu_particle_steps_per_second and lammps_cpu_particle_steps_per_second)
+from BENCH.json, which should time a spec like the sweeps' (dt, size).
+"""
+import argparse
+import glob
+import itertools
+import json
+import math
+import os
+import sys
+
+# core/spec.hpp defaults and constants.
+DEFAULTS = {"u": 0.0, "b_n": 0.0375, "omega": 0.0, "vibrated_wall": "none", "amplitude": 0.2,
+            "mode": "velocity", "stress": 0.0, "L_y": 72.7, "aspect": 0.25, "dt": 0.01,
+            "sample_interval": 10.0, "bin_height": 2.8, "protocol": "shear"}
+WALL_THICKNESS = 2.8
+SMALL, LARGE = 1.0, 1.4
+
+
+def particle_count(phi, box_x, height):
+    """core/packing.cpp particle_count: N/2 small and N/2 large disks at area fraction phi."""
+    mean_disk_area = 0.25 * math.pi * 0.5 * (SMALL * SMALL + LARGE * LARGE)
+    pairs = round(0.5 * phi * box_x * height / mean_disk_area)
+    return 2 * max(1, int(pairs))
+
+
+def particles(spec):
+    box_x = spec["aspect"] * spec["L_y"]
+    return particle_count(spec["phi"], box_x, spec["L_y"] + 2 * WALL_THICKNESS)
+
+
+def expand(sweep, seeds):
+    """The sweep's jobs: base plus each grid point, for seeds 1..seeds."""
+    base = dict(DEFAULTS)
+    base.update(sweep["base"])
+    grid = sweep.get("grid", {})
+    keys = sorted(grid)
+    for values in itertools.product(*(grid[k] for k in keys)):
+        for seed in range(1, seeds + 1):
+            spec = dict(base)
+            spec.update(zip(keys, values))
+            spec["seed"] = seed
+            yield spec
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("sweeps", nargs="*", help="sweep files (default: examples/paper/*.json)")
+    parser.add_argument("--bench", required=True, help="JSON output of shearflow bench --json")
+    parser.add_argument("--seeds", type=int, default=50, help="seeds per grid point (default 50)")
+    args = parser.parse_args()
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    files = args.sweeps or sorted(glob.glob(os.path.join(root, "examples", "paper", "*.json")))
+    # planar-shear.json before the file that extends it.
+    files.sort(key=lambda f: (os.path.basename(f) != "planar-shear.json", f))
+    with open(args.bench) as f:
+        bench = json.load(f)
+    rate = bench["cpu_particle_steps_per_second"]
+    lammps_rate = bench.get("lammps_cpu_particle_steps_per_second")
+
+    reached = {}  # trajectory (spec without t_end) -> t_end already paid for
+    rows = []
+    for path in files:
+        with open(path) as f:
+            sweep = json.load(f)
+        jobs, steps = 0, 0.0
+        for spec in expand(sweep, args.seeds):
+            key = json.dumps({k: v for k, v in spec.items() if k != "t_end"}, sort_keys=True)
+            paid = reached.get(key, 0.0)
+            reached[key] = max(paid, spec["t_end"])
+            jobs += 1
+            steps += particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
+        rows.append((os.path.basename(path), jobs, steps))
+
+    def hours(particle_steps, per_second):
+        return particle_steps / per_second / 3600.0 if per_second else float("nan")
+
+    print(f"rates (particle-steps per CPU-second, {bench.get('system', 'bench')}, "
+          f"dt {bench.get('dt')}, {bench.get('particles')} particles): shearflow {rate:.3g}, "
+          f"LAMMPS {lammps_rate if lammps_rate is None else format(lammps_rate, '.3g')}")
+    print(f"{'sweep':34} {'jobs':>5} {'particle-steps':>15} {'shearflow CPU-h':>16} "
+          f"{'LAMMPS CPU-h':>13}")
+    total_jobs, total_steps = 0, 0.0
+    for name, jobs, steps in rows:
+        total_jobs += jobs
+        total_steps += steps
+        print(f"{name:34} {jobs:5d} {steps:15.3e} {hours(steps, rate):16.2f} "
+              f"{hours(steps, lammps_rate):13.2f}")
+    print(f"{'all':34} {total_jobs:5d} {total_steps:15.3e} {hours(total_steps, rate):16.2f} "
+          f"{hours(total_steps, lammps_rate):13.2f}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
