@@ -19,12 +19,20 @@ double max_force(const ParticleSystem& system, std::size_t movable) {
   return std::sqrt(largest);
 }
 
-// Reorders the particles bulk first, then bottom wall, then top wall (stable).
+// Reorders the particles bulk first, then bottom wall, then top wall, each group in
+// rows of height kLocalityRow from the bottom and by x within a row: particles that
+// touch lie close in memory (as in the neighbour list's cells), which the force loop
+// and the list build read faster; rows stay rows under shear.
 void order_by_role(ParticleSystem& system) {
+  constexpr double kLocalityRow = 2.0;
   std::vector<std::size_t> order(system.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return system.role[a] < system.role[b]; });
+  auto row = [&](std::size_t i) { return std::floor(system.y[i] / kLocalityRow); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (system.role[a] != system.role[b]) return system.role[a] < system.role[b];
+    if (row(a) != row(b)) return row(a) < row(b);
+    return system.x[a] < system.x[b];
+  });
   ParticleSystem sorted = system;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t i = order[k];
