@@ -114,37 +114,59 @@ ForceCompute::ForceCompute(double b_n, PairKernel kernel) : law_{b_n}, kernel_(k
 PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& list,
                                    bool observe) const {
   PairObservables observed;
-  std::fill(system.fx.begin(), system.fx.end(), 0.0);
-  std::fill(system.fy.begin(), system.fy.end(), 0.0);
-  const PairArrays arrays{system.fx.data(),
-                          system.fy.data(),
-                          system.x.data(),
-                          system.y.data(),
-                          system.vx.data(),
-                          system.vy.data(),
-                          reinterpret_cast<const std::uint8_t*>(system.role.data()),
-                          list.first.data(),
-                          list.second.data(),
-                          list.shift_x.data(),
-                          list.shift_y.data(),
-                          list.sigma.data(),
-                          list.stiffness.data()};
   PairObservables* sums = observe ? &observed : nullptr;
+  PairArrays arrays{system.fx.data(),
+                    system.fy.data(),
+                    system.x.data(),
+                    system.y.data(),
+                    system.vx.data(),
+                    system.vy.data(),
+                    reinterpret_cast<const std::uint8_t*>(system.role.data()),
+                    list.first.data(),
+                    list.second.data(),
+                    list.shift_x.data(),
+                    list.shift_y.data(),
+                    list.sigma.data(),
+                    list.stiffness.data(),
+                    nullptr,
+                    nullptr,
+                    nullptr};
   // The inside pairs, then the wrapped ones, each in list order: the order of the sums.
   const std::size_t ranges[2][2] = {{0, list.wrapped_begin},
                                     {list.wrapped_begin, list.pair_count()}};
-  for (int shifted = 0; shifted < 2; ++shifted) {
-    const std::size_t begin = ranges[shifted][0];
-    const std::size_t end = ranges[shifted][1];
-    std::size_t done = begin;
+  const std::size_t n = system.size();
 #if SHEARFLOW_X86_KERNELS
-    if (kernel_ == PairKernel::Avx512) {
-      done = pair_loop_avx512(arrays, law_, begin, end, shifted, sums);
-    } else if (kernel_ == PairKernel::Avx2) {
-      done = pair_loop_avx2(arrays, law_, begin, end, shifted, sums);
+  if (kernel_ != PairKernel::Scalar) {
+    xy_.resize(2 * n);
+    vxy_.resize(2 * n);
+    fxy_.assign(2 * n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      xy_[2 * i] = system.x[i];
+      xy_[2 * i + 1] = system.y[i];
+      vxy_[2 * i] = system.vx[i];
+      vxy_[2 * i + 1] = system.vy[i];
     }
+    arrays.xy = xy_.data();
+    arrays.vxy = vxy_.data();
+    arrays.fxy = fxy_.data();
+    for (int shifted = 0; shifted < 2; ++shifted) {
+      if (kernel_ == PairKernel::Avx512) {
+        pair_loop_avx512(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
+      } else {
+        pair_loop_avx2(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      system.fx[i] = fxy_[2 * i];
+      system.fy[i] = fxy_[2 * i + 1];
+    }
+    return observed;
+  }
 #endif
-    scalar_pair_loop(arrays, law_, done, end, shifted, sums);
+  std::fill(system.fx.begin(), system.fx.end(), 0.0);
+  std::fill(system.fy.begin(), system.fy.end(), 0.0);
+  for (int shifted = 0; shifted < 2; ++shifted) {
+    scalar_pair_loop(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
   }
   return observed;
 }

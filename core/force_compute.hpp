@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "contact_law.hpp"
 #include "neighbor_list.hpp"
@@ -34,6 +35,8 @@ class ForceCompute {
 
   HarmonicDampedContact law_;
   PairKernel kernel_;
+  // The SIMD kernels' interleaved copies of positions, velocities and forces.
+  mutable std::vector<double> xy_, vxy_, fxy_;
 };
 
 // "scalar", "avx2", "avx512".

@@ -34,46 +34,63 @@ struct PairArrays {
   const double* shift_y;
   const double* sigma;
   const double* stiffness;
+  // The SIMD kernels read positions and velocities, and add forces, as interleaved
+  // (x, y) pairs: one 16-byte access per particle instead of two 8-byte ones.
+  const double* xy;
+  const double* vxy;
+  double* fxy;
 };
 
 // The instruction sets a pair loop can use; ForceCompute picks the widest the CPU has.
 enum class PairKernel { Scalar, Avx2, Avx512 };
 
 // The SIMD kernels: pairs [begin, end) W at a time (W = 4 with AVX2, 8 with
-// AVX-512); return where they stopped (the last pairs, fewer than W, are left to the
-// scalar loop). kShifted: the pairs carry an image shift. observed: null, or the sums
-// to add to. Each adds every force and sum in list order, as the scalar loop does.
-std::size_t pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law,
-                           std::size_t begin, std::size_t end, bool shifted,
-                           PairObservables* observed);
-std::size_t pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law,
-                             std::size_t begin, std::size_t end, bool shifted,
-                             PairObservables* observed);
+// AVX-512), the last ones (fewer than W) one at a time, on the interleaved arrays.
+// shifted: the pairs carry an image shift. observed: null, or the sums to add to.
+// Each adds every force and sum in list order, as the scalar loop does.
+void pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
+                    std::size_t end, bool shifted, PairObservables* observed);
+void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
+                      std::size_t end, bool shifted, PairObservables* observed);
+
+// Adds the sums of the observables for one touching pair (as the scalar loop does).
+SHEARFLOW_ALWAYS_INLINE void observe_pair(PairObservables& observed, double dx, double spring,
+                                          double damping, double r, double ny, double sigma,
+                                          std::uint8_t role_i, std::uint8_t role_j) {
+  // Eq. (4): r_ij,x F_ij,y, split into the spring and damping parts of F_ij.
+  observed.virial_xy_conservative += dx * spring * ny;
+  observed.virial_xy_damping += dx * damping * ny;
+  observed.potential_energy += HarmonicDampedContact::energy(r, sigma);
+  observed.bulk_contacts += (role_i == 0) + (role_j == 0);
+}
 
 // The body of both SIMD kernels, for a vector type V of V::kWidth doubles with
-// +, -, *, /, sqrt, a broadcast constructor, gather(base, indices), a lane mask from
-// less(a, b) and zero_unless(mask, a): the separations and relative velocities of W
-// listed pairs are gathered, the contact law (HarmonicDampedContact::force, shared
-// with the scalar loop) is evaluated on all W, and the forces are added to the
-// particles lane by lane in list order, without a branch: an untouching pair's force
-// is +0.0, and adding +0.0 changes no sum (a sum that starts at +0.0 never becomes
-// -0.0), so every value and every sum is the scalar loop's, which skips such pairs.
-// The observables' sums, every few steps only, are added for the touching lanes.
+// +, -, *, /, sqrt, a broadcast constructor, load_pairs (the x and y of W particles
+// from an interleaved array), interleave (W (x, y) pairs into an array), a lane mask
+// from less(a, b) and zero_unless(mask, a): the separations and relative velocities
+// of W listed pairs are gathered, the contact law (HarmonicDampedContact::force,
+// shared with the scalar loop) is evaluated on all W, and the forces are added to
+// the particles lane by lane in list order, without a branch: an untouching pair's
+// force is +0.0, and adding +0.0 changes no sum (a sum that starts at +0.0 never
+// becomes -0.0), so every value and every sum is the scalar loop's, which skips such
+// pairs. The observables' sums, every few steps only, are added for touching lanes.
 template <class V, bool kShifted, bool kObserve>
-SHEARFLOW_ALWAYS_INLINE std::size_t simd_pair_loop(const PairArrays& a,
-                                                   const HarmonicDampedContact& law,
-                                                   std::size_t begin, std::size_t end,
-                                                   PairObservables& observed) {
+SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicDampedContact& law,
+                                            std::size_t begin, std::size_t end,
+                                            PairObservables& observed) {
   constexpr int kWidth = V::kWidth;
-  alignas(64) double fpx[kWidth], fpy[kWidth];
+  alignas(64) double force_pairs[2 * kWidth];
   alignas(64) double dx_lanes[kWidth], spring_lanes[kWidth], damping_lanes[kWidth];
   alignas(64) double r_lanes[kWidth], ny_lanes[kWidth];
   std::size_t p = begin;
   for (; p + kWidth <= end; p += kWidth) {
     const std::int32_t* i = a.first + p;
     const std::int32_t* j = a.second + p;
-    V dx = V::gather(a.x, i) - V::gather(a.x, j);
-    V dy = V::gather(a.y, i) - V::gather(a.y, j);
+    V xi, yi, xj, yj;
+    V::load_pairs(a.xy, i, xi, yi);
+    V::load_pairs(a.xy, j, xj, yj);
+    V dx = xi - xj;
+    V dy = yi - yj;
     if constexpr (kShifted) {
       dx = dx + V::load(a.shift_x + p);
       dy = dy + V::load(a.shift_y + p);
@@ -82,16 +99,14 @@ SHEARFLOW_ALWAYS_INLINE std::size_t simd_pair_loop(const PairArrays& a,
     const typename V::Mask touching = V::less(dx * dx + dy * dy, s * s);
     unsigned lanes = V::bits(touching);
     if (!lanes) continue;
-    const V dvx = V::gather(a.vx, i) - V::gather(a.vx, j);
-    const V dvy = V::gather(a.vy, i) - V::gather(a.vy, j);
-    const PairForce<V> f = law.force(dx, dy, s, V::load(a.stiffness + p), dvx, dvy);
-    V::zero_unless(touching, f.fx).store(fpx);
-    V::zero_unless(touching, f.fy).store(fpy);
+    V vxi, vyi, vxj, vyj;
+    V::load_pairs(a.vxy, i, vxi, vyi);
+    V::load_pairs(a.vxy, j, vxj, vyj);
+    const PairForce<V> f = law.force(dx, dy, s, V::load(a.stiffness + p), vxi - vxj, vyi - vyj);
+    V::interleave(V::zero_unless(touching, f.fx), V::zero_unless(touching, f.fy), force_pairs);
     for (int lane = 0; lane < kWidth; ++lane) {
-      a.fx[i[lane]] += fpx[lane];
-      a.fy[i[lane]] += fpy[lane];
-      a.fx[j[lane]] -= fpx[lane];
-      a.fy[j[lane]] -= fpy[lane];
+      V::add_pair(a.fxy + 2 * i[lane], force_pairs + 2 * lane);
+      V::subtract_pair(a.fxy + 2 * j[lane], force_pairs + 2 * lane);
     }
     if constexpr (kObserve) {
       dx.store(dx_lanes);
@@ -102,31 +117,53 @@ SHEARFLOW_ALWAYS_INLINE std::size_t simd_pair_loop(const PairArrays& a,
       while (lanes) {
         const int lane = __builtin_ctz(lanes);
         lanes &= lanes - 1;
-        // Eq. (4): r_ij,x F_ij,y, split into the spring and damping parts of F_ij.
-        observed.virial_xy_conservative += dx_lanes[lane] * spring_lanes[lane] * ny_lanes[lane];
-        observed.virial_xy_damping += dx_lanes[lane] * damping_lanes[lane] * ny_lanes[lane];
-        observed.potential_energy +=
-            HarmonicDampedContact::energy(r_lanes[lane], a.sigma[p + lane]);
-        observed.bulk_contacts += (a.role[i[lane]] == 0) + (a.role[j[lane]] == 0);
+        observe_pair(observed, dx_lanes[lane], spring_lanes[lane], damping_lanes[lane],
+                     r_lanes[lane], ny_lanes[lane], a.sigma[p + lane], a.role[i[lane]],
+                     a.role[j[lane]]);
       }
     }
   }
-  return p;
+  // The last pairs, one at a time.
+  for (; p < end; ++p) {
+    const int i = a.first[p];
+    const int j = a.second[p];
+    double dx = a.xy[2 * i] - a.xy[2 * j];
+    double dy = a.xy[2 * i + 1] - a.xy[2 * j + 1];
+    if constexpr (kShifted) {
+      dx += a.shift_x[p];
+      dy += a.shift_y[p];
+    }
+    const double s = a.sigma[p];
+    if (dx * dx + dy * dy >= s * s) continue;
+    const PairForce<double> f = law.force(dx, dy, s, a.stiffness[p], a.vxy[2 * i] - a.vxy[2 * j],
+                                          a.vxy[2 * i + 1] - a.vxy[2 * j + 1]);
+    a.fxy[2 * i] += f.fx;
+    a.fxy[2 * i + 1] += f.fy;
+    a.fxy[2 * j] -= f.fx;
+    a.fxy[2 * j + 1] -= f.fy;
+    if constexpr (kObserve) {
+      observe_pair(observed, dx, f.spring, f.damping, f.r, f.ny, s, a.role[i], a.role[j]);
+    }
+  }
 }
 
 // Dispatches simd_pair_loop on the two flags.
 template <class V>
-SHEARFLOW_ALWAYS_INLINE std::size_t simd_pair_loop(const PairArrays& a,
-                                                   const HarmonicDampedContact& law,
-                                                   std::size_t begin, std::size_t end, bool shifted,
-                                                   PairObservables* observed) {
+SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicDampedContact& law,
+                                            std::size_t begin, std::size_t end, bool shifted,
+                                            PairObservables* observed) {
   PairObservables unused;
   if (observed) {
-    return shifted ? simd_pair_loop<V, true, true>(a, law, begin, end, *observed)
-                   : simd_pair_loop<V, false, true>(a, law, begin, end, *observed);
+    if (shifted) {
+      simd_pair_loop<V, true, true>(a, law, begin, end, *observed);
+    } else {
+      simd_pair_loop<V, false, true>(a, law, begin, end, *observed);
+    }
+  } else if (shifted) {
+    simd_pair_loop<V, true, false>(a, law, begin, end, unused);
+  } else {
+    simd_pair_loop<V, false, false>(a, law, begin, end, unused);
   }
-  return shifted ? simd_pair_loop<V, true, false>(a, law, begin, end, unused)
-                 : simd_pair_loop<V, false, false>(a, law, begin, end, unused);
 }
 
 }  // namespace shearflow

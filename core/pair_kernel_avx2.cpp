@@ -13,11 +13,31 @@ struct Vec4 {
   using Mask = __m256d;  // all ones in a selected lane
   __m256d v;
 
+  Vec4() = default;
   Vec4(__m256d value) : v(value) {}
   explicit Vec4(double value) : v(_mm256_set1_pd(value)) {}
-  // base[index[k]] in lane k, by scalar loads (faster than vgatherdpd on AMD's cores).
-  static Vec4 gather(const double* base, const std::int32_t* index) {
-    return _mm256_set_pd(base[index[3]], base[index[2]], base[index[1]], base[index[0]]);
+  // The x and y of particles index[0..3] from an interleaved (x, y) array.
+  static void load_pairs(const double* xy, const std::int32_t* index, Vec4& x, Vec4& y) {
+    const __m256d first = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[1]),
+                                           _mm_loadu_pd(xy + 2 * index[0]));  // x0 y0 x1 y1
+    const __m256d second = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[3]),
+                                            _mm_loadu_pd(xy + 2 * index[2]));  // x2 y2 x3 y3
+    // unpacklo: x0 x2 x1 x3; the permutation puts the lanes in order.
+    x = _mm256_permute4x64_pd(_mm256_unpacklo_pd(first, second), 0xD8);
+    y = _mm256_permute4x64_pd(_mm256_unpackhi_pd(first, second), 0xD8);
+  }
+  // x0 y0 x1 y1 x2 y2 x3 y3 into out[0..7].
+  static void interleave(Vec4 x, Vec4 y, double* out) {
+    const __m256d low = _mm256_unpacklo_pd(x.v, y.v);   // x0 y0 x2 y2
+    const __m256d high = _mm256_unpackhi_pd(x.v, y.v);  // x1 y1 x3 y3
+    _mm256_store_pd(out, _mm256_permute2f128_pd(low, high, 0x20));
+    _mm256_store_pd(out + 4, _mm256_permute2f128_pd(low, high, 0x31));
+  }
+  static void add_pair(double* target, const double* pair) {
+    _mm_storeu_pd(target, _mm_add_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  }
+  static void subtract_pair(double* target, const double* pair) {
+    _mm_storeu_pd(target, _mm_sub_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
   }
   static Vec4 load(const double* p) { return _mm256_loadu_pd(p); }
   void store(double* p) const { _mm256_store_pd(p, v); }
@@ -45,10 +65,9 @@ Vec4 sqrt(Vec4 a) {
 
 }  // namespace
 
-std::size_t pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law,
-                           std::size_t begin, std::size_t end, bool shifted,
-                           PairObservables* observed) {
-  return simd_pair_loop<Vec4>(arrays, law, begin, end, shifted, observed);
+void pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
+                    std::size_t end, bool shifted, PairObservables* observed) {
+  simd_pair_loop<Vec4>(arrays, law, begin, end, shifted, observed);
 }
 
 }  // namespace shearflow

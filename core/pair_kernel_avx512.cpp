@@ -14,12 +14,34 @@ struct Vec8 {
   using Mask = __mmask8;
   __m512d v;
 
+  Vec8() = default;
   Vec8(__m512d value) : v(value) {}
   explicit Vec8(double value) : v(_mm512_set1_pd(value)) {}
-  // base[index[k]] in lane k, by scalar loads (faster than vgatherdpd on AMD's cores).
-  static Vec8 gather(const double* base, const std::int32_t* index) {
-    return _mm512_set_pd(base[index[7]], base[index[6]], base[index[5]], base[index[4]],
-                         base[index[3]], base[index[2]], base[index[1]], base[index[0]]);
+  // The x and y of particles index[0..7] from an interleaved (x, y) array.
+  static void load_pairs(const double* xy, const std::int32_t* index, Vec8& x, Vec8& y) {
+    auto four = [&](int k) {
+      const __m256d low =
+          _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 1]), _mm_loadu_pd(xy + 2 * index[k]));
+      const __m256d high = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 3]),
+                                            _mm_loadu_pd(xy + 2 * index[k + 2]));
+      return _mm512_insertf64x4(_mm512_castpd256_pd512(low), high, 1);
+    };
+    const __m512d first = four(0), second = four(4);  // x0 y0 x1 y1 ... x3 y3, x4 ...
+    x = _mm512_permutex2var_pd(first, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), second);
+    y = _mm512_permutex2var_pd(first, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), second);
+  }
+  // x0 y0 x1 y1 ... x7 y7 into out[0..15].
+  static void interleave(Vec8 x, Vec8 y, double* out) {
+    _mm512_store_pd(out,
+                    _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), y.v));
+    _mm512_store_pd(
+        out + 8, _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15), y.v));
+  }
+  static void add_pair(double* target, const double* pair) {
+    _mm_storeu_pd(target, _mm_add_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  }
+  static void subtract_pair(double* target, const double* pair) {
+    _mm_storeu_pd(target, _mm_sub_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
   }
   static Vec8 load(const double* p) { return _mm512_loadu_pd(p); }
   void store(double* p) const { _mm512_store_pd(p, v); }
@@ -47,10 +69,9 @@ Vec8 sqrt(Vec8 a) {
 
 }  // namespace
 
-std::size_t pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law,
-                             std::size_t begin, std::size_t end, bool shifted,
-                             PairObservables* observed) {
-  return simd_pair_loop<Vec8>(arrays, law, begin, end, shifted, observed);
+void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
+                      std::size_t end, bool shifted, PairObservables* observed) {
+  simd_pair_loop<Vec8>(arrays, law, begin, end, shifted, observed);
 }
 
 }  // namespace shearflow
