@@ -13,6 +13,7 @@ namespace shearflow {
 // Computes the pair forces of the contact law over a neighbour list, using Newton's
 // third law (each pair once). Overwrites fx, fy of every particle. The loop runs on
 // the widest kernel the CPU has (AVX-512, AVX2, scalar); all give the same bits.
+// One object per thread: the SIMD kernels' scratch arrays live in it.
 class ForceCompute {
  public:
   explicit ForceCompute(double b_n) : ForceCompute(b_n, best_kernel()) {}
@@ -35,7 +36,8 @@ class ForceCompute {
 
   HarmonicDampedContact law_;
   PairKernel kernel_;
-  // The SIMD kernels' interleaved copies of positions, velocities and forces.
+  // The SIMD kernels' interleaved copies of positions, velocities and forces
+  // (scratch, hence mutable).
   mutable std::vector<double> xy_, vxy_, fxy_;
 };
 
