@@ -117,6 +117,23 @@ TEST(NeighborList, EqualsBruteForceWithMovingWalls) {
   EXPECT_GT(list.builds(), 5u);
 }
 
+// A common drift (the top wall sliding with the bulk that follows it) is no reason to
+// rebuild; one particle moving by more than the skin relative to its neighbours is.
+TEST(NeighborList, RebuildsForRelativeDisplacementsNotForACommonDrift) {
+  ParticleSystem system = testing::random_disks(600, 0.85, 11);
+  system.periodic_y = false;
+  for (std::size_t i = 0; i < system.size(); ++i) {
+    if (system.y[i] > system.box_y - 2.5) system.role[i] = ParticleRole::TopWall;
+  }
+  NeighborList list;
+  list.build(system);
+  const double drift = 4.0 * list.skin();
+  for (std::size_t i = 0; i < system.size(); ++i) system.x[i] += drift;
+  EXPECT_FALSE(list.needs_rebuild(system));
+  system.x[7] += 1.01 * list.skin();
+  EXPECT_TRUE(list.needs_rebuild(system));
+}
+
 TEST(NeighborList, RebuildFromSavedReferenceGivesTheSameList) {
   ParticleSystem system = testing::random_disks(300, 0.85, 4);
   NeighborList list;
