@@ -9,6 +9,7 @@ add_library(shearflow_core STATIC
   observables.cpp
   checkpoint.cpp
   simulation.cpp
+  glass_protocol.cpp
   export.cpp
 )
 target_include_directories(shearflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -82,6 +82,11 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
     out.put(value);
   }
   out.put(static_cast<std::uint8_t>(spec.protocol));
+  if (spec.protocol == Protocol::Glass) {
+    out.put_vector(spec.temperatures);
+    out.put(spec.temperature_interval);
+    out.put(spec.equilibration_time);
+  }
 }
 
 ExperimentSpec get_spec(ByteReader& in) {
@@ -103,8 +108,13 @@ ExperimentSpec get_spec(ByteReader& in) {
     *field = in.get<double>();
   }
   const auto protocol = in.get<std::uint8_t>();
-  if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
+  if (protocol > 2) throw std::invalid_argument("checkpoint: bad protocol code");
   spec.protocol = static_cast<Protocol>(protocol);
+  if (spec.protocol == Protocol::Glass) {
+    spec.temperatures = in.get_vector<double>();
+    spec.temperature_interval = in.get<double>();
+    spec.equilibration_time = in.get<double>();
+  }
   try {
     spec.validate();
   } catch (const std::invalid_argument& error) {
@@ -196,6 +206,19 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
                             &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
     payload.put_vector(*array);
   }
+  if (state.spec.protocol == Protocol::Glass) {
+    const GlassState& glass = state.glass;
+    payload.put(glass.k_0);
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      payload.put_vector(*array);
+    }
+    payload.put_vector(glass.origin_steps);
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      payload.put_vector(glass.origin_x[o]);
+      payload.put_vector(glass.origin_y[o]);
+    }
+  }
 
   ByteWriter file;
   for (char c : kMagic) file.put(c);
@@ -256,6 +279,22 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
       sums.phase_sum_vy2 = sums.sum_vy2;
     }
   }
+  GlassState& glass = state.glass;
+  if (state.spec.protocol == Protocol::Glass) {
+    glass.k_0 = in.get<double>();
+    for (auto* array : {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      *array = in.get_vector<double>();
+    }
+    glass.origin_steps = in.get_vector<std::uint64_t>();
+    if (glass.origin_steps.size() > static_cast<std::size_t>(kSelfOrigins)) {
+      throw std::invalid_argument("checkpoint: " + std::to_string(glass.origin_steps.size()) +
+                                  " glass time origins, more than " + std::to_string(kSelfOrigins));
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      glass.origin_x.push_back(in.get_vector<double>());
+      glass.origin_y.push_back(in.get_vector<double>());
+    }
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
@@ -273,6 +312,15 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
                                                     static_cast<std::size_t>(phase_bins);
   }
   for (auto role : s.role) consistent = consistent && static_cast<int>(role) <= 2;
+  if (state.spec.protocol == Protocol::Glass) {
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      consistent = consistent && array->size() == n;
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      consistent = consistent && glass.origin_x[o].size() == n && glass.origin_y[o].size() == n;
+    }
+  }
   if (!consistent) throw std::invalid_argument("checkpoint: inconsistent array sizes");
   return state;
 }

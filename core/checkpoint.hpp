@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "glass_protocol.hpp"
 #include "observables.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
@@ -24,6 +25,7 @@ struct SimulationState {
   std::uint64_t samples_done = 0;
   std::array<std::uint64_t, 4> rng_state{};
   double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
+  GlassState glass;            // protocol glass only
 };
 
 // Binary checkpoint, format version 2, little-endian host layout:
@@ -31,8 +33,10 @@ struct SimulationState {
 // of everything before it. The payload is the state, field by field. Version 2 appends
 // the per-phase sums of SampleSums (phase_count, phase_sum_theta, phase_sum_theta2,
 // phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy) to the payload of version 1; version 1 is still
-// read (see decode_checkpoint).
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+// read (see decode_checkpoint). Version 3 adds protocol glass (code 2): its spec's
+// schedule after the protocol byte and its GlassState at the end of the payload; the
+// payload of every other protocol is that of version 2.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);

@@ -1,9 +1,30 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace shearflow {
+
+// Protocol glass only: the thermostat's temperature over the interval and the structure
+// at its end (core/glass_protocol.hpp says how each is computed).
+struct GlassSample {
+  double temperature = 0.0;  // thermostat T (per degree of freedom) of the interval
+  bool measured = false;     // the interval lies past its temperature's equilibration_time
+  double k_0 = 0.0;          // wave number of density_modes and the self parts
+  // S(k) = <|rho_k|^2> / N over the wave vectors with |k| in bin b, [b, b + 1) *
+  // kStructureBinWidth (0 where a bin has none).
+  std::vector<double> structure_factor;
+  // rho_k / sqrt(N) = sum_l exp(-i k . r_l) / sqrt(N) for the wave vectors (half plane)
+  // with ||k| - k_0| <= kDensityShellHalfWidth, as (Re, Im) pairs.
+  std::vector<double> density_modes;
+  // Per live time origin of this temperature: t - t_origin, and the self part
+  // F_s(k_0, t) = (1/N) sum_l J_0(k_0 |dr_l|), with dr_l cage-relative (minus the mean
+  // displacement of l's neighbours at the origin) and plain.
+  std::vector<double> self_lags;
+  std::vector<double> self_intermediate;
+  std::vector<double> self_intermediate_plain;
+};
 
 // One sample: observables time-averaged over one sample interval (profiles per bin,
 // bin 0 at the bottom wall), plus the instantaneous top-wall state at its end.
@@ -39,6 +60,8 @@ struct Sample {
   // (Re j_1, Im j_1, Re j_2, ...); and the static shear modulus G of the packing.
   std::vector<double> transverse_current;
   double shear_modulus = 0.0;
+
+  std::optional<GlassSample> glass;  // protocol glass only
 };
 
 // The middle of the averaging window of a sample stamped at its end (Sample::time), the

@@ -1,10 +1,12 @@
 #include "simulation.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "checkpoint.hpp"
 #include "force_compute.hpp"
+#include "glass_protocol.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
 #include "observables.hpp"
@@ -49,6 +51,13 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
        number(b.sample_interval)},
       {"bin_height", a.bin_height != b.bin_height, number(a.bin_height), number(b.bin_height)},
       {"protocol", a.protocol != b.protocol, to_string(a.protocol), to_string(b.protocol)},
+      {"temperatures", a.temperatures != b.temperatures,
+       std::to_string(a.temperatures.size()) + " values",
+       std::to_string(b.temperatures.size()) + " values"},
+      {"temperature_interval", a.temperature_interval != b.temperature_interval,
+       number(a.temperature_interval), number(b.temperature_interval)},
+      {"equilibration_time", a.equilibration_time != b.equilibration_time,
+       number(a.equilibration_time), number(b.equilibration_time)},
   };
   for (const auto& field : fields) {
     if (field.differs) {
@@ -68,26 +77,7 @@ ParticleSystem prepare_quiescent_packing(const ExperimentSpec& spec, Rng& rng,
   ParticleSystem walled = system;
   cut_walls(walled, spec.L_y);
   shear_modulus = static_shear_modulus(walled, spec.L_y);
-  const std::size_t n = system.size();
-  double mean_vx = 0.0, mean_vy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] = rng.uniform() - 0.5;
-    system.vy[i] = rng.uniform() - 0.5;
-    mean_vx += system.vx[i] / n;
-    mean_vy += system.vy[i] / n;
-  }
-  double kinetic = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] -= mean_vx;
-    system.vy[i] -= mean_vy;
-    kinetic += 0.5 * (system.vx[i] * system.vx[i] + system.vy[i] * system.vy[i]);
-  }
-  // Kinetic energy per particle = T (two degrees of freedom, T/2 each).
-  const double scale = std::sqrt(kShearWaveTemperature * n / kinetic);
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] *= scale;
-    system.vy[i] *= scale;
-  }
+  set_velocities(system, kShearWaveTemperature, rng);
   return system;
 }
 
@@ -101,14 +91,23 @@ struct Simulation::Impl {
   SampleAccumulator accumulator;
   VelocityVerlet integrator;
   std::uint64_t stride;
+  // Protocol glass: the thermostat's random numbers (their state is state.rng_state at
+  // each checkpoint) and the observer.
+  Rng thermostat_rng;
+  std::optional<GlassObserver> glass;
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
-        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n),
+        forces(state.spec.protocol == Protocol::Shear ? state.spec.b_n : 0.0),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
-        stride(observation_stride(state.spec)) {}
+        stride(observation_stride(state.spec)) {
+    thermostat_rng.set_state(state.rng_state);
+    if (state.spec.protocol == Protocol::Glass) {
+      glass.emplace(state.spec, state.system, state.glass);
+    }
+  }
 
   // One step: the integrator's kick and drift, the walls' motion, the forces at the
   // new positions (damping sees half-step bulk velocities), the final kick, and the
@@ -129,6 +128,8 @@ struct Simulation::Impl {
       forces.compute(s, list);
     }
     integrator.second_half(s, bulk);
+    if (glass)
+      langevin_kick(s, glass->schedule().temperature(state.step), state.spec.dt, thermostat_rng);
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {
@@ -141,6 +142,7 @@ struct Simulation::Impl {
         sample.transverse_current = transverse_current(s, kShearWaveModes);
         sample.shear_modulus = state.shear_modulus;
       }
+      if (glass) sample.glass = glass->observe(state.glass, s, next, state.spec.steps_per_sample());
       ++state.samples_done;
       if (sink) sink(sample);
     }
@@ -154,12 +156,16 @@ Simulation::Simulation(const ExperimentSpec& spec) {
   initial.spec = spec;
   if (spec.protocol == Protocol::Shear) {
     initial.system = prepare_packing(spec, rng).system;
-  } else {
+  } else if (spec.protocol == Protocol::ShearWave) {
     initial.system = prepare_quiescent_packing(spec, rng, initial.shear_modulus);
+  } else {
+    initial.system = quench_periodic_packing(spec, rng).system;
+    set_velocities(initial.system, spec.temperatures.front(), rng);
   }
   initial.rng_state = rng.state();
   impl_ = std::make_unique<Impl>(std::move(initial));
   Impl& impl = *impl_;
+  if (impl.glass) impl.state.glass = impl.glass->initial_state(impl.state.system);
   impl.state.walls = impl.walls.initial_state(impl.state.system);
   impl.state.sums.reset(spec.bin_count(), vibration_phase_bins(spec));
   impl.list.build(impl.state.system);
@@ -226,6 +232,7 @@ const ParticleSystem& Simulation::system() const {
 
 std::vector<std::uint8_t> Simulation::checkpoint() const {
   SimulationState copy = impl_->state;
+  copy.rng_state = impl_->thermostat_rng.state();
   copy.x_ref = impl_->list.x_reference();
   copy.y_ref = impl_->list.y_reference();
   return encode_checkpoint(copy);

@@ -35,6 +35,43 @@ void require_range(const std::string& key, double value, double low, double high
   }
 }
 
+// The temperature schedule of protocol glass (spec.hpp): present exactly there.
+void validate_glass_schedule(const ExperimentSpec& spec) {
+  if (spec.protocol != Protocol::Glass) {
+    if (!spec.temperatures.empty() || spec.temperature_interval != 0.0 ||
+        spec.equilibration_time != 0.0) {
+      throw std::invalid_argument(
+          "spec: 'temperatures', 'temperature_interval' and 'equilibration_time' apply only "
+          "in protocol 'glass'");
+    }
+    return;
+  }
+  if (spec.temperatures.empty() || spec.temperatures.size() > 64) {
+    throw std::invalid_argument("spec: 'temperatures' has " +
+                                std::to_string(spec.temperatures.size()) +
+                                " values; protocol 'glass' needs 1 to 64");
+  }
+  for (std::size_t i = 0; i < spec.temperatures.size(); ++i) {
+    const std::string key = "temperatures[" + std::to_string(i) + "]";
+    require_range(key, spec.temperatures[i], 0.0, 1.0, false, true);
+    if (i > 0 && spec.temperatures[i] >= spec.temperatures[i - 1]) {
+      reject(key, spec.temperatures[i],
+             "must be below temperatures[" + std::to_string(i - 1) + "] (the schedule walks down)");
+    }
+  }
+  require_range("temperature_interval", spec.temperature_interval, 0.0, 1e9, false, true);
+  require_range("equilibration_time", spec.equilibration_time, 0.0, spec.temperature_interval, true,
+                false);
+  const auto per_sample = spec.steps_per_sample();
+  for (const auto& [key, value] : {std::pair{"temperature_interval", spec.temperature_interval},
+                                   std::pair{"equilibration_time", spec.equilibration_time}}) {
+    const auto steps = static_cast<std::uint64_t>(std::llround(value / spec.dt));
+    if (steps % per_sample != 0 || std::fabs(steps * spec.dt - value) > 1e-9 * value) {
+      reject(key, value, "must be a whole number of sample intervals");
+    }
+  }
+}
+
 }  // namespace
 
 std::string to_string(VibratedWall wall) {
@@ -69,14 +106,23 @@ DriveMode parse_drive_mode(const std::string& text) {
 }
 
 std::string to_string(Protocol protocol) {
-  return protocol == Protocol::Shear ? "shear" : "shear_wave";
+  switch (protocol) {
+    case Protocol::Shear:
+      return "shear";
+    case Protocol::ShearWave:
+      return "shear_wave";
+    case Protocol::Glass:
+      return "glass";
+  }
+  return "shear";
 }
 
 Protocol parse_protocol(const std::string& text) {
   if (text == "shear") return Protocol::Shear;
   if (text == "shear_wave") return Protocol::ShearWave;
+  if (text == "glass") return Protocol::Glass;
   throw std::invalid_argument("spec: 'protocol' = \"" + text +
-                              "\" is invalid: must be one of shear, shear_wave");
+                              "\" is invalid: must be one of shear, shear_wave, glass");
 }
 
 void ExperimentSpec::validate() const {
@@ -105,13 +151,15 @@ void ExperimentSpec::validate() const {
   if (mode == DriveMode::Velocity && stress != 0.0) {
     reject("stress", stress, "applies only in mode 'stress'");
   }
-  if (protocol == Protocol::ShearWave) {
-    if (u != 0.0) reject("u", u, "must be 0 in protocol 'shear_wave' (a quiescent packing)");
+  if (protocol == Protocol::ShearWave || protocol == Protocol::Glass) {
+    const std::string name = to_string(protocol);
+    if (u != 0.0) reject("u", u, "must be 0 in protocol '" + name + "' (a quiescent packing)");
     if (mode != DriveMode::Velocity || vibrated_wall != VibratedWall::None) {
-      throw std::invalid_argument(
-          "spec: 'protocol' = \"shear_wave\" needs mode 'velocity' and vibrated_wall 'none'");
+      throw std::invalid_argument("spec: 'protocol' = \"" + name +
+                                  "\" needs mode 'velocity' and vibrated_wall 'none'");
     }
   }
+  validate_glass_schedule(*this);
   if (mode == DriveMode::Stress && u != 0.0) {
     reject("u", u, "must be 0 in mode 'stress' (the top wall moves under the applied stress)");
   }
@@ -136,7 +184,9 @@ bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
          a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
          a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
          a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
-         a.protocol == b.protocol;
+         a.protocol == b.protocol && a.temperatures == b.temperatures &&
+         a.temperature_interval == b.temperature_interval &&
+         a.equilibration_time == b.equilibration_time;
 }
 
 }  // namespace shearflow

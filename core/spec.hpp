@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace shearflow {
 
@@ -10,7 +11,9 @@ enum class DriveMode { Velocity, Stress };
 // shear: the paper's planar shear cell. shear_wave: the same prepared packing kept
 // doubly periodic, undamped, from small random velocities, sampling the transverse
 // current j_perp(k, t) for the shear-wave speed u_s (and the static shear modulus).
-enum class Protocol { Shear, ShearWave };
+// glass: the same doubly periodic packing, undamped, under a Langevin thermostat
+// walked down `temperatures` (core/glass_protocol.hpp), sampling S(k) and C(k_0, t).
+enum class Protocol { Shear, ShearWave, Glass };
 
 std::string to_string(VibratedWall wall);
 std::string to_string(DriveMode mode);
@@ -38,6 +41,13 @@ struct ExperimentSpec {
   double sample_interval = 10.0;  // time between samples
   double bin_height = 2.8;        // target bin height, about 2 large diameters
   Protocol protocol = Protocol::Shear;
+  // Protocol glass only (empty / 0 otherwise): thermostat temperatures T (per degree of
+  // freedom, unit mass: T = <dv_y^2>), strictly decreasing, each held for
+  // temperature_interval; the first equilibration_time of each is not measured. Past
+  // the last interval the last temperature holds.
+  std::vector<double> temperatures;
+  double temperature_interval = 0.0;
+  double equilibration_time = 0.0;
 
   void validate() const;
 

@@ -39,6 +39,38 @@ void require_profile(const std::vector<double>& values, std::size_t bins, std::s
   }
 }
 
+// Protocol glass samples carry their glass part, finite; no other sample does.
+void check_glass_sample(const Sample& sample, const ExperimentSpec& spec, std::size_t position) {
+  const bool glass = spec.protocol == Protocol::Glass;
+  if (sample.glass.has_value() != glass) {
+    throw UnprocessableError(
+        "sample_mismatch",
+        field_name(position, "glass") +
+            (glass ? " is missing; the job's protocol is 'glass'"
+                   : " is present; the job's protocol is '" + to_string(spec.protocol) + "'"));
+  }
+  if (!glass) return;
+  const GlassSample& g = *sample.glass;
+  require_finite(g.temperature, position, "glass.temperature");
+  require_finite(g.k_0, position, "glass.k_0");
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"glass.structure_factor", &g.structure_factor},
+      {"glass.density_modes", &g.density_modes},
+      {"glass.self_lags", &g.self_lags},
+      {"glass.self_intermediate", &g.self_intermediate},
+      {"glass.self_intermediate_plain", &g.self_intermediate_plain}};
+  for (const auto& [name, values] : arrays) {
+    for (std::size_t i = 0; i < values->size(); ++i) {
+      require_finite((*values)[i], position, std::string(name) + "[" + std::to_string(i) + "]");
+    }
+  }
+  if (g.self_intermediate.size() != g.self_lags.size() ||
+      g.self_intermediate_plain.size() != g.self_lags.size()) {
+    throw UnprocessableError("sample_mismatch", field_name(position, "glass.self_intermediate") +
+                                                    " and self_lags differ in length");
+  }
+}
+
 }  // namespace
 
 void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std::size_t position) {
@@ -69,6 +101,7 @@ void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std
     require_finite(sample.transverse_current[i], position,
                    "transverse_current[" + std::to_string(i) + "]");
   }
+  check_glass_sample(sample, spec, position);
   const std::pair<const char*, double> scalars[] = {
       {"time", sample.time},
       {"bin_height", sample.bin_height},

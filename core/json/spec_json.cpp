@@ -19,6 +19,13 @@ const std::set<std::string>& known_keys() {
   return keys;
 }
 
+// The schedule of protocol glass (spec.hpp).
+const std::set<std::string>& glass_keys() {
+  static const std::set<std::string> keys = {"temperatures", "temperature_interval",
+                                             "equilibration_time"};
+  return keys;
+}
+
 double read_number(const json& object, const std::string& key) {
   const json& value = object.at(key);
   if (!value.is_number()) {
@@ -64,7 +71,7 @@ ExperimentSpec spec_from_json(const json& object) {
     throw std::invalid_argument("spec: must be a JSON object, got " + object.dump());
   }
   for (const auto& item : object.items()) {
-    if (!known_keys().count(item.key())) {
+    if (!known_keys().count(item.key()) && !glass_keys().count(item.key())) {
       throw std::invalid_argument("spec: unknown key '" + item.key() + "' (value " +
                                   item.value().dump() + ")");
     }
@@ -94,12 +101,28 @@ ExperimentSpec spec_from_json(const json& object) {
   }
   if (object.contains("mode")) spec.mode = parse_drive_mode(read_string(object, "mode"));
   if (object.contains("protocol")) spec.protocol = parse_protocol(read_string(object, "protocol"));
+  if (object.contains("temperatures")) {
+    const json& list = object.at("temperatures");
+    if (!list.is_array()) {
+      throw std::invalid_argument("spec: 'temperatures' = " + list.dump().substr(0, 200) +
+                                  " must be a list of numbers");
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].is_number()) {
+        throw std::invalid_argument("spec: 'temperatures[" + std::to_string(i) +
+                                    "]' = " + list[i].dump() + " must be a number");
+      }
+      spec.temperatures.push_back(list[i].get<double>());
+    }
+  }
+  optional_number("temperature_interval", spec.temperature_interval);
+  optional_number("equilibration_time", spec.equilibration_time);
   spec.validate();
   return spec;
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
-  return json{{"phi", spec.phi},
+  json object{{"phi", spec.phi},
               {"u", spec.u},
               {"b_n", spec.b_n},
               {"seed", spec.seed},
@@ -115,6 +138,13 @@ json spec_to_json(const ExperimentSpec& spec) {
               {"sample_interval", spec.sample_interval},
               {"bin_height", spec.bin_height},
               {"protocol", to_string(spec.protocol)}};
+  // Only protocol glass has a schedule, so that every other job keeps its identity.
+  if (spec.protocol == Protocol::Glass) {
+    object["temperatures"] = spec.temperatures;
+    object["temperature_interval"] = spec.temperature_interval;
+    object["equilibration_time"] = spec.equilibration_time;
+  }
+  return object;
 }
 
 namespace {
@@ -166,6 +196,17 @@ json sample_to_json(const Sample& s) {
          {"shear_modulus", s.shear_modulus}};
   // Samples of older engines have no dvy2_phase; they keep none.
   if (!s.dvy2_phase.empty()) o["dvy2_phase"] = s.dvy2_phase;
+  if (s.glass) {
+    const GlassSample& g = *s.glass;
+    o["glass"] = json{{"temperature", g.temperature},
+                      {"measured", g.measured},
+                      {"k_0", g.k_0},
+                      {"structure_factor", g.structure_factor},
+                      {"density_modes", g.density_modes},
+                      {"self_lags", g.self_lags},
+                      {"self_intermediate", g.self_intermediate},
+                      {"self_intermediate_plain", g.self_intermediate_plain}};
+  }
   return o;
 }
 
@@ -205,6 +246,19 @@ Sample sample_from_json(const json& o) {
       s.transverse_current = o.at("transverse_current").get<std::vector<double>>();
     }
     if (o.contains("shear_modulus")) s.shear_modulus = o.at("shear_modulus").get<double>();
+    if (o.contains("glass")) {
+      const json& g = o.at("glass");
+      GlassSample glass;
+      glass.temperature = g.at("temperature").get<double>();
+      glass.measured = g.at("measured").get<bool>();
+      glass.k_0 = g.at("k_0").get<double>();
+      glass.structure_factor = g.at("structure_factor").get<std::vector<double>>();
+      glass.density_modes = g.at("density_modes").get<std::vector<double>>();
+      glass.self_lags = g.at("self_lags").get<std::vector<double>>();
+      glass.self_intermediate = g.at("self_intermediate").get<std::vector<double>>();
+      glass.self_intermediate_plain = g.at("self_intermediate_plain").get<std::vector<double>>();
+      s.glass = std::move(glass);
+    }
     return s;
   } catch (const json::exception& error) {
     throw std::invalid_argument(std::string("sample: ") + error.what());
