@@ -11,6 +11,7 @@ add_library(shearflow_server STATIC
   aggregate_projection.cpp
   aggregate_queries.cpp
   aggregate_routes.cpp
+  glass_route.cpp
   api_json.cpp
   configuration_route.cpp
   http_api.cpp

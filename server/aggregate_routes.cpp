@@ -18,6 +18,7 @@
 #include "analysis/statistics.hpp"
 #include "analysis/temperature_difference.hpp"
 #include "analysis/yield_stress.hpp"
+#include "glass_route.hpp"
 #include "json/spec_json.hpp"
 #include "packing.hpp"
 #include "sample.hpp"
@@ -1474,6 +1475,7 @@ Answer ts_route(Store& store, const QueryParams& params, bool& csv) {
 
 AggregateResponse answer_aggregate(Store& store, const std::string& route,
                                    const QueryParams& params) {
+  if (route == "tables/tg") return answer_glass_table(store, params);  // glass_route.hpp
   using Route = std::function<Answer(Store&, const QueryParams&, bool&)>;
   static const std::map<std::string, Route> routes = {
       {"points", points_route},

@@ -1,0 +1,184 @@
+#include "glass_route.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "analysis/glass_table.hpp"
+#include "json/spec_json.hpp"
+#include "sqlite_db.hpp"
+#include "store.hpp"
+#include "store_errors.hpp"
+
+namespace shearflow {
+namespace {
+
+using nlohmann::json;
+namespace an = analysis;
+
+json number(double value) {
+  return std::isfinite(value) ? json(value) : json(nullptr);
+}
+
+std::string csv_cell(const json& value) {
+  if (value.is_null()) return "";
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_string()) return value.get<std::string>();  // point keys: hex, no commas
+  return value.dump();
+}
+
+// One seed's run of the point: the longest job of each seed (read_job_strains' order).
+std::vector<an::GlassRun> runs_of(Store& store, const std::string& point_key,
+                                  const std::optional<std::string>& sweep) {
+  const auto jobs = store.read([&](SqliteDatabase& db) { return read_job_strains(db, point_key); });
+  std::set<std::string> in_sweep;
+  if (sweep) {
+    in_sweep = store.read([&](SqliteDatabase& db) { return read_sweep_jobs(db, *sweep); });
+  }
+  std::vector<an::GlassRun> runs;
+  std::set<std::int64_t> seen;
+  for (const auto& job : jobs) {
+    if (sweep && !in_sweep.contains(job.job_id)) continue;
+    if (!seen.insert(job.seed).second) continue;
+    an::GlassRun run;
+    run.seed = job.seed;
+    for (const std::string& text : store.job_samples(job.job_id, 0, UINT64_MAX)) {
+      Sample sample = sample_from_json(json::parse(text));
+      if (!sample.glass) continue;
+      run.time.push_back(sample.time);
+      run.glass.push_back(std::move(*sample.glass));
+    }
+    if (!run.glass.empty()) runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
+}  // namespace
+
+AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
+  const PointQuery query = parse_point_query(params, {"format", "sweep"});
+  const auto format = query.options.find("format");
+  if (format != query.options.end() && format->second != "json" && format->second != "csv") {
+    throw std::invalid_argument("query 'format' = \"" + format->second.substr(0, 60) +
+                                "\" must be one of csv|json");
+  }
+  const bool csv = format != query.options.end() && format->second == "csv";
+  std::optional<std::string> sweep;
+  if (query.options.contains("sweep")) sweep = query.options.at("sweep");
+  json wanted = query.given;
+  wanted["protocol"] = "glass";
+  std::vector<PointSummary> points;
+  for (auto& point : store.read([&](SqliteDatabase& db) { return read_points(db, sweep); })) {
+    if (point_matches(point.spec, wanted, {})) points.push_back(std::move(point));
+  }
+  if (points.empty()) {
+    throw NotFoundError("no glass point matches " + wanted.dump() +
+                        "; GET /api/v1/points lists the points");
+  }
+
+  const std::vector<std::string> header = {"T",
+                                           "tau",
+                                           "tau_error",
+                                           "seeds",
+                                           "samples",
+                                           "k_0",
+                                           "S_k0",
+                                           "k_shell",
+                                           "tau_self",
+                                           "tau_self_error",
+                                           "tau_self_plain",
+                                           "equilibrated",
+                                           "tau_0",
+                                           "tau_0_error",
+                                           "A",
+                                           "A_error",
+                                           "T_0",
+                                           "T_0_error",
+                                           "T_g",
+                                           "T_g_error",
+                                           "phi",
+                                           "key"};
+  json body = {{"rows", json::array()},
+               {"fits", json::array()},
+               {"T_g_convention", "T_g = T_0 of the Vogel-Fulcher fit of tau(T)"}};
+  std::string text;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (i) text += ',';
+    text += header[i];
+  }
+  text += '\n';
+  std::size_t fewest_seeds = SIZE_MAX;
+  bool in_progress = false;
+  for (const auto& point : points) {
+    const double sample_interval = point.spec.at("sample_interval").get<double>();
+    const double equilibration_time = point.spec.at("equilibration_time").get<double>();
+    const auto runs = runs_of(store, point.key, sweep);
+    const auto rows = an::glass_relaxation_table(runs, sample_interval, equilibration_time);
+    const an::VogelFulcherFit fit = an::fit_glass_table(rows);
+    const json fit_json = {{"key", point.key},
+                           {"phi", point.spec.at("phi")},
+                           {"L_y", point.spec.at("L_y")},
+                           {"aspect", point.spec.at("aspect")},
+                           {"tau_0", number(fit.tau_0)},
+                           {"tau_0_error", number(fit.tau_0_error)},
+                           {"A", number(fit.A)},
+                           {"A_error", number(fit.A_error)},
+                           {"T_0", number(fit.T_0)},
+                           {"T_0_error", number(fit.T_0_error)},
+                           {"T_g", number(fit.T_0)},
+                           {"T_g_error", number(fit.T_0_error)},
+                           {"chi_square", number(fit.chi_square)},
+                           {"points", fit.points},
+                           {"seeds", runs.size()},
+                           {"in_progress", point.in_progress}};
+    body["fits"].push_back(fit_json);
+    fewest_seeds = std::min(fewest_seeds, runs.size());
+    in_progress = in_progress || point.in_progress;
+    for (const auto& row : rows) {
+      json correlation = json::array();
+      for (double c : row.correlation) correlation.push_back(number(c));
+      json entry = {{"T", row.T},
+                    {"tau", number(row.tau)},
+                    {"tau_error", number(row.tau_error)},
+                    {"seeds", row.seeds},
+                    {"samples", row.samples},
+                    {"k_0", number(row.k_0)},
+                    {"S_k0", number(row.S_k0)},
+                    {"k_shell", number(row.k_shell)},
+                    {"tau_self", number(row.tau_self)},
+                    {"tau_self_error", number(row.tau_self_error)},
+                    {"tau_self_plain", number(row.tau_self_plain)},
+                    {"equilibrated", row.equilibrated},
+                    {"tau_0", fit_json.at("tau_0")},
+                    {"tau_0_error", fit_json.at("tau_0_error")},
+                    {"A", fit_json.at("A")},
+                    {"A_error", fit_json.at("A_error")},
+                    {"T_0", fit_json.at("T_0")},
+                    {"T_0_error", fit_json.at("T_0_error")},
+                    {"T_g", fit_json.at("T_g")},
+                    {"T_g_error", fit_json.at("T_g_error")},
+                    {"phi", point.spec.at("phi")},
+                    {"key", point.key}};
+      for (std::size_t i = 0; i < header.size(); ++i) {
+        if (i) text += ',';
+        text += csv_cell(entry.at(header[i]));
+      }
+      text += '\n';
+      entry["lag_time"] = sample_interval;
+      entry["C"] = std::move(correlation);
+      body["rows"].push_back(std::move(entry));
+    }
+  }
+  body["seeds"] = fewest_seeds;
+  body["in_progress"] = in_progress;
+  body["T_g"] = body["fits"][0].at("T_g");
+  body["T_g_error"] = body["fits"][0].at("T_g_error");
+  if (csv) return {"text/csv", text};
+  return {"application/json", body.dump()};
+}
+
+}  // namespace shearflow
