@@ -392,13 +392,65 @@ class TemperaturePanel extends Panel {
       const rows = answer.rows.filter((r) => r.vibrated_wall === wall);
       return [rows.map((r) => r.omega), rows.map((r) => r.delta_T)];
     });
-    renderChart('delta_t', this.slot('delta_t'), joinSeries(pairs),
-      walls.map((wall, i) => ({ label: `vibrated wall: ${wall}`, ...pointStyle(i), paths: undefined, width: 1.5 })),
-      { title: '\u0394T against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.deltaT, routes: [route] });
+    const joined = joinSeries(pairs);
+    const series = walls.map((wall, i) => ({ label: `vibrated wall: ${wall}`, ...pointStyle(i), paths: undefined, width: 1.5 }));
+    // Fig. 8(a)'s dotted line: T_g of the quiescent packing at the same phi (tables/tg).
+    const tgRoute = `/api/v1/tables/tg?phi=${encodeURIComponent(spec.phi)}`;
+    const glass = await getJson(tgRoute).catch(() => null);
+    const tg = glass && Number.isFinite(glass.T_g) ? glass.T_g : null;
+    const routes = [route];
+    if (tg !== null) {
+      joined.push(joined[0].map(() => tg));
+      series.push({ label: `T_g = ${formatNumber(tg, 3)} (Vogel-Fulcher T\u2080)`, ...referenceStyle() });
+      routes.push(tgRoute);
+    }
+    renderChart('delta_t', this.slot('delta_t'), joined, series,
+      { title: '\u0394T against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.deltaT, routes });
     const computed = (answer.rows || []).filter((r) => r.delta_T !== null).length;
+    const bracket = answer.delta_T_0?.dvy2_phase ?? answer.delta_T_0?.dvy2 ?? null;
+    const delta0 = bracket ? `; \u0394T\u2080 in (${formatNumber(bracket.largest_linear, 3)}, ${formatNumber(bracket.smallest_nonlinear, 3)}]` : '';
+    const tgNote = tg !== null
+      ? `; T_g = ${formatNumber(tg, 3)} \u00b1 ${formatNumber(glass.T_g_error, 2)} (dotted)`
+      : '; no T_g at this \u03c6 yet (tables/tg)';
     this.caption.textContent = `${seedsNote(answer)}; ` + (computed
       ? `\u0394T at ${computed} of ${answer.rows.length} points`
-      : 'no \u0394T yet (it needs a steady state and enough bins across the cell)');
+      : 'no \u0394T yet (it needs a steady state and enough bins across the cell)') + delta0 + tgNote;
+    return !!answer.in_progress;
+  }
+}
+
+// The structural relaxation time tau(T) of the quiescent packing at the point's phi and
+// its Vogel-Fulcher fit, T_g = T_0 (tables/tg; the paper's footnote on T_g).
+class GlassPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'glass', 'Glass transition: \u03c4(T) and the Vogel-Fulcher fit (Fig. 8a, T_g)');
+  }
+
+  async load(spec) {
+    const route = `/api/v1/tables/tg?phi=${encodeURIComponent(spec.phi)}`;
+    this.setDownloads([{ label: '\u03c4(T)', route }]);
+    const answer = await fetchOrExplain(this, route, ['tau_t']);
+    if (!answer) return false;
+    const rows = (answer.rows || []).filter((r) => r.tau !== null);
+    const fit = (answer.fits || [])[0] || {};
+    const T = rows.map((r) => r.T);
+    const data = [T, rows.map((r) => (r.equilibrated ? r.tau : null)), rows.map((r) => (r.equilibrated ? null : r.tau)),
+      rows.map((r) => r.tau_self)];
+    const series = [
+      { label: '\u03c4, C(k\u2080, \u03c4) = 1/e (equilibrated)', ...pointStyle(0), paths: undefined, width: 1.5 },
+      { label: '\u03c4, not equilibrated (left out of the fit)', ...pointStyle(1), paths: undefined, width: 1 },
+      { label: '\u03c4 of the self part (cage-relative)', ...pointStyle(2), paths: undefined, width: 1 },
+    ];
+    if (Number.isFinite(fit.T_0)) {
+      data.push(T.map((t) => (t > fit.T_0 ? fit.tau_0 * Math.exp(fit.A / (t - fit.T_0)) : null)));
+      series.push({ label: `Vogel-Fulcher: \u03c4\u2080 = ${formatNumber(fit.tau_0, 3)}, A = ${formatNumber(fit.A, 3)}, T\u2080 = ${formatNumber(fit.T_0, 3)}`, ...lineStyle(0, 1) });
+    }
+    renderChart('tau_t', this.slot('tau_t'), data, series, {
+      title: '\u03c4 against T', xLabel: 'T = \u27e8\u03b4v\u1d67\u00b2\u27e9', yLabel: '\u03c4', yLog: true, routes: [route],
+    });
+    this.caption.textContent = `${seedsNote(answer)}; ` + (Number.isFinite(answer.T_g)
+      ? `T_g = T\u2080 = ${formatNumber(answer.T_g, 3)} \u00b1 ${formatNumber(answer.T_g_error, 2)} from ${fit.points} temperatures`
+      : 'no Vogel-Fulcher fit yet (it needs 4 equilibrated temperatures)');
     return !!answer.in_progress;
   }
 }
@@ -416,6 +468,7 @@ export class Plots {
       new StressPanel(container),
       new StrainPanel(container),
       new TemperaturePanel(container),
+      new GlassPanel(container),
     ];
     for (const panel of this.panels) panel.onChange = () => this.reload(panel);
     this.spec = null;
