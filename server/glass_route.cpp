@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -31,6 +32,37 @@ std::string csv_cell(const json& value) {
   return value.dump();
 }
 
+// A job's glass samples as parsed, kept while its stored sample count is unchanged:
+// parsing is most of a request's cost (about 5 kB of JSON per sample), and a completed
+// job's samples never change.
+struct CachedRun {
+  std::uint64_t samples = 0;
+  an::GlassRun run;
+};
+
+an::GlassRun parsed_run(Store& store, const std::string& job_id, std::int64_t seed) {
+  static std::mutex mutex;
+  static std::map<std::string, CachedRun> cache;
+  const std::uint64_t stored = store.job(job_id).samples_stored;
+  {
+    std::lock_guard lock(mutex);
+    const auto it = cache.find(job_id);
+    if (it != cache.end() && it->second.samples == stored) return it->second.run;
+  }
+  const std::vector<std::string> texts = store.job_samples(job_id, 0, stored);
+  an::GlassRun run;
+  run.seed = seed;
+  for (const std::string& text : texts) {
+    Sample sample = sample_from_json(json::parse(text));
+    if (!sample.glass) continue;
+    run.time.push_back(sample.time);
+    run.glass.push_back(std::move(*sample.glass));
+  }
+  std::lock_guard lock(mutex);
+  cache[job_id] = {stored, run};
+  return run;
+}
+
 // One seed's run of the point: the longest job of each seed (read_job_strains' order).
 std::vector<an::GlassRun> runs_of(Store& store, const std::string& point_key,
                                   const std::optional<std::string>& sweep) {
@@ -44,14 +76,7 @@ std::vector<an::GlassRun> runs_of(Store& store, const std::string& point_key,
   for (const auto& job : jobs) {
     if (sweep && !in_sweep.contains(job.job_id)) continue;
     if (!seen.insert(job.seed).second) continue;
-    an::GlassRun run;
-    run.seed = job.seed;
-    for (const std::string& text : store.job_samples(job.job_id, 0, UINT64_MAX)) {
-      Sample sample = sample_from_json(json::parse(text));
-      if (!sample.glass) continue;
-      run.time.push_back(sample.time);
-      run.glass.push_back(std::move(*sample.glass));
-    }
+    an::GlassRun run = parsed_run(store, job.job_id, job.seed);
     if (!run.glass.empty()) runs.push_back(std::move(run));
   }
   return runs;
@@ -104,7 +129,9 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
                                            "key"};
   json body = {{"rows", json::array()},
                {"fits", json::array()},
-               {"T_g_convention", "T_g = T_0 of the Vogel-Fulcher fit of tau(T)"}};
+               {"T_g_convention",
+                "T_g: the T where the Vogel-Fulcher fit of tau(T) reaches 100 tau of the "
+                "hottest equilibrated temperature"}};
   std::string text;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (i) text += ',';
@@ -119,6 +146,7 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
     const auto runs = runs_of(store, point.key, sweep);
     const auto rows = an::glass_relaxation_table(runs, sample_interval, equilibration_time);
     const an::VogelFulcherFit fit = an::fit_glass_table(rows);
+    const an::FitTemperature tau_multiple = an::glass_tau_multiple_temperature(rows, fit);
     const json fit_json = {{"key", point.key},
                            {"phi", point.spec.at("phi")},
                            {"L_y", point.spec.at("L_y")},
@@ -129,8 +157,8 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
                            {"A_error", number(fit.A_error)},
                            {"T_0", number(fit.T_0)},
                            {"T_0_error", number(fit.T_0_error)},
-                           {"T_g", number(fit.T_0)},
-                           {"T_g_error", number(fit.T_0_error)},
+                           {"T_g", number(tau_multiple.T)},
+                           {"T_g_error", number(tau_multiple.T_error)},
                            {"chi_square", number(fit.chi_square)},
                            {"points", fit.points},
                            {"seeds", runs.size()},

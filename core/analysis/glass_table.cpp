@@ -103,16 +103,34 @@ std::vector<GlassTemperatureRow> glass_relaxation_table(const std::vector<GlassR
     row.tau_self_error = tau_self.tau_error;
     row.tau_self_plain = relaxation_time(plain[T], sample_interval).tau;
     row.equilibrated =
-        std::isfinite(row.tau) && equilibration_time >= kEquilibrationMultiple * row.tau;
+        std::isfinite(row.tau) && std::isfinite(row.tau_self) &&
+        equilibration_time >= kEquilibrationMultiple * std::max(row.tau, row.tau_self);
     table.push_back(std::move(row));
   }
   return table;
 }
 
+namespace {
+
+bool fitted(const GlassTemperatureRow& row) {
+  return row.equilibrated && std::isfinite(row.tau_error) && row.tau_error > 0.0;
+}
+
+}  // namespace
+
+FitTemperature glass_tau_multiple_temperature(const std::vector<GlassTemperatureRow>& rows,
+                                              const VogelFulcherFit& fit) {
+  if (!std::isfinite(fit.T_0)) return {kNaN, kNaN};
+  for (const auto& row : rows) {  // by decreasing T: the first fitted row is the hottest
+    if (fitted(row)) return vogel_fulcher_temperature(fit, kGlassTauMultiple * row.tau);
+  }
+  return {kNaN, kNaN};
+}
+
 VogelFulcherFit fit_glass_table(const std::vector<GlassTemperatureRow>& rows) {
   std::vector<double> T, tau, error;
   for (const auto& row : rows) {
-    if (!row.equilibrated || !std::isfinite(row.tau_error) || !(row.tau_error > 0.0)) continue;
+    if (!fitted(row)) continue;
     T.push_back(row.T);
     tau.push_back(row.tau);
     error.push_back(row.tau_error);

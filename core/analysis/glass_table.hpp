@@ -12,8 +12,13 @@
 namespace shearflow::analysis {
 
 // A temperature counts as equilibrated when its equilibration_time is at least this many
-// collective relaxation times tau; only those enter the Vogel-Fulcher fit.
+// times the slower of the collective tau and the cage-relative self tau_self (the disks
+// must have left their cages); only those enter the Vogel-Fulcher fit.
 inline constexpr double kEquilibrationMultiple = 3.0;
+// The T_g convention: the T where the Vogel-Fulcher fit's tau reaches this multiple of
+// the liquid's tau (the hottest equilibrated row's). (T_0 itself is not one here: the
+// fits of docs/REPRODUCTION.md put it below 0.)
+inline constexpr double kGlassTauMultiple = 100.0;
 // Blocks of time origins per seed for the jackknife of tau.
 inline constexpr std::size_t kOriginBlocksPerSeed = 2;
 
@@ -51,5 +56,10 @@ std::vector<GlassTemperatureRow> glass_relaxation_table(const std::vector<GlassR
 // The Vogel-Fulcher fit over the equilibrated rows with finite tau and a positive error;
 // when fewer than 4 qualify, every parameter is NaN and points says how many did.
 VogelFulcherFit fit_glass_table(const std::vector<GlassTemperatureRow>& rows);
+
+// The T where the fit reaches kGlassTauMultiple times the hottest fitted row's tau (NaN
+// without a fit).
+FitTemperature glass_tau_multiple_temperature(const std::vector<GlassTemperatureRow>& rows,
+                                              const VogelFulcherFit& fit);
 
 }  // namespace shearflow::analysis

@@ -133,6 +133,10 @@ VogelFulcherFit fit_vogel_fulcher(const std::vector<double>& T, const std::vecto
   fit.tau_0_error = fit.tau_0 * std::sqrt(std::max(0.0, covariance(0, 0)));
   fit.A_error = std::sqrt(std::max(0.0, covariance(1, 1)));
   fit.T_0_error = std::sqrt(std::max(0.0, covariance(2, 2)));
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      fit.covariance[static_cast<std::size_t>(3 * r + c)] = covariance(r, c);
+  }
   fit.chi_square = chi;
   fit.points = T.size();
   return fit;
@@ -141,6 +145,21 @@ VogelFulcherFit fit_vogel_fulcher(const std::vector<double>& T, const std::vecto
 double vogel_fulcher_tau(const VogelFulcherFit& fit, double T) {
   if (T <= fit.T_0) return std::numeric_limits<double>::infinity();
   return fit.tau_0 * std::exp(fit.A / (T - fit.T_0));
+}
+
+FitTemperature vogel_fulcher_temperature(const VogelFulcherFit& fit, double tau) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double L = std::log(tau / fit.tau_0);
+  if (!(L > 0.0)) return {nan, nan};
+  const double T = fit.T_0 + fit.A / L;
+  // Gradient in (ln tau_0, A, T_0).
+  const double g[3] = {fit.A / (L * L), 1.0 / L, 1.0};
+  double variance = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      variance += g[r] * fit.covariance[static_cast<std::size_t>(3 * r + c)] * g[c];
+  }
+  return {T, std::sqrt(std::max(0.0, variance))};
 }
 
 }  // namespace shearflow::analysis

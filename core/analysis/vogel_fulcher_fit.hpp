@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -15,6 +16,8 @@ struct VogelFulcherFit {
   double tau_0_error = 0.0;
   double A_error = 0.0;
   double T_0_error = 0.0;
+  // Covariance of (ln tau_0, A, T_0), row-major, scaled as the errors are.
+  std::array<double, 9> covariance{};
   double chi_square = 0.0;  // sum of squared weighted residuals of ln tau
   std::size_t points = 0;
   std::size_t iterations = 0;  // Levenberg-Marquardt steps taken
@@ -32,5 +35,13 @@ VogelFulcherFit fit_vogel_fulcher(const std::vector<double>& T, const std::vecto
 
 // tau of the fit at temperature T (infinite at and below T_0).
 double vogel_fulcher_tau(const VogelFulcherFit& fit, double T);
+
+// The temperature where the fit reaches tau, T_0 + A / ln(tau / tau_0), with its error
+// from the covariance (NaN when tau <= tau_0).
+struct FitTemperature {
+  double T = 0.0;
+  double T_error = 0.0;
+};
+FitTemperature vogel_fulcher_temperature(const VogelFulcherFit& fit, double tau);
 
 }  // namespace shearflow::analysis

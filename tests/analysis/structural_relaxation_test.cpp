@@ -124,6 +124,10 @@ TEST(VogelFulcherFit, RecoversExactParameters) {
   EXPECT_EQ(fit.points, 8u);
   EXPECT_NEAR(vogel_fulcher_tau(fit, 0.01), 2.0 * std::exp(0.05 / 0.006), 1e-6);
   EXPECT_TRUE(std::isinf(vogel_fulcher_tau(fit, 0.004)));
+  // The inverse: tau = 2 e^10 at T = 0.004 + 0.05 / 10.
+  const FitTemperature at = vogel_fulcher_temperature(fit, 2.0 * std::exp(10.0));
+  EXPECT_NEAR(at.T, 0.009, 1e-9);
+  EXPECT_TRUE(std::isnan(vogel_fulcher_temperature(fit, 1.0).T));  // below tau_0
 }
 
 TEST(VogelFulcherFit, ErrorsCoverTheTruthUnderFivePercentNoise) {
@@ -137,6 +141,12 @@ TEST(VogelFulcherFit, ErrorsCoverTheTruthUnderFivePercentNoise) {
     const double z = (fit.T_0 - 0.004) / fit.T_0_error;
     EXPECT_LT(std::fabs(z), 3.0) << "seed " << seed;
     EXPECT_LT(std::fabs(fit.A - 0.05), 3.5 * fit.A_error) << "seed " << seed;
+    // The temperature where tau = 100 tau(0.02) of the truth, within 3.5 of its error (the
+    // linearised covariance of a fit nonlinear in T_0; two of twenty lie near 3.1).
+    const double tau_100 = 100.0 * 2.0 * std::exp(0.05 / 0.016);
+    const FitTemperature at = vogel_fulcher_temperature(fit, tau_100);
+    EXPECT_LT(std::fabs(at.T - (0.004 + 0.05 / std::log(tau_100 / 2.0))), 3.5 * at.T_error)
+        << "seed " << seed;
     z2 += z * z / 20.0;
   }
   EXPECT_GT(z2, 0.2);
@@ -201,11 +211,11 @@ TEST(GlassTable, RowsCarryTauAndThePeakPerTemperature) {
     EXPECT_GT(row.tau_error, 0.0);
     EXPECT_NEAR(row.tau_self, 2.0 * tau, 0.05 * tau);
     EXPECT_NEAR(row.tau_self_plain, tau, 0.05 * tau);
-    EXPECT_EQ(row.equilibrated, 100.0 >= kEquilibrationMultiple * row.tau);
+    EXPECT_EQ(row.equilibrated, 100.0 >= kEquilibrationMultiple * row.tau_self);
   }
   // Two temperatures cannot carry a three-parameter fit.
   const VogelFulcherFit fit = fit_glass_table(rows);
-  EXPECT_EQ(fit.points, 2u);  // both equilibrated: 100 >= 3 x 30
+  EXPECT_EQ(fit.points, 1u);  // T = 0.01 (tau_self 60) is not equilibrated in 100
   EXPECT_TRUE(std::isnan(fit.T_0));
 }
 

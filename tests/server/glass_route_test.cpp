@@ -73,7 +73,7 @@ TEST_F(GlassRouteTest, ServesTauPerTemperatureAndTheFit) {
   }
   ASSERT_EQ(body.at("fits").size(), 1u);
   EXPECT_EQ(body.at("fits").at(0).at("seeds"), 2);
-  EXPECT_EQ(body.at("T_g"), body.at("fits").at(0).at("T_0"));
+  EXPECT_EQ(body.at("T_g"), body.at("fits").at(0).at("T_g"));
 }
 
 TEST_F(GlassRouteTest, CsvHasTheDocumentedColumns) {

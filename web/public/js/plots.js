@@ -401,7 +401,7 @@ class TemperaturePanel extends Panel {
     const routes = [route];
     if (tg !== null) {
       joined.push(joined[0].map(() => tg));
-      series.push({ label: `T_g = ${formatNumber(tg, 3)} (Vogel-Fulcher T\u2080)`, ...referenceStyle() });
+      series.push({ label: `T_g = ${formatNumber(tg, 3)} (quiescent, same \u03c6)`, ...referenceStyle() });
       routes.push(tgRoute);
     }
     renderChart('delta_t', this.slot('delta_t'), joined, series,
@@ -420,7 +420,8 @@ class TemperaturePanel extends Panel {
 }
 
 // The structural relaxation time tau(T) of the quiescent packing at the point's phi and
-// its Vogel-Fulcher fit, T_g = T_0 (tables/tg; the paper's footnote on T_g).
+// its Vogel-Fulcher fit, T_g where the fit reaches 100 tau of the liquid (tables/tg; the
+// paper's footnote on T_g).
 class GlassPanel extends Panel {
   constructor(parent) {
     super(parent, 'glass', 'Glass transition: \u03c4(T) and the Vogel-Fulcher fit (Fig. 8a, T_g)');
@@ -449,7 +450,7 @@ class GlassPanel extends Panel {
       title: '\u03c4 against T', xLabel: 'T = \u27e8\u03b4v\u1d67\u00b2\u27e9', yLabel: '\u03c4', yLog: true, routes: [route],
     });
     this.caption.textContent = `${seedsNote(answer)}; ` + (Number.isFinite(answer.T_g)
-      ? `T_g = T\u2080 = ${formatNumber(answer.T_g, 3)} \u00b1 ${formatNumber(answer.T_g_error, 2)} from ${fit.points} temperatures`
+      ? `T_g = ${formatNumber(answer.T_g, 3)} \u00b1 ${formatNumber(answer.T_g_error, 2)} (\u03c4 = 100 \u03c4 of the liquid on the fit of ${fit.points} equilibrated temperatures); T\u2080 = ${formatNumber(fit.T_0, 3)} \u00b1 ${formatNumber(fit.T_0_error, 2)}`
       : 'no Vogel-Fulcher fit yet (it needs 4 equilibrated temperatures)');
     return !!answer.in_progress;
   }
