@@ -27,7 +27,7 @@ const Subcommand kSubcommands[] = {
     {"slurm", shearflow::cli::slurm_command,
      "the sbatch line for a worker array sized to the queue: --server URL [--submit]"},
     {"table", shearflow::cli::table_command,
-     "print an aggregate table: tl|tl_phi|tl_bn|stress|delta_t|ts --server URL --phi X [--csv]"},
+     "print an aggregate table: tl|tl_phi|tl_bn|stress|delta_t|ts|tg --server URL --phi X [--csv]"},
 };
 
 void print_usage() {

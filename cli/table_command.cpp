@@ -14,7 +14,7 @@
 namespace shearflow::cli {
 namespace {
 
-const std::set<std::string> kTables = {"tl", "tl_phi", "tl_bn", "stress", "delta_t", "ts"};
+const std::set<std::string> kTables = {"tl", "tl_phi", "tl_bn", "stress", "delta_t", "ts", "tg"};
 
 std::string url_encoded(const std::string& text) {
   std::string out;
