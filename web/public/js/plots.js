@@ -444,7 +444,7 @@ class GlassPanel extends Panel {
     ];
     if (Number.isFinite(fit.T_0)) {
       data.push(T.map((t) => (t > fit.T_0 ? fit.tau_0 * Math.exp(fit.A / (t - fit.T_0)) : null)));
-      series.push({ label: `Vogel-Fulcher: \u03c4\u2080 = ${formatNumber(fit.tau_0, 3)}, A = ${formatNumber(fit.A, 3)}, T\u2080 = ${formatNumber(fit.T_0, 3)}`, ...lineStyle(0, 1) });
+      series.push({ label: `Vogel-Fulcher: \u03c4\u2080 = ${formatNumber(fit.tau_0, 3)}, A = ${formatNumber(fit.A, 3)}, T\u2080 = ${formatNumber(fit.T_0, 3)}`, ...lineStyle(0, 1), stroke: '#555' });
     }
     renderChart('tau_t', this.slot('tau_t'), data, series, {
       title: '\u03c4 against T', xLabel: 'T = \u27e8\u03b4v\u1d67\u00b2\u27e9', yLabel: '\u03c4', yLog: true, routes: [route],
