@@ -31,8 +31,13 @@ int main(int argc, char** argv) {
   shearflow::ExperimentSpec wave = shear;
   wave.u = 0.0;
   wave.protocol = shearflow::Protocol::ShearWave;
+  shearflow::ExperimentSpec glass = wave;
+  glass.protocol = shearflow::Protocol::Glass;
+  glass.temperatures = {0.01, 0.005};
+  glass.temperature_interval = 0.5;
+  glass.equilibration_time = 0.25;
   int count = 0;
-  for (const auto& spec : {shear, vibrated, stress, wave}) {
+  for (const auto& spec : {shear, vibrated, stress, wave, glass}) {
     shearflow::Simulation simulation(spec);
     simulation.advance(37, {});  // mid-interval: the running sums are not empty
     const auto bytes = simulation.checkpoint();
