@@ -10,6 +10,7 @@ add_library(shearflow_core STATIC
   checkpoint.cpp
   simulation.cpp
   bulk_thermostat.cpp
+  glass_protocol.cpp
   export.cpp
 )
 target_include_directories(shearflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

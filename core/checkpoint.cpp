@@ -84,6 +84,11 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
   out.put(static_cast<std::uint8_t>(spec.protocol));
   out.put(spec.b_t);  // version 3
   out.put(spec.bulk_temperature);
+  if (spec.protocol == Protocol::Glass) {
+    out.put_vector(spec.temperatures);
+    out.put(spec.temperature_interval);
+    out.put(spec.equilibration_time);
+  }
 }
 
 ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
@@ -105,11 +110,16 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
     *field = in.get<double>();
   }
   const auto protocol = in.get<std::uint8_t>();
-  if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
+  if (protocol > 2) throw std::invalid_argument("checkpoint: bad protocol code");
   spec.protocol = static_cast<Protocol>(protocol);
   if (version >= 3) {
     spec.b_t = in.get<double>();
     spec.bulk_temperature = in.get<double>();
+  }
+  if (spec.protocol == Protocol::Glass) {
+    spec.temperatures = in.get_vector<double>();
+    spec.temperature_interval = in.get<double>();
+    spec.equilibration_time = in.get<double>();
   }
   try {
     spec.validate();
@@ -204,6 +214,19 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
   }
   payload.put_vector(s.omega);  // version 3
   payload.put_vector(s.torque);
+  if (state.spec.protocol == Protocol::Glass) {
+    const GlassState& glass = state.glass;
+    payload.put(glass.k_0);
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      payload.put_vector(*array);
+    }
+    payload.put_vector(glass.origin_steps);
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      payload.put_vector(glass.origin_x[o]);
+      payload.put_vector(glass.origin_y[o]);
+    }
+  }
 
   ByteWriter file;
   for (char c : kMagic) file.put(c);
@@ -271,6 +294,22 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
     s.omega.assign(s.x.size(), 0.0);
     s.torque.assign(s.x.size(), 0.0);
   }
+  GlassState& glass = state.glass;
+  if (state.spec.protocol == Protocol::Glass) {
+    glass.k_0 = in.get<double>();
+    for (auto* array : {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      *array = in.get_vector<double>();
+    }
+    glass.origin_steps = in.get_vector<std::uint64_t>();
+    if (glass.origin_steps.size() > static_cast<std::size_t>(kSelfOrigins)) {
+      throw std::invalid_argument("checkpoint: " + std::to_string(glass.origin_steps.size()) +
+                                  " glass time origins, more than " + std::to_string(kSelfOrigins));
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      glass.origin_x.push_back(in.get_vector<double>());
+      glass.origin_y.push_back(in.get_vector<double>());
+    }
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
@@ -289,6 +328,15 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
                                                     static_cast<std::size_t>(phase_bins);
   }
   for (auto role : s.role) consistent = consistent && static_cast<int>(role) <= 2;
+  if (state.spec.protocol == Protocol::Glass) {
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      consistent = consistent && array->size() == n;
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      consistent = consistent && glass.origin_x[o].size() == n && glass.origin_y[o].size() == n;
+    }
+  }
   if (!consistent) throw std::invalid_argument("checkpoint: inconsistent array sizes");
   return state;
 }

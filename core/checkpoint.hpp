@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "glass_protocol.hpp"
 #include "observables.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
@@ -24,6 +25,7 @@ struct SimulationState {
   std::uint64_t samples_done = 0;
   std::array<std::uint64_t, 4> rng_state{};
   double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
+  GlassState glass;            // protocol glass only
 };
 
 // Binary checkpoint, format version 3, little-endian host layout:
@@ -34,6 +36,9 @@ struct SimulationState {
 // read (see decode_checkpoint). Version 3 appends b_t and bulk_temperature to the spec
 // and the angular velocities and torques (omega, torque) to the end of the payload;
 // versions 1 and 2 read as b_t = 0, bulk_temperature = 0, omega = torque = 0.
+// Protocol glass (code 2, new in version 3) adds its schedule after b_t and
+// bulk_temperature and its GlassState at the very end of the payload; the payload of
+// every other protocol is as above.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 

@@ -1,11 +1,13 @@
 #include "simulation.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "bulk_thermostat.hpp"
 #include "checkpoint.hpp"
 #include "force_compute.hpp"
+#include "glass_protocol.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
 #include "observables.hpp"
@@ -53,6 +55,13 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
       {"b_t", a.b_t != b.b_t, number(a.b_t), number(b.b_t)},
       {"bulk_temperature", a.bulk_temperature != b.bulk_temperature, number(a.bulk_temperature),
        number(b.bulk_temperature)},
+      {"temperatures", a.temperatures != b.temperatures,
+       std::to_string(a.temperatures.size()) + " values",
+       std::to_string(b.temperatures.size()) + " values"},
+      {"temperature_interval", a.temperature_interval != b.temperature_interval,
+       number(a.temperature_interval), number(b.temperature_interval)},
+      {"equilibration_time", a.equilibration_time != b.equilibration_time,
+       number(a.equilibration_time), number(b.equilibration_time)},
   };
   for (const auto& field : fields) {
     if (field.differs) {
@@ -72,26 +81,7 @@ ParticleSystem prepare_quiescent_packing(const ExperimentSpec& spec, Rng& rng,
   ParticleSystem walled = system;
   cut_walls(walled, spec.L_y);
   shear_modulus = static_shear_modulus(walled, spec.L_y);
-  const std::size_t n = system.size();
-  double mean_vx = 0.0, mean_vy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] = rng.uniform() - 0.5;
-    system.vy[i] = rng.uniform() - 0.5;
-    mean_vx += system.vx[i] / n;
-    mean_vy += system.vy[i] / n;
-  }
-  double kinetic = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] -= mean_vx;
-    system.vy[i] -= mean_vy;
-    kinetic += 0.5 * (system.vx[i] * system.vx[i] + system.vy[i] * system.vy[i]);
-  }
-  // Kinetic energy per particle = T (two degrees of freedom, T/2 each).
-  const double scale = std::sqrt(kShearWaveTemperature * n / kinetic);
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] *= scale;
-    system.vy[i] *= scale;
-  }
+  set_velocities(system, kShearWaveTemperature, rng);
   return system;
 }
 
@@ -108,11 +98,15 @@ struct Simulation::Impl {
   bool rotating;  // dynamic friction: the disks' angular velocities are integrated
   BulkThermostat thermostat;
   bool thermostatted;  // bulk_temperature > 0
-  Rng rng;             // the thermostat's noise; its state is the checkpoint's rng_state
+  // The thermostats' noise (bulk_temperature > 0, or protocol glass); its state is the
+  // checkpoint's rng_state.
+  Rng rng;
+  // Protocol glass: the observer.
+  std::optional<GlassObserver> glass;
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
-        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n, state.spec.b_t),
+        forces(state.spec.protocol == Protocol::Shear ? state.spec.b_n : 0.0, state.spec.b_t),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
@@ -121,6 +115,9 @@ struct Simulation::Impl {
         thermostat(state.spec, walls.bulk_count()),
         thermostatted(state.spec.bulk_temperature > 0.0) {
     rng.set_state(state.rng_state);
+    if (state.spec.protocol == Protocol::Glass) {
+      glass.emplace(state.spec, state.system, state.glass);
+    }
   }
 
   // One step: the integrator's kick and drift, the walls' motion, the forces at the
@@ -145,6 +142,7 @@ struct Simulation::Impl {
     if (thermostatted) thermostat.apply(s, rng);
     integrator.second_half(s, bulk);
     if (rotating) integrator.rotation_half(s, bulk);
+    if (glass) langevin_kick(s, glass->schedule().temperature(state.step), state.spec.dt, rng);
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {
@@ -157,6 +155,7 @@ struct Simulation::Impl {
         sample.transverse_current = transverse_current(s, kShearWaveModes);
         sample.shear_modulus = state.shear_modulus;
       }
+      if (glass) sample.glass = glass->observe(state.glass, s, next, state.spec.steps_per_sample());
       ++state.samples_done;
       if (sink) sink(sample);
     }
@@ -170,12 +169,16 @@ Simulation::Simulation(const ExperimentSpec& spec) {
   initial.spec = spec;
   if (spec.protocol == Protocol::Shear) {
     initial.system = prepare_packing(spec, rng).system;
-  } else {
+  } else if (spec.protocol == Protocol::ShearWave) {
     initial.system = prepare_quiescent_packing(spec, rng, initial.shear_modulus);
+  } else {
+    initial.system = quench_periodic_packing(spec, rng).system;
+    set_velocities(initial.system, spec.temperatures.front(), rng);
   }
   initial.rng_state = rng.state();
   impl_ = std::make_unique<Impl>(std::move(initial));
   Impl& impl = *impl_;
+  if (impl.glass) impl.state.glass = impl.glass->initial_state(impl.state.system);
   impl.state.walls = impl.walls.initial_state(impl.state.system);
   impl.state.sums.reset(spec.bin_count(), vibration_phase_bins(spec));
   impl.list.build(impl.state.system);

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace shearflow {
 
@@ -10,7 +11,9 @@ enum class DriveMode { Velocity, Stress };
 // shear: the paper's planar shear cell. shear_wave: the same prepared packing kept
 // doubly periodic, undamped, from small random velocities, sampling the transverse
 // current j_perp(k, t) for the shear-wave speed u_s (and the static shear modulus).
-enum class Protocol { Shear, ShearWave };
+// glass: the same doubly periodic packing, undamped, under a Langevin thermostat
+// walked down `temperatures` (core/glass_protocol.hpp), sampling S(k) and C(k_0, t).
+enum class Protocol { Shear, ShearWave, Glass };
 
 std::string to_string(VibratedWall wall);
 std::string to_string(DriveMode mode);
@@ -44,6 +47,13 @@ struct ExperimentSpec {
   // Temperature <dv_y^2> at which a profile-unbiased Langevin thermostat holds the bulk
   // (bulk_thermostat.hpp); 0: no thermostat, the paper's athermal system.
   double bulk_temperature = 0.0;
+  // Protocol glass only (empty / 0 otherwise): thermostat temperatures T (per degree of
+  // freedom, unit mass: T = <dv_y^2>), strictly decreasing, each held for
+  // temperature_interval; the first equilibration_time of each is not measured. Past
+  // the last interval the last temperature holds.
+  std::vector<double> temperatures;
+  double temperature_interval = 0.0;
+  double equilibration_time = 0.0;
 
   void validate() const;
 
