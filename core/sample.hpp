@@ -39,6 +39,18 @@ struct Sample {
   // (Re j_1, Im j_1, Re j_2, ...); and the static shear modulus G of the packing.
   std::vector<double> transverse_current;
   double shear_modulus = 0.0;
+
+  // Geometry couette only (empty / 0 otherwise; the planar profiles above are then empty
+  // and phi is per radial bin). Profiles per radial bin of width bin_height, bin 0 at
+  // the inner ring; theta counter-clockwise positive.
+  std::vector<double> v_theta;    // <v_theta>(r)
+  std::vector<double> v_r;        // <v_r>(r)
+  std::vector<double> dv_theta2;  // <dv_theta^2>(r) = <v_theta^2> - <v_theta>^2 over the interval
+  double torque_inner = 0.0;      // z torque on the inner ring from the bulk, interval mean
+  double torque_outer = 0.0;      // z torque on the outer ring from the bulk, interval mean
+  double rotations = 0.0;         // Omega t / 2 pi at the end of the interval
+  // Tracer positions relative to the centre at the end of the interval: x0, y0, x1, y1, ...
+  std::vector<double> tracers;
 };
 
 // The middle of the averaging window of a sample stamped at its end (Sample::time), the

@@ -79,9 +79,103 @@ Protocol parse_protocol(const std::string& text) {
                               "\" is invalid: must be one of shear, shear_wave");
 }
 
+std::string to_string(Geometry geometry) {
+  return geometry == Geometry::Planar ? "planar" : "couette";
+}
+
+Geometry parse_geometry(const std::string& text) {
+  if (text == "planar") return Geometry::Planar;
+  if (text == "couette") return Geometry::Couette;
+  throw std::invalid_argument("spec: 'geometry' = \"" + text +
+                              "\" is invalid: must be one of planar, couette");
+}
+
+namespace {
+
+// A string value as JSON shows it: "top". (Built by appending: GCC 12 warns on the
+// prepending form, as in projection_dump.)
+std::string quoted(const std::string& text) {
+  std::string out(1, '"');
+  out.append(text).push_back('"');
+  return out;
+}
+
+[[noreturn]] void reject_foreign(const std::string& key, const std::string& value,
+                                 Geometry geometry) {
+  throw std::invalid_argument("spec: '" + key + "' = " + value + " means nothing in geometry '" +
+                              to_string(geometry) + "'; leave it out");
+}
+
+// Keys of the planar cell left at their defaults in a Couette spec, and the Couette keys
+// at 0 in a planar one: each named with its value.
+void require_geometry_keys(const ExperimentSpec& spec) {
+  const ExperimentSpec defaults;
+  if (spec.geometry == Geometry::Planar) {
+    if (spec.R_1 != 0.0) reject_foreign("R_1", format_value(spec.R_1), spec.geometry);
+    if (spec.R_2 != 0.0) reject_foreign("R_2", format_value(spec.R_2), spec.geometry);
+    if (spec.Omega != 0.0) reject_foreign("Omega", format_value(spec.Omega), spec.geometry);
+    return;
+  }
+  const std::pair<const char*, std::pair<double, double>> numbers[] = {
+      {"u", {spec.u, defaults.u}},
+      {"omega", {spec.omega, defaults.omega}},
+      {"amplitude", {spec.amplitude, defaults.amplitude}},
+      {"stress", {spec.stress, defaults.stress}},
+      {"L_y", {spec.L_y, defaults.L_y}},
+      {"aspect", {spec.aspect, defaults.aspect}}};
+  for (const auto& [key, values] : numbers) {
+    if (values.first != values.second)
+      reject_foreign(key, format_value(values.first), spec.geometry);
+  }
+  if (spec.vibrated_wall != defaults.vibrated_wall) {
+    reject_foreign("vibrated_wall", quoted(to_string(spec.vibrated_wall)), spec.geometry);
+  }
+  if (spec.mode != defaults.mode) {
+    reject_foreign("mode", quoted(to_string(spec.mode)), spec.geometry);
+  }
+  if (spec.protocol != defaults.protocol) {
+    reject_foreign("protocol", quoted(to_string(spec.protocol)), spec.geometry);
+  }
+}
+
+// The Couette cell's own keys: the radii, the ring speed, the radial bins.
+void validate_couette(const ExperimentSpec& spec) {
+  require_range("R_1", spec.R_1, 0.0, 500.0, false, true);
+  if (spec.R_1 < kWallThickness) {
+    reject("R_1", spec.R_1,
+           "must be at least 2.8: the inner ring R_1 - 2.8 < r < R_1 is two large diameters "
+           "thick, and a thinner ring is not rough");
+  }
+  require_range("R_2", spec.R_2, 0.0, 500.0, false, true);
+  if (spec.R_2 <= spec.R_1) reject("R_2", spec.R_2, "must exceed R_1 = " + format_value(spec.R_1));
+  if (spec.R_2 - spec.R_1 < kCouetteMinGap) {
+    reject(
+        "R_2", spec.R_2,
+        "must exceed R_1 by at least 5.6 (four large diameters); R_1 = " + format_value(spec.R_1));
+  }
+  // |Omega R_1| <= 1 for the reason |u| <= 1 in the planar cell.
+  require_range("Omega", spec.Omega, -1.0, 1.0, true, true);
+  if (std::abs(spec.Omega) * spec.R_1 > 1.0) {
+    reject("Omega", spec.Omega, "must keep the ring speed |Omega| R_1 at most 1");
+  }
+  require_range("bin_height", spec.bin_height, 0.5, spec.R_2 - spec.R_1, true, true);
+}
+
+}  // namespace
+
 void ExperimentSpec::validate() const {
   const double inf = HUGE_VAL;
   require_range("phi", phi, 0.1, 0.99, true, true);
+  require_geometry_keys(*this);
+  if (geometry == Geometry::Couette) {
+    require_range("b_n", b_n, 0.0, 10.0, true, true);
+    require_range("dt", dt, 0.0, 0.05, false, true);
+    require_range("t_end", t_end, 0.0, 1e9, false, true);
+    require_range("sample_interval", sample_interval, 0.0, inf, false, false);
+    if (sample_interval < dt) reject("sample_interval", sample_interval, "must be at least dt");
+    validate_couette(*this);
+    return;
+  }
   // |u| <= 1: the repulsion's barrier is eps/2, so disks meeting faster than sqrt(2)
   // pass through each other; the paper's fastest wall moves at 0.727.
   require_range("u", u, -1.0, 1.0, true, true);
@@ -127,7 +221,8 @@ std::uint64_t ExperimentSpec::steps_per_sample() const {
 }
 
 int ExperimentSpec::bin_count() const {
-  const int bins = static_cast<int>(std::lround(L_y / bin_height));
+  const double width = geometry == Geometry::Couette ? R_2 - R_1 : L_y;
+  const int bins = static_cast<int>(std::lround(width / bin_height));
   return bins < 1 ? 1 : bins;
 }
 
@@ -136,7 +231,8 @@ bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
          a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
          a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
          a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
-         a.protocol == b.protocol;
+         a.protocol == b.protocol && a.geometry == b.geometry && a.R_1 == b.R_1 && a.R_2 == b.R_2 &&
+         a.Omega == b.Omega;
 }
 
 }  // namespace shearflow

@@ -11,6 +11,10 @@ enum class DriveMode { Velocity, Stress };
 // doubly periodic, undamped, from small random velocities, sampling the transverse
 // current j_perp(k, t) for the shear-wave speed u_s (and the static shear modulus).
 enum class Protocol { Shear, ShearWave };
+// planar: the paper's planar shear cell (walls at y = 0 and L_y, periodic in x).
+// couette: the paper's 2D Couette cell (Figs. 13, 14): a rough inner ring of radius R_1
+// rotating at Omega inside a still rough outer ring of radius R_2.
+enum class Geometry { Planar, Couette };
 
 std::string to_string(VibratedWall wall);
 std::string to_string(DriveMode mode);
@@ -18,6 +22,8 @@ VibratedWall parse_vibrated_wall(const std::string& text);  // throws std::inval
 DriveMode parse_drive_mode(const std::string& text);        // throws std::invalid_argument
 std::string to_string(Protocol protocol);
 Protocol parse_protocol(const std::string& text);  // throws std::invalid_argument
+std::string to_string(Geometry geometry);
+Geometry parse_geometry(const std::string& text);  // throws std::invalid_argument
 
 // One experiment: a parameter point of the paper's planar-shear model plus a seed.
 // Plain value type; validate() throws std::invalid_argument naming the key and value.
@@ -38,13 +44,18 @@ struct ExperimentSpec {
   double sample_interval = 10.0;  // time between samples
   double bin_height = 2.8;        // target bin height, about 2 large diameters
   Protocol protocol = Protocol::Shear;
+  // Geometry couette only (0 for planar); bin_height is then the radial bin width.
+  Geometry geometry = Geometry::Planar;
+  double R_1 = 0.0;    // radius of the inner boundary (the inner ring is r < R_1)
+  double R_2 = 0.0;    // radius of the outer boundary (the outer ring is r > R_2)
+  double Omega = 0.0;  // the inner ring's angular velocity, counter-clockwise positive
 
   void validate() const;
 
   double L_x() const { return aspect * L_y; }
   std::uint64_t total_steps() const;       // steps to reach t_end
   std::uint64_t steps_per_sample() const;  // steps in one sample interval
-  int bin_count() const;                   // bins of height about bin_height across L_y
+  int bin_count() const;  // bins of height about bin_height across L_y (R_2 - R_1 for couette)
 };
 
 // True when a checkpoint of `a` can continue as `b`: every field but t_end equal.
@@ -58,5 +69,16 @@ inline constexpr double kLargeDiameter = 1.4;
 // linear regime, and the number of wave numbers k_n = 2 pi n / L_x sampled (n = 1..3).
 inline constexpr double kShearWaveTemperature = 1e-6;
 inline constexpr int kShearWaveModes = 3;
+// Couette rings: the inner ring is the annulus R_1 - kWallThickness < r < R_1, the outer
+// ring R_2 < r < R_2 + kWallThickness, as thick as the planar walls; so R_1 must be at
+// least kWallThickness (a thinner inner ring is no longer two large diameters deep).
+// The gap R_2 - R_1 must hold at least kCouetteMinGap (four large diameters).
+inline constexpr double kCouetteMinGap = 4.0 * kLargeDiameter;
+// R_1 and R_2 when a Couette spec leaves them out (the paper does not give them): a ring
+// speed Omega R_1 of 0.1 at the paper's Omega = 0.01 (inside the planar runs' range of u),
+// and a gap of 25 small diameters, several times the paper's 5-8 diameter band, so the
+// band and the still region outside it are both resolved; about 3100 particles.
+inline constexpr double kCouetteDefaultR1 = 10.0;
+inline constexpr double kCouetteDefaultR2 = 35.0;
 
 }  // namespace shearflow

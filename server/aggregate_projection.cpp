@@ -29,6 +29,7 @@ struct PointJob {
   double t_end = 0.0;
   bool shear_wave = false;
   bool stress_mode = false;  // a yield run: its strain is kept per job
+  bool couette = false;      // geometry couette: none of the planar profiles
 };
 
 PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
@@ -44,6 +45,7 @@ PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
   const json spec = json::parse(row.column_text(3));
   job.shear_wave = spec.value("protocol", "shear") == "shear_wave";
   job.stress_mode = spec.value("mode", "velocity") == "stress";
+  job.couette = spec.value("geometry", "planar") == "couette";
   job.seed = row.column_int(4);
   return job;
 }
@@ -305,6 +307,7 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
   if (samples.empty()) return;
   const std::string& job_id = *event.job_id;
   const PointJob job = point_job(db, job_id);
+  if (job.couette) return;  // the planar sums have no Couette profiles to fold
 
   PointSumsWriter point_sums(db);
   auto claim_seed_sample = db.prepare(
@@ -357,6 +360,7 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
   const double t_end = event.payload.at("t_end").get<double>();
   db.prepare("UPDATE point_jobs SET t_end = ? WHERE job_id = ?").bind_all(t_end, job_id).run();
   const PointJob job = point_job(db, job_id);
+  if (job.couette) return;
   db.prepare("DELETE FROM job_steady_sums WHERE job_id = ?").bind_all(job_id).run();
   // A yield run's late window (the last quarter of the run) moves too.
   db.prepare("DELETE FROM job_strains WHERE job_id = ?").bind_all(job_id).run();

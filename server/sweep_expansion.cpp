@@ -20,8 +20,13 @@ constexpr std::size_t kMaxNameLength = 200;
 const std::set<std::string>& grid_keys() {
   static const std::set<std::string> keys = [] {
     std::set<std::string> names;
-    const json defaults = spec_to_json(ExperimentSpec{});  // named: items() must not outlive it
-    for (const auto& item : defaults.items()) names.insert(item.key());
+    ExperimentSpec couette;
+    couette.geometry = Geometry::Couette;
+    // Both geometries' keys; spec_from_json refuses a key the point's geometry lacks.
+    for (const ExperimentSpec& spec : {ExperimentSpec{}, couette}) {
+      const json defaults = spec_to_json(spec);  // named: items() must not outlive it
+      for (const auto& item : defaults.items()) names.insert(item.key());
+    }
     names.erase("seed");
     return names;
   }();

@@ -43,12 +43,34 @@ void require_profile(const std::vector<double>& values, std::size_t bins, std::s
 
 void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std::size_t position) {
   const auto bins = static_cast<std::size_t>(spec.bin_count());
-  require_profile(sample.v_x, bins, position, "v_x");
-  require_profile(sample.v_y, bins, position, "v_y");
-  require_profile(sample.dvy2, bins, position, "dvy2");
+  const bool couette = spec.geometry == Geometry::Couette;
+  // Each geometry's profiles have the job's bin count; the other geometry's are empty.
+  const std::size_t planar_bins = couette ? 0 : bins;
+  const std::size_t couette_bins = couette ? bins : 0;
+  require_profile(sample.v_x, planar_bins, position, "v_x");
+  require_profile(sample.v_y, planar_bins, position, "v_y");
+  require_profile(sample.dvy2, planar_bins, position, "dvy2");
   // Optional: samples of engines before dvy2_phase lack it.
-  if (!sample.dvy2_phase.empty()) require_profile(sample.dvy2_phase, bins, position, "dvy2_phase");
+  if (!sample.dvy2_phase.empty()) {
+    require_profile(sample.dvy2_phase, planar_bins, position, "dvy2_phase");
+  }
   require_profile(sample.phi, bins, position, "phi");
+  require_profile(sample.v_theta, couette_bins, position, "v_theta");
+  require_profile(sample.v_r, couette_bins, position, "v_r");
+  require_profile(sample.dv_theta2, couette_bins, position, "dv_theta2");
+  if (!couette && !sample.tracers.empty()) {
+    throw UnprocessableError("sample_mismatch", field_name(position, "tracers") + " has " +
+                                                    std::to_string(sample.tracers.size()) +
+                                                    " values; a planar job has none");
+  }
+  if (sample.tracers.size() % 2 != 0) {
+    throw UnprocessableError("sample_mismatch", field_name(position, "tracers") + " has " +
+                                                    std::to_string(sample.tracers.size()) +
+                                                    " values; it holds x, y pairs");
+  }
+  for (std::size_t i = 0; i < sample.tracers.size(); ++i) {
+    require_finite(sample.tracers[i], position, "tracers[" + std::to_string(i) + "]");
+  }
   const std::uint64_t step = (sample.index + 1) * spec.steps_per_sample();
   if (sample.step != step) {
     throw UnprocessableError("sample_mismatch",
@@ -83,7 +105,10 @@ void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std
       {"kinetic_energy", sample.kinetic_energy},
       {"potential_energy", sample.potential_energy},
       {"contact_number", sample.contact_number},
-      {"shear_modulus", sample.shear_modulus}};
+      {"shear_modulus", sample.shear_modulus},
+      {"torque_inner", sample.torque_inner},
+      {"torque_outer", sample.torque_outer},
+      {"rotations", sample.rotations}};
   for (const auto& [name, value] : scalars) require_finite(value, position, name);
 }
 

@@ -14,8 +14,21 @@ using nlohmann::json;
 
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys = {
-      "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
-      "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
+      "phi",        "u",        "b_n",      "seed",   "omega", "vibrated_wall", "amplitude",
+      "mode",       "stress",   "L_y",      "aspect", "dt",    "t_end",         "sample_interval",
+      "bin_height", "protocol", "geometry", "R_1",    "R_2",   "Omega"};
+  return keys;
+}
+
+// Keys that name a property of one geometry only; the others are common to both.
+const std::set<std::string>& planar_only_keys() {
+  static const std::set<std::string> keys = {
+      "u", "omega", "vibrated_wall", "amplitude", "mode", "stress", "L_y", "aspect", "protocol"};
+  return keys;
+}
+
+const std::set<std::string>& couette_only_keys() {
+  static const std::set<std::string> keys = {"R_1", "R_2", "Omega"};
   return keys;
 }
 
@@ -73,6 +86,20 @@ ExperimentSpec spec_from_json(const json& object) {
   require_key(object, "seed");
   require_key(object, "t_end");
   ExperimentSpec spec;
+  if (object.contains("geometry")) spec.geometry = parse_geometry(read_string(object, "geometry"));
+  const auto& foreign =
+      spec.geometry == Geometry::Couette ? planar_only_keys() : couette_only_keys();
+  for (const auto& item : object.items()) {
+    if (foreign.count(item.key())) {
+      throw std::invalid_argument("spec: '" + item.key() + "' = " + item.value().dump() +
+                                  " means nothing in geometry '" + to_string(spec.geometry) +
+                                  "'; leave it out");
+    }
+  }
+  if (spec.geometry == Geometry::Couette) {
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+  }
   spec.phi = read_number(object, "phi");
   spec.seed = read_seed(object);
   spec.t_end = read_number(object, "t_end");
@@ -89,6 +116,9 @@ ExperimentSpec spec_from_json(const json& object) {
   optional_number("dt", spec.dt);
   optional_number("sample_interval", spec.sample_interval);
   optional_number("bin_height", spec.bin_height);
+  optional_number("R_1", spec.R_1);
+  optional_number("R_2", spec.R_2);
+  optional_number("Omega", spec.Omega);
   if (object.contains("vibrated_wall")) {
     spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
   }
@@ -99,6 +129,21 @@ ExperimentSpec spec_from_json(const json& object) {
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
+  // A Couette spec has its own keys and none of the planar cell's; a planar spec keeps the
+  // keys it always had, so its canonical form and job id do not change.
+  if (spec.geometry == Geometry::Couette) {
+    return json{{"geometry", to_string(spec.geometry)},
+                {"phi", spec.phi},
+                {"b_n", spec.b_n},
+                {"seed", spec.seed},
+                {"R_1", spec.R_1},
+                {"R_2", spec.R_2},
+                {"Omega", spec.Omega},
+                {"dt", spec.dt},
+                {"t_end", spec.t_end},
+                {"sample_interval", spec.sample_interval},
+                {"bin_height", spec.bin_height}};
+  }
   return json{{"phi", spec.phi},
               {"u", spec.u},
               {"b_n", spec.b_n},
@@ -166,6 +211,16 @@ json sample_to_json(const Sample& s) {
          {"shear_modulus", s.shear_modulus}};
   // Samples of older engines have no dvy2_phase; they keep none.
   if (!s.dvy2_phase.empty()) o["dvy2_phase"] = s.dvy2_phase;
+  // Geometry couette only; planar samples carry none of these keys.
+  if (!s.v_theta.empty()) {
+    o["v_theta"] = s.v_theta;
+    o["v_r"] = s.v_r;
+    o["dv_theta2"] = s.dv_theta2;
+    o["torque_inner"] = s.torque_inner;
+    o["torque_outer"] = s.torque_outer;
+    o["rotations"] = s.rotations;
+  }
+  if (!s.tracers.empty()) o["tracers"] = s.tracers;
   return o;
 }
 
@@ -205,6 +260,15 @@ Sample sample_from_json(const json& o) {
       s.transverse_current = o.at("transverse_current").get<std::vector<double>>();
     }
     if (o.contains("shear_modulus")) s.shear_modulus = o.at("shear_modulus").get<double>();
+    if (o.contains("v_theta")) {
+      s.v_theta = o.at("v_theta").get<std::vector<double>>();
+      s.v_r = o.at("v_r").get<std::vector<double>>();
+      s.dv_theta2 = o.at("dv_theta2").get<std::vector<double>>();
+      s.torque_inner = o.at("torque_inner").get<double>();
+      s.torque_outer = o.at("torque_outer").get<double>();
+      s.rotations = o.at("rotations").get<double>();
+    }
+    if (o.contains("tracers")) s.tracers = o.at("tracers").get<std::vector<double>>();
     return s;
   } catch (const json::exception& error) {
     throw std::invalid_argument(std::string("sample: ") + error.what());
