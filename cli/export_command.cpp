@@ -1,11 +1,13 @@
-// shearflow export: the prepared configuration of a spec as a LAMMPS data file or
-// an extended XYZ frame.
+// shearflow export: the prepared configuration of a spec (or the state of one of its
+// checkpoints) as a LAMMPS data file or an extended XYZ frame.
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "export.hpp"
@@ -17,16 +19,19 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: shearflow export --spec SPEC.json --format lammps|xyz --out FILE\n"
-    "  writes the prepared packing of SPEC (walls cut, before the first step):\n"
+    "                        [--checkpoint FILE]\n"
+    "  writes the prepared packing of SPEC (walls cut, before the first step), or with\n"
+    "  --checkpoint the state saved in FILE (a checkpoint of SPEC's trajectory):\n"
     "  lammps  LAMMPS data file, atom_style sphere, types 1/2 small/large bulk,\n"
-    "          3/4 bottom wall, 5/6 top wall\n"
-    "  xyz     extended XYZ frame for OVITO (species S, L, BW, TW)\n";
+    "          3/4 bottom wall (Couette: inner ring), 5/6 top wall (outer ring)\n"
+    "  xyz     extended XYZ frame for OVITO (species S, L, BW, TW; Couette IR, OR)\n";
 
 enum class ExportFormat { Lammps, Xyz };
 
 struct ExportOptions {
   std::string spec_path;
   std::string out_path;
+  std::string checkpoint_path;
   ExportFormat format = ExportFormat::Lammps;
   bool format_given = false;
 };
@@ -50,6 +55,8 @@ ExportOptions parse_options(int argc, char** argv) {
       options.spec_path = value();
     } else if (flag == "--out") {
       options.out_path = value();
+    } else if (flag == "--checkpoint") {
+      options.checkpoint_path = value();
     } else if (flag == "--format") {
       options.format = parse_format(value());
       options.format_given = true;
@@ -75,6 +82,12 @@ ExperimentSpec read_spec(const std::string& path) {
   return spec_from_json(object);
 }
 
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument("cannot read checkpoint '" + path + "'");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 }  // namespace
 
 int export_command(int argc, char** argv) {
@@ -93,8 +106,9 @@ int export_command(int argc, char** argv) {
   }
 
   const ExperimentSpec spec = read_spec(options.spec_path);
-  const Simulation simulation(spec);
-
+  const Simulation simulation = options.checkpoint_path.empty()
+                                    ? Simulation(spec)
+                                    : Simulation::resume(spec, read_file(options.checkpoint_path));
   std::ofstream out(options.out_path, std::ios::binary | std::ios::trunc);
   if (!out) throw std::runtime_error("cannot create '" + options.out_path + "'");
   if (options.format == ExportFormat::Lammps) {
@@ -106,9 +120,13 @@ int export_command(int argc, char** argv) {
   if (!out) throw std::runtime_error("writing '" + options.out_path + "' failed");
 
   const ParticleSystem& system = simulation.system();
-  std::fprintf(stderr, "wrote %s: %zu particles (%zu bulk, %zu bottom wall, %zu top wall)\n",
-               options.out_path.c_str(), system.size(), system.count(ParticleRole::Bulk),
-               system.count(ParticleRole::BottomWall), system.count(ParticleRole::TopWall));
+  std::fprintf(stderr,
+               "wrote %s at t = %g: %zu particles (%zu bulk, %zu bottom wall or inner ring, %zu "
+               "top wall or outer ring)\n",
+               options.out_path.c_str(), simulation.time(), system.size(),
+               system.count(ParticleRole::Bulk),
+               system.count(ParticleRole::BottomWall) + system.count(ParticleRole::InnerRing),
+               system.count(ParticleRole::TopWall) + system.count(ParticleRole::OuterRing));
   return 0;
 }
 

@@ -10,6 +10,13 @@ add_library(shearflow_core STATIC
   checkpoint.cpp
   simulation.cpp
   export.cpp
+  couette_neighbor_list.cpp
+  couette_forces.cpp
+  couette_packing.cpp
+  couette_observables.cpp
+  ring_drive.cpp
+  couette_checkpoint.cpp
+  couette_simulation.cpp
 )
 target_include_directories(shearflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_core PUBLIC Eigen3::Eigen)

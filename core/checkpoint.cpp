@@ -5,6 +5,8 @@
 #include <string>
 #include <type_traits>
 
+#include "checkpoint_io.hpp"
+
 namespace shearflow {
 namespace {
 
@@ -12,63 +14,7 @@ constexpr char kMagic[8] = {'S', 'H', 'F', 'L', 'C', 'K', 'P', 'T'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
 constexpr std::size_t kTrailerBytes = 8;
 
-class ByteWriter {
- public:
-  template <typename T>
-  void put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* raw = reinterpret_cast<const std::uint8_t*>(&value);
-    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
-  }
-  template <typename T>
-  void put_vector(const std::vector<T>& values) {
-    put<std::uint64_t>(values.size());
-    const auto* raw = reinterpret_cast<const std::uint8_t*>(values.data());
-    bytes_.insert(bytes_.end(), raw, raw + values.size() * sizeof(T));
-  }
-  std::vector<std::uint8_t>& bytes() { return bytes_; }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-};
-
-class ByteReader {
- public:
-  explicit ByteReader(std::span<const std::uint8_t> bytes) : bytes_(bytes) {}
-  template <typename T>
-  T get() {
-    require(sizeof(T));
-    T value;
-    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
-    offset_ += sizeof(T);
-    return value;
-  }
-  template <typename T>
-  std::vector<T> get_vector() {
-    const auto count = get<std::uint64_t>();
-    if (count > (bytes_.size() - offset_) / sizeof(T)) {
-      throw std::invalid_argument("checkpoint: array of " + std::to_string(count) +
-                                  " elements at byte " + std::to_string(offset_) +
-                                  " runs past the end of the file");
-    }
-    std::vector<T> values(count);
-    // An empty vector's data() may be null, and memcpy from or to null is undefined
-    // even for zero bytes.
-    if (count > 0) std::memcpy(values.data(), bytes_.data() + offset_, count * sizeof(T));
-    offset_ += count * sizeof(T);
-    return values;
-  }
-  bool at_end() const { return offset_ == bytes_.size(); }
-
- private:
-  void require(std::size_t n) const {
-    if (bytes_.size() - offset_ < n) {
-      throw std::invalid_argument("checkpoint: truncated at byte " + std::to_string(offset_));
-    }
-  }
-  std::span<const std::uint8_t> bytes_;
-  std::size_t offset_ = 0;
-};
+}  // namespace
 
 void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
   for (double value : {spec.phi, spec.u, spec.b_n}) out.put(value);
@@ -82,9 +28,13 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
     out.put(value);
   }
   out.put(static_cast<std::uint8_t>(spec.protocol));
+  if (spec.geometry == Geometry::Couette) {  // format version 3
+    out.put(static_cast<std::uint8_t>(spec.geometry));
+    for (double value : {spec.R_1, spec.R_2, spec.Omega}) out.put(value);
+  }
 }
 
-ExperimentSpec get_spec(ByteReader& in) {
+ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   ExperimentSpec spec;
   spec.phi = in.get<double>();
   spec.u = in.get<double>();
@@ -105,6 +55,14 @@ ExperimentSpec get_spec(ByteReader& in) {
   const auto protocol = in.get<std::uint8_t>();
   if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
   spec.protocol = static_cast<Protocol>(protocol);
+  if (version >= kCouetteCheckpointFormatVersion) {
+    const auto geometry = in.get<std::uint8_t>();
+    if (geometry != static_cast<std::uint8_t>(Geometry::Couette)) {
+      throw std::invalid_argument("checkpoint: bad geometry code");
+    }
+    spec.geometry = Geometry::Couette;
+    for (double* field : {&spec.R_1, &spec.R_2, &spec.Omega}) *field = in.get<double>();
+  }
   try {
     spec.validate();
   } catch (const std::invalid_argument& error) {
@@ -113,13 +71,8 @@ ExperimentSpec get_spec(ByteReader& in) {
   return spec;
 }
 
-struct Payload {
-  std::uint32_t version = 0;
-  std::span<const std::uint8_t> bytes;
-};
-
 // Checks the envelope and returns the format version and the payload.
-Payload payload_of(std::span<const std::uint8_t> bytes) {
+CheckpointPayload open_checkpoint(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < kHeaderBytes + kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated (" + std::to_string(bytes.size()) +
                                 " bytes, shorter than the header)");
@@ -131,11 +84,11 @@ Payload payload_of(std::span<const std::uint8_t> bytes) {
   const auto version = header.get<std::uint32_t>();
   header.get<std::uint32_t>();
   const auto payload_bytes = header.get<std::uint64_t>();
-  if (version < kOldestCheckpointFormatVersion || version > kCheckpointFormatVersion) {
+  if (version < kOldestCheckpointFormatVersion || version > kCouetteCheckpointFormatVersion) {
     throw std::invalid_argument("checkpoint: format version " + std::to_string(version) +
                                 " is not supported (this build reads versions " +
                                 std::to_string(kOldestCheckpointFormatVersion) + " to " +
-                                std::to_string(kCheckpointFormatVersion) + ")");
+                                std::to_string(kCouetteCheckpointFormatVersion) + ")");
   }
   if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated or padded (header says " +
@@ -150,7 +103,18 @@ Payload payload_of(std::span<const std::uint8_t> bytes) {
   return {version, bytes.subspan(kHeaderBytes, payload_bytes)};
 }
 
-}  // namespace
+std::vector<std::uint8_t> seal_checkpoint(std::uint32_t version,
+                                          const std::vector<std::uint8_t>& payload) {
+  ByteWriter file;
+  for (char c : kMagic) file.put(c);
+  file.put(version);
+  file.put(std::uint32_t{0});
+  file.put(static_cast<std::uint64_t>(payload.size()));
+  auto& bytes = file.bytes();
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  file.put(fnv1a64(bytes));
+  return std::move(bytes);
+}
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
   std::uint64_t hash = 0xcbf29ce484222325ULL;
@@ -196,23 +160,18 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
                             &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
     payload.put_vector(*array);
   }
-
-  ByteWriter file;
-  for (char c : kMagic) file.put(c);
-  file.put(kCheckpointFormatVersion);
-  file.put(std::uint32_t{0});
-  file.put(static_cast<std::uint64_t>(payload.bytes().size()));
-  auto& bytes = file.bytes();
-  bytes.insert(bytes.end(), payload.bytes().begin(), payload.bytes().end());
-  file.put(fnv1a64(bytes));
-  return std::move(bytes);
+  return seal_checkpoint(kCheckpointFormatVersion, payload.bytes());
 }
 
 SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
-  const Payload payload = payload_of(bytes);
+  const CheckpointPayload payload = open_checkpoint(bytes);
+  if (payload.version >= kCouetteCheckpointFormatVersion) {
+    throw std::invalid_argument(
+        "checkpoint: a Couette cell's checkpoint (format version 3), not a planar one");
+  }
   ByteReader in(payload.bytes);
   SimulationState state;
-  state.spec = get_spec(in);
+  state.spec = get_spec(in, payload.version);
   state.step = in.get<std::uint64_t>();
   state.samples_done = in.get<std::uint64_t>();
   state.rng_state = in.get<std::array<std::uint64_t, 4>>();
@@ -278,11 +237,11 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
 }
 
 CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
-  const Payload payload = payload_of(bytes);
+  const CheckpointPayload payload = open_checkpoint(bytes);
   ByteReader in(payload.bytes);
   CheckpointInfo info;
   info.format_version = payload.version;
-  info.spec = get_spec(in);
+  info.spec = get_spec(in, payload.version);
   info.step = in.get<std::uint64_t>();
   info.samples_done = in.get<std::uint64_t>();
   info.time = static_cast<double>(info.step) * info.spec.dt;

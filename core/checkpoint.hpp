@@ -31,8 +31,11 @@ struct SimulationState {
 // of everything before it. The payload is the state, field by field. Version 2 appends
 // the per-phase sums of SampleSums (phase_count, phase_sum_theta, phase_sum_theta2,
 // phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy) to the payload of version 1; version 1 is still
-// read (see decode_checkpoint).
+// read (see decode_checkpoint). Version 3 is the Couette cell's (couette_checkpoint.hpp):
+// the version 2 spec plus the geometry and R_1, R_2, Omega, then the Couette state; planar
+// runs still write version 2, so their checkpoints are what they were.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+inline constexpr std::uint32_t kCouetteCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);

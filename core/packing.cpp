@@ -19,7 +19,8 @@ double max_force(const ParticleSystem& system, std::size_t movable) {
   return std::sqrt(largest);
 }
 
-// Reorders the particles bulk first, then bottom wall, then top wall (stable).
+}  // namespace
+
 void order_by_role(ParticleSystem& system) {
   std::vector<std::size_t> order(system.size());
   std::iota(order.begin(), order.end(), 0);
@@ -39,8 +40,6 @@ void order_by_role(ParticleSystem& system) {
   }
   system = std::move(sorted);
 }
-
-}  // namespace
 
 std::size_t particle_count(double phi, double box_x, double height) {
   const double mean_disk_area =

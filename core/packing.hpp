@@ -49,6 +49,10 @@ void cut_walls(ParticleSystem& system, double L_y);
 // sigma = -F_x(top wall) / L_x.
 double static_shear_modulus(const ParticleSystem& walled, double L_y, double strain = 1e-4);
 
+// Reorders the particles by role (stable): bulk, bottom wall, top wall, inner ring,
+// outer ring.
+void order_by_role(ParticleSystem& system);
+
 // Disks in a doubly periodic box of height `height` for phi (even, N/2 of each size).
 std::size_t particle_count(double phi, double box_x, double height);
 

@@ -5,7 +5,14 @@
 
 namespace shearflow {
 
-enum class ParticleRole : std::uint8_t { Bulk = 0, BottomWall = 1, TopWall = 2 };
+// Planar walls, or (geometry couette) the rings: InnerRing r < R_1, OuterRing r > R_2.
+enum class ParticleRole : std::uint8_t {
+  Bulk = 0,
+  BottomWall = 1,
+  TopWall = 2,
+  InnerRing = 3,
+  OuterRing = 4
+};
 
 // The particles' state in contiguous arrays (structure of arrays), and the box.
 // x is periodic with period L_x; y is periodic only while the packing is prepared.

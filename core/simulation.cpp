@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "checkpoint.hpp"
+#include "couette_simulation.hpp"
 #include "force_compute.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
@@ -149,6 +150,10 @@ struct Simulation::Impl {
 
 Simulation::Simulation(const ExperimentSpec& spec) {
   spec.validate();
+  if (spec.geometry == Geometry::Couette) {
+    couette_ = std::make_unique<CouetteSimulation>(spec);
+    return;
+  }
   Rng rng(spec.seed);
   SimulationState initial;
   initial.spec = spec;
@@ -167,10 +172,15 @@ Simulation::Simulation(const ExperimentSpec& spec) {
 }
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::Simulation(std::unique_ptr<CouetteSimulation> couette) : couette_(std::move(couette)) {}
 
 Simulation Simulation::resume(const ExperimentSpec& spec,
                               std::span<const std::uint8_t> checkpoint) {
   spec.validate();
+  if (spec.geometry == Geometry::Couette) {
+    return Simulation(
+        std::make_unique<CouetteSimulation>(CouetteSimulation::resume(spec, checkpoint)));
+  }
   SimulationState state = decode_checkpoint(checkpoint);
   if (!same_trajectory(state.spec, spec)) {
     throw std::invalid_argument("checkpoint: written for another spec: " +
@@ -193,6 +203,7 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sink) {
+  if (couette_) return couette_->advance(max_steps, sink);
   const std::uint64_t end = impl_->state.spec.total_steps();
   std::uint64_t taken = 0;
   while (taken < max_steps && impl_->state.step < end) {
@@ -203,28 +214,39 @@ std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sin
 }
 
 bool Simulation::finished() const {
+  if (couette_) return couette_->finished();
   return impl_->state.step >= total_steps();
 }
 std::uint64_t Simulation::step() const {
+  if (couette_) return couette_->step();
   return impl_->state.step;
 }
 double Simulation::time() const {
+  if (couette_) return couette_->time();
   return static_cast<double>(impl_->state.step) * impl_->state.spec.dt;
 }
+double Simulation::rotations() const {
+  return couette_ ? couette_->rotations() : 0.0;
+}
 std::uint64_t Simulation::total_steps() const {
+  if (couette_) return couette_->total_steps();
   return impl_->state.spec.total_steps();
 }
 std::uint64_t Simulation::samples_done() const {
+  if (couette_) return couette_->samples_done();
   return impl_->state.samples_done;
 }
 const ExperimentSpec& Simulation::spec() const {
+  if (couette_) return couette_->spec();
   return impl_->state.spec;
 }
 const ParticleSystem& Simulation::system() const {
+  if (couette_) return couette_->system();
   return impl_->state.system;
 }
 
 std::vector<std::uint8_t> Simulation::checkpoint() const {
+  if (couette_) return couette_->checkpoint();
   SimulationState copy = impl_->state;
   copy.x_ref = impl_->list.x_reference();
   copy.y_ref = impl_->list.y_reference();

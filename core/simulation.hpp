@@ -12,12 +12,14 @@
 namespace shearflow {
 
 struct ParticleSystem;
+class CouetteSimulation;
 
 using SampleSink = std::function<void(const Sample&)>;
 
 // A planar-shear experiment: the prepared packing, its walls and drive, the
 // integrator and the sample accumulator, advanced step by step. Deterministic: a
 // spec fixes every bit of the trajectory, and a checkpoint resumes it bit-exactly.
+// A spec of geometry couette runs a CouetteSimulation behind the same interface.
 class Simulation {
  public:
   // Prepares the packing of `spec` (random positions, energy minimum, walls cut).
@@ -36,6 +38,7 @@ class Simulation {
   bool finished() const;
   std::uint64_t step() const;
   double time() const;
+  double rotations() const;  // geometry couette: Omega t / 2 pi; 0 for planar
   std::uint64_t total_steps() const;
   std::uint64_t samples_done() const;
   const ExperimentSpec& spec() const;
@@ -47,7 +50,9 @@ class Simulation {
  private:
   struct Impl;
   explicit Simulation(std::unique_ptr<Impl> impl);
+  explicit Simulation(std::unique_ptr<CouetteSimulation> couette);
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<CouetteSimulation> couette_;  // geometry couette: impl_ is empty
 };
 
 }  // namespace shearflow

@@ -74,11 +74,12 @@ inline constexpr int kShearWaveModes = 3;
 // least kWallThickness (a thinner inner ring is no longer two large diameters deep).
 // The gap R_2 - R_1 must hold at least kCouetteMinGap (four large diameters).
 inline constexpr double kCouetteMinGap = 4.0 * kLargeDiameter;
-// R_1 and R_2 when a Couette spec leaves them out (the paper does not give them): a ring
-// speed Omega R_1 of 0.1 at the paper's Omega = 0.01 (inside the planar runs' range of u),
-// and a gap of 25 small diameters, several times the paper's 5-8 diameter band, so the
-// band and the still region outside it are both resolved; about 3100 particles.
-inline constexpr double kCouetteDefaultR1 = 10.0;
-inline constexpr double kCouetteDefaultR2 = 35.0;
+// R_1 and R_2 when a Couette spec leaves them out (the paper does not give them): a gap
+// of 15 small diameters, twice the paper's widest band (8), so the band and a still region
+// outside it both fit, with about 1200 disks, the planar cell's 1100, so that the 80
+// rotations of Fig. 14 cost what a planar run does; the ring speed Omega R_1 is then 0.05
+// at the paper's Omega = 0.01, inside the planar runs' range of u.
+inline constexpr double kCouetteDefaultR1 = 5.0;
+inline constexpr double kCouetteDefaultR2 = 20.0;
 
 }  // namespace shearflow

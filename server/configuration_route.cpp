@@ -19,6 +19,10 @@ const char* role_name(ParticleRole role) {
       return "bottom_wall";
     case ParticleRole::TopWall:
       return "top_wall";
+    case ParticleRole::InnerRing:
+      return "inner_ring";
+    case ParticleRole::OuterRing:
+      return "outer_ring";
   }
   return "bulk";
 }

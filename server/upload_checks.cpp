@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "checkpoint.hpp"
+#include "couette_checkpoint.hpp"
 #include "store_errors.hpp"
 
 namespace shearflow {
@@ -114,7 +115,12 @@ void check_sample_fits_job(const Sample& sample, const ExperimentSpec& spec, std
 
 void check_checkpoint_decodes(std::span<const std::uint8_t> bytes) {
   try {
-    decode_checkpoint(bytes);
+    // Format version 3 is the Couette cell's state; the others the planar cell's.
+    if (inspect_checkpoint(bytes).format_version == kCouetteCheckpointFormatVersion) {
+      decode_couette_checkpoint(bytes);
+    } else {
+      decode_checkpoint(bytes);
+    }
   } catch (const std::exception& error) {
     throw UnprocessableError("bad_checkpoint", std::string("checkpoint: ") + error.what());
   }

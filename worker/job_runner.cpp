@@ -115,7 +115,7 @@ JobOutcome JobRunner::run() {
       spool_->append("complete", "POST", job_path(lease_.job_id, "complete"),
                      attempt_body(lease_.attempt));
       progress_.update(simulation_->step(), simulation_->total_steps(), simulation_->time(),
-                       spec_.t_end, true);
+                       spec_.t_end, true, rotations());
       return deliver_all(std::nullopt, JobOutcome::Completed);
     }
     const auto chunk_start = Clock::now();
@@ -143,8 +143,13 @@ JobOutcome JobRunner::run() {
     if (!drain_once()) return finish_with(outcome_);
     if (!heartbeat_if_due()) return finish_with(JobOutcome::LeaseLost);
     progress_.update(simulation_->step(), simulation_->total_steps(), simulation_->time(),
-                     spec_.t_end);
+                     spec_.t_end, false, rotations());
   }
+}
+
+std::optional<double> JobRunner::rotations() const {
+  if (spec_.geometry != Geometry::Couette) return std::nullopt;
+  return simulation_->rotations();
 }
 
 std::optional<Simulation> JobRunner::start_simulation() {

@@ -46,6 +46,8 @@ class JobRunner {
   using Clock = std::chrono::steady_clock;
 
   std::optional<Simulation> start_simulation();
+  // The inner ring's rotations for the progress line (Couette jobs only).
+  std::optional<double> rotations() const;
   std::optional<std::vector<std::uint8_t>> download_checkpoint();
   void spool_samples();
   void spool_checkpoint();

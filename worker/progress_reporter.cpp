@@ -15,7 +15,7 @@ void ProgressReporter::start(const std::string& job_id, std::uint64_t attempt, s
 }
 
 void ProgressReporter::update(std::uint64_t step, std::uint64_t total_steps, double time,
-                              double t_end, bool force) {
+                              double t_end, bool force, std::optional<double> rotations) {
   const auto now = Clock::now();
   const double elapsed = std::chrono::duration<double>(now - last_line_).count();
   if (!force && elapsed < interval_seconds_) return;
@@ -27,9 +27,11 @@ void ProgressReporter::update(std::uint64_t step, std::uint64_t total_steps, dou
   if (steps_per_second_ > 0.0 && total_steps >= step) {
     eta = format_duration(static_cast<double>(total_steps - step) / steps_per_second_);
   }
+  char turned[48] = "";
+  if (rotations) std::snprintf(turned, sizeof turned, ", %.2f rotations", *rotations);
   std::fprintf(stream_,
-               "[shearflow-worker] job %s: t = %.1f / %.1f (%.0f%%), %.0f steps/s, ETA %s\n",
-               job_label_.c_str(), time, t_end, percent, steps_per_second_, eta.c_str());
+               "[shearflow-worker] job %s: t = %.1f / %.1f (%.0f%%)%s, %.0f steps/s, ETA %s\n",
+               job_label_.c_str(), time, t_end, percent, turned, steps_per_second_, eta.c_str());
   std::fflush(stream_);
   last_line_ = now;
   last_step_ = step;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 namespace shearflow::worker {
@@ -15,9 +16,10 @@ class ProgressReporter {
 
   // Starts a job: the line prefix and the point from which the rate is measured.
   void start(const std::string& job_id, std::uint64_t attempt, std::uint64_t step);
-  // Prints a line when the interval has passed, or at once when `force`.
+  // Prints a line when the interval has passed, or at once when `force`; a Couette
+  // job's line also shows the inner ring's `rotations`.
   void update(std::uint64_t step, std::uint64_t total_steps, double time, double t_end,
-              bool force = false);
+              bool force = false, std::optional<double> rotations = std::nullopt);
   // A free-form line with the worker's prefix.
   void note(const std::string& message);
 

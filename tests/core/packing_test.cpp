@@ -58,6 +58,10 @@ TEST(Preparation, HalfSmallHalfLargeAndWallsOutsideTheCell) {
       case ParticleRole::Bulk:
         EXPECT_GE(system.y[i], 0.0);
         EXPECT_LE(system.y[i], spec.L_y);
+        break;
+      case ParticleRole::InnerRing:
+      case ParticleRole::OuterRing:
+        ADD_FAILURE() << "a Couette ring in the planar cell";
     }
   }
   // Bulk first, then bottom, then top (the wall drive relies on it).

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "json/spec_json.hpp"
+#include "simulation.hpp"
 #include "store_errors.hpp"
 #include "sweep_expansion.hpp"
 #include "upload_checks.hpp"
@@ -110,6 +111,24 @@ TEST(CouetteSweep, GridsVaryTheCouetteKeysAndRefuseThemInPlanarPoints) {
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("'Omega'"), std::string::npos) << error.what();
   }
+}
+
+}  // namespace
+}  // namespace shearflow
+
+namespace shearflow {
+namespace {
+
+TEST(CouetteUpload, AcceptsACouetteCheckpointAndRefusesACorruptOne) {
+  ExperimentSpec spec = couette_job();
+  spec.R_1 = 4.0;
+  spec.R_2 = 10.0;
+  Simulation simulation(spec);
+  simulation.advance(30, {});
+  auto bytes = simulation.checkpoint();
+  EXPECT_NO_THROW(check_checkpoint_decodes(bytes));
+  bytes[bytes.size() / 2] ^= 0x01;
+  EXPECT_THROW(check_checkpoint_decodes(bytes), UnprocessableError);
 }
 
 }  // namespace

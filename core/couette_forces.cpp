@@ -1,0 +1,53 @@
+#include "couette_forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shearflow {
+
+CouettePairSums CouetteForces::compute(ParticleSystem& system,
+                                       const CouetteNeighborList& list) const {
+  CouettePairSums sums;
+  std::fill(system.fx.begin(), system.fx.end(), 0.0);
+  std::fill(system.fy.begin(), system.fy.end(), 0.0);
+  double* __restrict fx = system.fx.data();
+  double* __restrict fy = system.fy.data();
+  const double* __restrict x = system.x.data();
+  const double* __restrict y = system.y.data();
+  const double* __restrict vx = system.vx.data();
+  const double* __restrict vy = system.vy.data();
+  for (std::size_t p = 0; p < list.pair_count(); ++p) {
+    const int i = list.first[p];
+    const int j = list.second[p];
+    const double dx = x[i] - x[j];
+    const double dy = y[i] - y[j];
+    const double s = list.sigma[p];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= s * s) continue;
+    const double r = std::sqrt(r2);
+    const double nx = dx / r;
+    const double ny = dy / r;
+    // Eqs. (1)-(2): the spring and the normal damping along n.
+    const double spring = HarmonicDampedContact::spring_force(r, s, list.stiffness[p]);
+    const double damping = law_.damping_force((vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny);
+    const double magnitude = spring + damping;
+    fx[i] += magnitude * nx;
+    fy[i] += magnitude * ny;
+    fx[j] -= magnitude * nx;
+    fy[j] -= magnitude * ny;
+    sums.potential_energy += HarmonicDampedContact::energy(r, s);
+    sums.bulk_contacts +=
+        (system.role[i] == ParticleRole::Bulk) + (system.role[j] == ParticleRole::Bulk);
+  }
+  return sums;
+}
+
+double ring_torque(const ParticleSystem& system, ParticleRole role) {
+  double torque = 0.0;
+  for (std::size_t i = 0; i < system.size(); ++i) {
+    if (system.role[i] == role) torque += system.x[i] * system.fy[i] - system.y[i] * system.fx[i];
+  }
+  return torque;
+}
+
+}  // namespace shearflow
