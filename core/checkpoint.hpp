@@ -39,7 +39,10 @@ struct SimulationState {
 // Protocol glass (code 2, new in version 3) adds its schedule after b_t and
 // bulk_temperature and its GlassState at the very end of the payload; the payload of
 // every other protocol is as above.
+// Version 4 is the Couette cell's (couette_checkpoint.hpp): the version 3 spec plus the
+// geometry and R_1, R_2, Omega, then the Couette state; planar runs write version 3.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
+inline constexpr std::uint32_t kCouetteCheckpointFormatVersion = 4;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);

@@ -19,6 +19,8 @@ double max_force(const ParticleSystem& system, std::size_t movable) {
   return std::sqrt(largest);
 }
 
+}  // namespace
+
 // Reorders the particles bulk first, then bottom wall, then top wall, each group in
 // rows of height kLocalityRow from the bottom and by x within a row: particles that
 // touch lie close in memory (as in the neighbour list's cells), which the force loop
@@ -47,8 +49,6 @@ void order_by_role(ParticleSystem& system) {
   }
   system = std::move(sorted);
 }
-
-}  // namespace
 
 std::size_t particle_count(double phi, double box_x, double height) {
   const double mean_disk_area =

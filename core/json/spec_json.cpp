@@ -25,8 +25,9 @@ constexpr OmittedWhenZero kOmittedWhenZero[] = {
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys = [] {
     std::set<std::string> names = {
-        "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
-        "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
+        "phi",        "u",        "b_n",      "seed",   "omega", "vibrated_wall", "amplitude",
+        "mode",       "stress",   "L_y",      "aspect", "dt",    "t_end",         "sample_interval",
+        "bin_height", "protocol", "geometry", "R_1",    "R_2",   "Omega"};
     for (const auto& optional : kOmittedWhenZero) names.insert(optional.key);
     return names;
   }();
@@ -37,6 +38,32 @@ const std::set<std::string>& known_keys() {
 const std::set<std::string>& glass_keys() {
   static const std::set<std::string> keys = {"temperatures", "temperature_interval",
                                              "equilibration_time"};
+  return keys;
+}
+
+// Keys that name a property of one geometry only; the others are common to both.
+// Dynamic friction, the bulk thermostat and the glass schedule exist in the planar
+// engine only.
+const std::set<std::string>& planar_only_keys() {
+  static const std::set<std::string> keys = {"u",
+                                             "omega",
+                                             "vibrated_wall",
+                                             "amplitude",
+                                             "mode",
+                                             "stress",
+                                             "L_y",
+                                             "aspect",
+                                             "protocol",
+                                             "b_t",
+                                             "bulk_temperature",
+                                             "temperatures",
+                                             "temperature_interval",
+                                             "equilibration_time"};
+  return keys;
+}
+
+const std::set<std::string>& couette_only_keys() {
+  static const std::set<std::string> keys = {"R_1", "R_2", "Omega"};
   return keys;
 }
 
@@ -94,6 +121,20 @@ ExperimentSpec spec_from_json(const json& object) {
   require_key(object, "seed");
   require_key(object, "t_end");
   ExperimentSpec spec;
+  if (object.contains("geometry")) spec.geometry = parse_geometry(read_string(object, "geometry"));
+  const auto& foreign =
+      spec.geometry == Geometry::Couette ? planar_only_keys() : couette_only_keys();
+  for (const auto& item : object.items()) {
+    if (foreign.count(item.key())) {
+      throw std::invalid_argument("spec: '" + item.key() + "' = " + item.value().dump() +
+                                  " means nothing in geometry '" + to_string(spec.geometry) +
+                                  "'; leave it out");
+    }
+  }
+  if (spec.geometry == Geometry::Couette) {
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+  }
   spec.phi = read_number(object, "phi");
   spec.seed = read_seed(object);
   spec.t_end = read_number(object, "t_end");
@@ -111,6 +152,9 @@ ExperimentSpec spec_from_json(const json& object) {
   optional_number("sample_interval", spec.sample_interval);
   optional_number("bin_height", spec.bin_height);
   for (const auto& optional : kOmittedWhenZero) optional_number(optional.key, spec.*optional.field);
+  optional_number("R_1", spec.R_1);
+  optional_number("R_2", spec.R_2);
+  optional_number("Omega", spec.Omega);
   if (object.contains("vibrated_wall")) {
     spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
   }
@@ -137,6 +181,21 @@ ExperimentSpec spec_from_json(const json& object) {
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
+  // A Couette spec has its own keys and none of the planar cell's; a planar spec keeps the
+  // keys it always had, so its canonical form and job id do not change.
+  if (spec.geometry == Geometry::Couette) {
+    return json{{"geometry", to_string(spec.geometry)},
+                {"phi", spec.phi},
+                {"b_n", spec.b_n},
+                {"seed", spec.seed},
+                {"R_1", spec.R_1},
+                {"R_2", spec.R_2},
+                {"Omega", spec.Omega},
+                {"dt", spec.dt},
+                {"t_end", spec.t_end},
+                {"sample_interval", spec.sample_interval},
+                {"bin_height", spec.bin_height}};
+  }
   json object{{"phi", spec.phi},
               {"u", spec.u},
               {"b_n", spec.b_n},
@@ -231,6 +290,16 @@ json sample_to_json(const Sample& s) {
                       {"self_intermediate", g.self_intermediate},
                       {"self_intermediate_plain", g.self_intermediate_plain}};
   }
+  // Geometry couette only; planar samples carry none of these keys.
+  if (!s.v_theta.empty()) {
+    o["v_theta"] = s.v_theta;
+    o["v_r"] = s.v_r;
+    o["dv_theta2"] = s.dv_theta2;
+    o["torque_inner"] = s.torque_inner;
+    o["torque_outer"] = s.torque_outer;
+    o["rotations"] = s.rotations;
+  }
+  if (!s.tracers.empty()) o["tracers"] = s.tracers;
   return o;
 }
 
@@ -283,6 +352,15 @@ Sample sample_from_json(const json& o) {
       glass.self_intermediate_plain = g.at("self_intermediate_plain").get<std::vector<double>>();
       s.glass = std::move(glass);
     }
+    if (o.contains("v_theta")) {
+      s.v_theta = o.at("v_theta").get<std::vector<double>>();
+      s.v_r = o.at("v_r").get<std::vector<double>>();
+      s.dv_theta2 = o.at("dv_theta2").get<std::vector<double>>();
+      s.torque_inner = o.at("torque_inner").get<double>();
+      s.torque_outer = o.at("torque_outer").get<double>();
+      s.rotations = o.at("rotations").get<double>();
+    }
+    if (o.contains("tracers")) s.tracers = o.at("tracers").get<std::vector<double>>();
     return s;
   } catch (const json::exception& error) {
     throw std::invalid_argument(std::string("sample: ") + error.what());
