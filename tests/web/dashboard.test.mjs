@@ -221,6 +221,23 @@ async function main() {
       }),
     });
     assert.equal(yieldSweep.status, 201, yieldSweep.text);
+    // Vibrated runs for Figs. 8, 9 (u = 0.5, either wall) and 12 (u = 0.3 and 0.5, top
+    // wall), two seeds each so that the bars have an error to show.
+    const vibrated = { phi: 0.9, L_y: 12, aspect: 1, t_end: 300, sample_interval: 10 };
+    const vibratedJobs = [];
+    for (const [name, base, grid] of [
+      ['web test vibrated', { ...vibrated, u: 0.5 }, { omega: [0.5, 2], vibrated_wall: ['top', 'bottom'] }],
+      ['web test bands', { ...vibrated, u: 0.3, vibrated_wall: 'top' }, { omega: [0.5, 2] }],
+    ]) {
+      const answer = await api('/api/v1/sweeps', {
+        method: 'POST',
+        headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+        body: JSON.stringify({ name, base, grid, seeds: 2 }),
+      });
+      assert.equal(answer.status, 201, answer.text);
+      vibratedJobs.push(answer.json().jobs);
+    }
+    const expectedJobs = 8 + vibratedJobs.reduce((a, b) => a + b, 0);
 
     const seen = { progress: [], etas: new Set(), running: false, workers: new Set() };
     const loadsAtSubmit = await page.evaluate(() => window.shearflowPlots.loads);
@@ -265,10 +282,10 @@ async function main() {
     const loadsWhileRunning = (await page.evaluate(() => window.shearflowPlots.loads)) - loadsAtSubmit;
     assert.ok(loadsWhileRunning >= 2, `the plots reloaded while the sweep ran (${loadsWhileRunning} times)`);
 
-    await waitFor('the yield runs to finish', async () => {
+    await waitFor('the yield and vibrated runs to finish', async () => {
       const status = (await api('/api/v1/status')).json();
-      return status.jobs_by_state.completed === 8;
-    }, 120000, 500);
+      return status.jobs_by_state.completed === expectedJobs;
+    }, 180000, 500);
 
     // --- The plots of the point u = 0.5, with threshold 0.2 (a tiny cell is noisy).
     const points = (await api(`/api/v1/points?sweep=${sweepId}`)).json().points;
@@ -364,6 +381,57 @@ async function main() {
     assertClose(tlPhi.data[0], servedTlPhi.rows.map((r) => r.phi), 't_l(phi) x');
     assertClose(tlPhi.data[1], asPlotted(servedTlPhi.rows.map((r) => r.t_l)), 't_l(phi)');
 
+    // Figs. 8 and 9: the steady profiles of each vibrated wall, one curve per omega, with
+    // the served standard errors as bars.
+    const assertCurvesWithErrors = (plotted, curves, field, what) => {
+      assert.equal(plotted.data.length, curves.length + 1, `${what}: one series per omega`);
+      assert.equal(plotted.errors.length, curves.length, `${what}: one set of bars per omega`);
+      curves.forEach((curve, i) => {
+        const f = typeof field === 'function' ? field(curve) : field;
+        const at = curve.y_over_L_y.map((y) => plotted.data[0].indexOf(y));
+        assert.ok(at.every((j) => j >= 0), `${what}: every bin centre of omega=${curve.omega} is on the x axis`);
+        assertClose(at.map((j) => plotted.data[i + 1][j]), asPlotted(curve[f]), `${what} omega=${curve.omega}`);
+        assertClose(at.map((j) => plotted.errors[i][j]), asPlotted(curve[`${f}_error`]), `${what} errors omega=${curve.omega}`);
+      });
+    };
+    const chartWithErrors = (name) => page.evaluate((n) => {
+      const entry = window.shearflowCharts[n];
+      if (!entry) return null;
+      return { routes: entry.routes, labels: entry.chart.series.map((s) => s.label), data: entry.chart.data, errors: entry.errors };
+    }, name);
+    for (const wall of ['top', 'bottom']) {
+      const before = await page.evaluate(() => window.shearflowPlots.loads);
+      await page.selectOption('#steady-wall', wall);
+      await waitFor(`the ${wall}-wall steady profiles`, async () => {
+        const plotted = await chartWithErrors('steady_vx');
+        return plotted && plotted.routes[0].includes(`vibrated_wall=${wall}`);
+      }, 20000);
+      assert.ok((await page.evaluate(() => window.shearflowPlots.loads)) >= before);
+      const route = (await chartWithErrors('steady_vx')).routes[0];
+      const served = (await routeJson(route)).curves.filter((c) => c.omega > 0);
+      assert.equal(served.length, 2, `two omegas with the ${wall} wall vibrated`);
+      assert.ok(served.every((c) => c.seeds === 2 && c.v_x_over_u_error.some((e) => e > 0)), 'two seeds: nonzero errors');
+      const temperature = (c) => (c.phase_seeds > 0 ? 'dvy2_phase' : 'dvy2');
+      for (const [name, field] of [['steady_vx', 'v_x_over_u'], ['steady_phi', 'phi'], ['steady_dvy2', temperature]]) {
+        const plotted = await chartWithErrors(name);
+        assert.equal(plotted.routes[0], route, `${name} draws the route it links`);
+        assertCurvesWithErrors(plotted, served, field, `Fig. ${wall === 'top' ? 8 : 9} ${name}`);
+      }
+      await page.locator('#panel-steady-profiles').screenshot({ path: join(shotDir, `panel-steady-profiles-${wall}.png`) });
+    }
+    log('Figs. 8 and 9: the steady profiles of both vibrated walls drawn with their errors');
+
+    // Fig. 12: one chart per u with the top wall vibrated, curves per omega with bars.
+    for (const u of [0.5, 0.3]) {
+      const plotted = await chartWithErrors(`shear_band_${u}`);
+      assert.ok(plotted, `the Fig. 12 chart of u = ${u} exists`);
+      assert.match(plotted.routes[0], new RegExp(`u=${u}(&|$)`));
+      const served = (await routeJson(plotted.routes[0])).curves.filter((c) => c.omega > 0);
+      assert.ok(served.every((c) => c.point.vibrated_wall === 'top' && c.u === u), 'top wall vibrated, this u');
+      assertCurvesWithErrors(plotted, served, 'v_x_over_u', `Fig. 12 u=${u}`);
+    }
+    log('Fig. 12: v_x/u at u = 0.5 and 0.3 with their errors');
+
     // Every table behind a plot downloads as CSV with a header row.
     const links = await page.$$eval('a.csv-link', (as) => as.map((a) => a.href));
     assert.ok(links.length >= 8, `CSV links: ${links.length}`);
@@ -402,7 +470,7 @@ async function main() {
 
     // Screenshots for a person to look at.
     await page.locator('#configuration-section').screenshot({ path: join(shotDir, 'configuration.png') });
-    for (const id of ['profiles', 'nonlinearity', 'tl', 'tl-family', 'stress', 'strain']) {
+    for (const id of ['profiles', 'nonlinearity', 'tl', 'tl-family', 'stress', 'strain', 'shear-bands']) {
       await page.locator(`#panel-${id}`).screenshot({ path: join(shotDir, `panel-${id}.png`) });
     }
     await page.screenshot({ path: join(shotDir, 'dashboard.png'), fullPage: true });

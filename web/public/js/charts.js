@@ -86,9 +86,74 @@ function axis(label, log) {
   };
 }
 
+// A uPlot plugin that draws error bars: for series i with errors[i] (aligned with x),
+// a vertical bar from y - e to y + e with caps, in the series' colour. `holder.errors`
+// is read at every draw, so updating it and calling setData redraws the bars.
+function errorBarsPlugin(holder) {
+  const CAP = 3;
+  return {
+    hooks: {
+      draw: (u) => {
+        const { ctx } = u;
+        const { left, top, width, height } = u.bbox;
+        ctx.save();
+        ctx.beginPath();
+        ctx.rect(left, top, width, height);
+        ctx.clip();
+        holder.errors.forEach((errors, i) => {
+          const s = u.series[i + 1];
+          if (!errors || !s || !s.show) return;
+          ctx.strokeStyle = typeof s.stroke === 'function' ? s.stroke(u, i + 1) : s.stroke;
+          ctx.lineWidth = 1.2 * devicePixelRatio;
+          ctx.setLineDash([]);
+          ctx.beginPath();
+          u.data[0].forEach((x, j) => {
+            const y = u.data[i + 1][j];
+            const e = errors[j];
+            if (y === null || y === undefined || e === null || e === undefined || !(e > 0)) return;
+            const cx = u.valToPos(x, 'x', true);
+            const hiY = y + e;
+            const loY = u.scales.y.distr === 3 && !(y - e > 0) ? u.scales.y.min : y - e;
+            const hi = u.valToPos(hiY, 'y', true);
+            const lo = u.valToPos(loY, 'y', true);
+            ctx.moveTo(cx, lo);
+            ctx.lineTo(cx, hi);
+            ctx.moveTo(cx - CAP * devicePixelRatio, hi);
+            ctx.lineTo(cx + CAP * devicePixelRatio, hi);
+            ctx.moveTo(cx - CAP * devicePixelRatio, lo);
+            ctx.lineTo(cx + CAP * devicePixelRatio, lo);
+          });
+          ctx.stroke();
+        });
+        ctx.restore();
+      },
+    },
+  };
+}
+
+// The y range that holds every bar (uPlot fits only the values themselves).
+function rangeWithErrors(holder, yLog) {
+  return (u, dataMin, dataMax) => {
+    let lo = dataMin;
+    let hi = dataMax;
+    holder.errors.forEach((errors, i) => {
+      if (!errors) return;
+      (u.data[i + 1] || []).forEach((y, j) => {
+        const e = errors[j];
+        if (y === null || y === undefined || !(e > 0)) return;
+        hi = Math.max(hi, y + e);
+        if (!yLog || y - e > 0) lo = Math.min(lo, y - e);
+      });
+    });
+    if (lo === null || hi === null) return [dataMin, dataMax];
+    return uPlot.rangeNum(lo, hi, 0.1, true);
+  };
+}
+
 // Draws (or updates) chart `name` inside `container`.
 //   data: [x, y1, y2, ...] aligned arrays; series: [{label, ...style}] for y1, y2, ...
-//   options: {title, xLabel, yLabel, xLog, yLog, routes, height}
+//   options: {title, xLabel, yLabel, xLog, yLog, routes, height,
+//             errors: [e1 | null, e2 | null, ...] standard errors aligned with x, drawn as bars}
 export function renderChart(name, container, data, series, options) {
   const xLog = !!options.xLog;
   const yLog = !!options.yLog;
@@ -98,10 +163,17 @@ export function renderChart(name, container, data, series, options) {
     const kept = values.filter((_, j) => keep[j]);
     return i === 0 ? kept : yLog ? positiveOrNull(kept) : finiteOrNull(kept);
   });
+  const errors = series.map((_, i) => {
+    const e = options.errors && options.errors[i];
+    return e ? finiteOrNull(e.filter((_, j) => keep[j])) : null;
+  });
+  const withBars = errors.some(Boolean);
   const labels = series.map((s) => s.label).join('\u0000');
   const existing = window.shearflowCharts[name];
   if (existing && existing.labels === labels && existing.container === container &&
-      existing.xLog === xLog && existing.yLog === yLog) {
+      existing.xLog === xLog && existing.yLog === yLog && existing.withBars === withBars) {
+    existing.holder.errors = errors;
+    existing.errors = errors;
     existing.chart.setData(clean);
     existing.routes = options.routes || [];
     return existing.chart;
@@ -109,6 +181,7 @@ export function renderChart(name, container, data, series, options) {
   if (existing) existing.chart.destroy();
   container.replaceChildren();
   const width = Math.max(320, container.clientWidth || 480);
+  const holder = { errors };
   const chart = new uPlot(
     {
       title: options.title,
@@ -116,8 +189,9 @@ export function renderChart(name, container, data, series, options) {
       height: options.height || 300,
       scales: {
         x: { time: false, distr: xLog ? 3 : 1 },
-        y: { distr: yLog ? 3 : 1 },
+        y: { distr: yLog ? 3 : 1, ...(withBars && !yLog ? { range: rangeWithErrors(holder, yLog) } : {}) },
       },
+      plugins: withBars ? [errorBarsPlugin(holder)] : [],
       axes: [axis(options.xLabel, xLog), axis(options.yLabel, yLog)],
       series: [{ label: options.xLabel }, ...series.map((s) => ({ spanGaps: true, ...s }))],
       legend: { live: true },
@@ -126,7 +200,9 @@ export function renderChart(name, container, data, series, options) {
     clean,
     container,
   );
-  window.shearflowCharts[name] = { chart, labels, container, xLog, yLog, routes: options.routes || [] };
+  window.shearflowCharts[name] = {
+    chart, labels, container, xLog, yLog, withBars, holder, errors, routes: options.routes || [],
+  };
   return chart;
 }
 
@@ -151,6 +227,24 @@ export function joinSeries(pairs) {
     return [order.map((i) => xs[i]), order.map((i) => ys[i])];
   });
   return uPlot.join(tables);
+}
+
+// The same for [x[], y[], error[]] triples: {data: [x, y1, y2, ...], errors: [e1, e2, ...]},
+// the errors aligned with the joined x (null where a series has no point).
+export function joinSeriesWithErrors(triples) {
+  if (triples.length === 0) return { data: [[]], errors: [] };
+  const tables = triples.map(([xs, ys, es]) => {
+    const order = xs.map((_, i) => i).sort((a, b) => xs[a] - xs[b]);
+    return [order.map((i) => xs[i]), order.map((i) => ys[i]), order.map((i) => (es ? es[i] : null))];
+  });
+  const joined = uPlot.join(tables);
+  const data = [joined[0]];
+  const errors = [];
+  for (let i = 0; i < triples.length; ++i) {
+    data.push(joined[1 + 2 * i]);
+    errors.push(joined[2 + 2 * i].map((e) => (e === undefined ? null : e)));
+  }
+  return { data, errors };
 }
 
 // Keeps charts as wide as their panels.

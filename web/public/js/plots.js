@@ -1,8 +1,10 @@
 // The paper's plots for a chosen parameter point, each from one aggregate route of
 // docs/API.md (and a CSV link to the same route). Figure numbers are DESIGN.md's.
-import { ApiError, csvUrl, getJson, pointQuery } from './api.js';
-import { clearChart, joinSeries, lineStyle, pointStyle, referenceStyle, renderChart } from './charts.js';
+import { POINT_KEYS, getJson, pointQuery } from './api.js';
+import { clearChart, joinSeries, joinSeriesWithErrors, lineStyle, pointStyle, referenceStyle, renderChart } from './charts.js';
 import { formatNumber } from './status.js';
+import { CouetteProfilesPanel, CouetteTracersPanel } from './couette.js';
+import { Panel, element, fetchOrExplain, seedsNote, withError } from './panel.js';
 
 // Axis labels in the paper's symbols.
 const LABEL = {
@@ -22,96 +24,21 @@ const LABEL = {
   omega: '\u03c9',
   strain: '\u03b3 = x / L\u1d67',
   deltaT: '\u0394T',
+  vxOverUt: '\u27e8v\u2093\u27e9\u209c / u',
+  dvy2t: '\u27e8\u03b4v\u1d67\u00b2\u27e9\u209c',
+  phit: '\u27e8\u03c6\u27e9\u209c',
 };
 
-function element(tag, className, text) {
-  const node = document.createElement(tag);
-  if (className) node.className = className;
-  if (text !== undefined) node.textContent = text;
-  return node;
+// The other points that differ from `spec` only in `varied` keys (sample_interval aside).
+function pointsLike(spec, points, varied) {
+  const compared = POINT_KEYS.filter((k) => !varied.includes(k) && k !== 'sample_interval');
+  return points.filter((p) => compared.every((k) => p.spec[k] === spec[k]));
 }
 
-// One plot panel: title, controls, chart slots, a caption and CSV download links.
-class Panel {
-  constructor(parent, id, title) {
-    this.root = element('article', 'plot-panel');
-    this.root.id = `panel-${id}`;
-    this.root.append(element('h3', '', title));
-    this.controls = element('div', 'controls');
-    this.charts = element('div', 'charts');
-    this.caption = element('div', 'caption');
-    this.table = element('div', 'table-slot');
-    this.downloads = element('div', 'downloads');
-    this.root.append(this.controls, this.charts, this.caption, this.table, this.downloads);
-    parent.append(this.root);
-    this.slots = {};
-  }
-
-  slot(name) {
-    if (!this.slots[name]) {
-      const node = element('div', 'chart');
-      node.dataset.chart = name;
-      this.charts.append(node);
-      this.slots[name] = node;
-    }
-    return this.slots[name];
-  }
-
-  setDownloads(routes) {
-    this.downloads.replaceChildren();
-    if (!routes.length) return;
-    this.downloads.append('CSV: ');
-    routes.forEach(({ label, route }, i) => {
-      const link = element('a', 'csv-link', label);
-      link.href = csvUrl(route);
-      link.download = '';
-      link.dataset.route = route;
-      if (i) this.downloads.append(' · ');
-      this.downloads.append(link);
-    });
-  }
-
-  setTable(columns, rows) {
-    this.table.replaceChildren();
-    if (!rows.length) return;
-    const table = element('table', 'grid-table compact');
-    const head = element('tr');
-    for (const column of columns) head.append(element('th', '', column.label));
-    table.append(element('thead'));
-    table.firstChild.append(head);
-    const body = element('tbody');
-    for (const row of rows) {
-      const tr = element('tr');
-      for (const column of columns) tr.append(element('td', '', column.format(row)));
-      body.append(tr);
-    }
-    table.append(body);
-    this.table.append(table);
-  }
-
-  empty(names, message) {
-    for (const name of names) clearChart(name, this.slot(name), message);
-    this.caption.textContent = '';
-    this.table.replaceChildren();
-  }
-}
-
-const withError = (value, error) =>
-  value === null || value === undefined ? '—' : error == null ? formatNumber(value, 4) : `${formatNumber(value, 4)} ± ${formatNumber(error, 2)}`;
-
-// A route's answer, or null with the panel told why (404: nothing matches yet).
-async function fetchOrExplain(panel, route, chartNames) {
-  try {
-    return await getJson(route);
-  } catch (error) {
-    const why = error instanceof ApiError ? error.message : `cannot reach the server: ${error.message}`;
-    panel.empty(chartNames, why);
-    return null;
-  }
-}
-
-function seedsNote(answer) {
-  return `${answer.seeds ?? 0} seeds${answer.in_progress ? ', runs in progress' : ''}`;
+// Which granular temperature a steady-profile chart shows: the paper's phase-resolved
+// ensemble fluctuation (dvy2_phase) where the samples carry it, else dvy2.
+function temperatureOf(curve, wanted) {
+  return wanted === 'dvy2_phase' && curve.phase_seeds > 0 ? 'dvy2_phase' : 'dvy2';
 }
 
 // Profiles at chosen times: Fig. 2 (v_x/u), Fig. 6 (<dv_y^2>), phi(y).
@@ -403,6 +330,116 @@ class TemperaturePanel extends Panel {
   }
 }
 
+// Time-averaged steady profiles with one wall vibrated, one curve per omega, with
+// error bars over seeds (Fig. 8: top wall, Fig. 9: bottom wall): <dv_y^2>_t, phi, v_x/u.
+class SteadyProfilesPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'steady-profiles', 'Vibrated wall: steady profiles (Figs. 8, 9)');
+    const wallLabel = element('label', '', 'vibrated wall ');
+    this.wall = element('select');
+    this.wall.id = 'steady-wall';
+    this.wall.append(new Option('top (Fig. 8)', 'top'), new Option('bottom (Fig. 9)', 'bottom'));
+    this.wall.addEventListener('change', () => this.onChange && this.onChange());
+    wallLabel.append(this.wall);
+    const temperatureLabel = element('label', '', ' temperature ');
+    this.temperature = element('select');
+    this.temperature.id = 'steady-temperature';
+    this.temperature.append(new Option('\u03b4v\u1d67\u00b2 at the same phase (paper)', 'dvy2_phase'),
+      new Option('\u03b4v\u1d67\u00b2 over the sample interval', 'dvy2'));
+    this.temperature.addEventListener('change', () => this.onChange && this.onChange());
+    temperatureLabel.append(this.temperature);
+    this.controls.append(wallLabel, temperatureLabel);
+  }
+
+  async load(spec) {
+    const names = ['steady_dvy2', 'steady_phi', 'steady_vx'];
+    const wall = this.wall.value;
+    const figure = wall === 'top' ? 8 : 9;
+    const route = `/api/v1/curves/steady_profiles?${pointQuery(spec, ['omega', 'vibrated_wall'], { vibrated_wall: wall })}`;
+    this.setDownloads([{ label: `steady profiles, ${wall} wall`, route }]);
+    const answer = await fetchOrExplain(this, route, names);
+    if (!answer) return false;
+    const curves = (answer.curves || []).filter((c) => c.omega > 0);
+    if (!curves.length) {
+      this.empty(names, `No vibrated runs (${wall} wall) at this point yet.`);
+      return !!answer.in_progress;
+    }
+    const series = curves.map((c, i) => ({ label: `\u03c9 = ${c.omega} (${c.seeds} seeds)`, ...lineStyle(i, curves.length) }));
+    const draw = (name, field, title, yLabel, yLog) => {
+      const { data, errors } = joinSeriesWithErrors(curves.map((c) => {
+        const f = typeof field === 'function' ? field(c) : field;
+        return [c.y_over_L_y, c[f], c[`${f}_error`]];
+      }));
+      renderChart(name, this.slot(name), data, series,
+        { title, xLabel: LABEL.yOverLy, yLabel, yLog, errors, routes: [route] });
+    };
+    const wanted = this.temperature.value;
+    const shown = temperatureOf(curves[0], wanted);
+    draw('steady_dvy2', (c) => temperatureOf(c, wanted), `Fig. ${figure}a: granular temperature (${shown})`, LABEL.dvy2t, true);
+    draw('steady_phi', 'phi', `Fig. ${figure}b: packing fraction`, LABEL.phit, false);
+    draw('steady_vx', 'v_x_over_u', `Fig. ${figure}c: velocity profile`, LABEL.vxOverUt, false);
+    this.caption.textContent = `${seedsNote(answer)}; u = ${curves[0].u}, ${wall} wall vibrated; ` +
+      'each seed averaged over t \u2265 t_end / 2, then over seeds; bars: standard error over seeds';
+    return !!answer.in_progress;
+  }
+}
+
+// Shear bands (Fig. 12): the steady <v_x>_t / u with the top wall vibrated, one chart
+// per u among the known points like this one (of any sweep; up to three, the paper's u = 0.727,
+// 0.0727, 0.00727), one curve per omega, with error bars over seeds.
+class ShearBandPanel extends Panel {
+  constructor(parent) {
+    super(parent, 'shear-bands', 'Shear bands, top wall vibrated (Fig. 12)');
+  }
+
+  async load(spec) {
+    const varied = ['u', 'omega', 'vibrated_wall'];
+    // Every known point, not only the selected sweep's: vibrated runs are often a sweep
+    // of their own.
+    const every = await getJson('/api/v1/points').catch(() => ({ points: [] }));
+    const vibrated = pointsLike(spec, every.points || [], varied).filter((p) => p.spec.vibrated_wall === 'top' && p.spec.u > 0);
+    const us = [...new Set(vibrated.map((p) => p.spec.u))].sort((a, b) => b - a).slice(0, 3);
+    const routes = us.map((u) => ({
+      u, route: `/api/v1/curves/steady_profiles?${pointQuery(spec, varied, { u, vibrated_wall: 'top' })}`,
+    }));
+    this.setDownloads(routes.map(({ u, route }) => ({ label: `u = ${u}`, route })));
+    for (const name of Object.keys(this.slots)) {
+      if (!us.some((u) => `shear_band_${u}` === name)) {
+        clearChart(name, this.slots[name], '');
+        this.slots[name].remove();
+        delete this.slots[name];
+      }
+    }
+    if (!us.length) {
+      this.empty(['shear_band'], 'Fig. 12 needs runs with the top wall vibrated at this \u03c6 and geometry.');
+      return false;
+    }
+    const answers = await Promise.all(routes.map(({ route }) => getJson(route).catch(() => null)));
+    let inProgress = false;
+    let seeds = [];
+    answers.forEach((answer, k) => {
+      const { u, route } = routes[k];
+      const name = `shear_band_${u}`;
+      const curves = (answer?.curves || []).filter((c) => c.omega > 0);
+      if (!curves.length) {
+        clearChart(name, this.slot(name), `u = ${u}: no steady profiles yet.`);
+        return;
+      }
+      const { data, errors } = joinSeriesWithErrors(curves.map((c) => [c.y_over_L_y, c.v_x_over_u, c.v_x_over_u_error]));
+      renderChart(name, this.slot(name), data,
+        curves.map((c, i) => ({ label: `\u03c9 = ${c.omega}`, ...lineStyle(i, curves.length) })),
+        { title: `Fig. 12: u = ${u}`, xLabel: LABEL.yOverLy, yLabel: LABEL.vxOverUt, errors, routes: [route], height: 260 });
+      inProgress = inProgress || !!answer.in_progress;
+      seeds = seeds.concat(curves.map((c) => c.seeds));
+    });
+    const fewest = seeds.length ? Math.min(...seeds) : 0;
+    const most = seeds.length ? Math.max(...seeds) : 0;
+    this.caption.textContent = `${fewest === most ? fewest : `${fewest}\u2013${most}`} seeds per curve` +
+      `${inProgress ? ', runs in progress' : ''}; bars: standard error over seeds`;
+    return inProgress;
+  }
+}
+
 // All panels for the selected point; reloads them while their runs are in progress.
 export class Plots {
   constructor(container) {
@@ -416,6 +453,10 @@ export class Plots {
       new StressPanel(container),
       new StrainPanel(container),
       new TemperaturePanel(container),
+      new SteadyProfilesPanel(container),
+      new ShearBandPanel(container),
+      new CouetteProfilesPanel(container),
+      new CouetteTracersPanel(container),
     ];
     for (const panel of this.panels) panel.onChange = () => this.reload(panel);
     this.spec = null;
@@ -469,6 +510,12 @@ export class Plots {
 
   async reload(panel) {
     if (!this.spec) return;
+    const applies = panel.appliesTo(this.spec);
+    panel.root.hidden = !applies;
+    if (!applies) {
+      this.inProgress.set(panel, false);
+      return;
+    }
     try {
       this.inProgress.set(panel, await panel.load(this.spec, this.points, this.analysisOptions()));
     } catch (error) {
