@@ -10,6 +10,7 @@ add_library(shearflow_analysis STATIC
   shear_wave.cpp
   yield_stress.cpp
   temperature_difference.cpp
+  couette_profiles.cpp
 )
 target_include_directories(shearflow_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(shearflow_analysis PUBLIC Eigen3::Eigen)
