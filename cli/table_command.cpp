@@ -3,7 +3,7 @@
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
-#include <set>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,7 +14,13 @@
 namespace shearflow::cli {
 namespace {
 
-const std::set<std::string> kTables = {"tl", "tl_phi", "tl_bn", "stress", "delta_t", "ts"};
+// Each table's route under /api/v1/ (the Couette profiles are a curve, in long form).
+const std::map<std::string, std::string> kTables = {
+    {"tl", "tables/tl"},           {"tl_phi", "tables/tl_phi"},
+    {"tl_bn", "tables/tl_bn"},     {"stress", "tables/stress"},
+    {"delta_t", "tables/delta_t"}, {"ts", "tables/ts"},
+    {"couette", "curves/couette"}, {"couette_band", "tables/couette_band"},
+};
 
 std::string url_encoded(const std::string& text) {
   std::string out;
@@ -128,7 +134,7 @@ int table_command(int argc, char** argv) {
   if (!kTables.contains(kind)) {
     throw std::invalid_argument(
         "table: the first argument must be one of tl, tl_phi, tl_bn, "
-        "stress, delta_t, ts (got '" +
+        "stress, delta_t, ts, couette, couette_band (got '" +
         kind + "')");
   }
   if (server_url.empty()) {
@@ -139,7 +145,7 @@ int table_command(int argc, char** argv) {
 
   worker::HttpClient client(server_url, "", ca_cert_file);
   const std::string path =
-      "/api/v1/tables/" + kind + "?" + query + (query.empty() ? "" : "&") + "format=csv";
+      "/api/v1/" + kTables.at(kind) + "?" + query + (query.empty() ? "" : "&") + "format=csv";
   const worker::HttpResponse response = client.get(path);
   if (!response.ok()) {
     std::fprintf(stderr, "shearflow table %s: HTTP %d: %s\n", kind.c_str(), response.status,

@@ -13,6 +13,7 @@ add_library(shearflow_server STATIC
   aggregate_routes.cpp
   api_json.cpp
   configuration_route.cpp
+  couette_routes.cpp
   http_api.cpp
   job_records.cpp
   lease_sweeper.cpp

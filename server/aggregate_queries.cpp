@@ -43,6 +43,7 @@ std::string parse_word(const std::string& key, const std::string& text) {
     if (key == "vibrated_wall") return to_string(parse_vibrated_wall(text));
     if (key == "mode") return to_string(parse_drive_mode(text));
     if (key == "protocol") return to_string(parse_protocol(text));
+    if (key == "geometry") return to_string(parse_geometry(text));
   } catch (const std::invalid_argument& error) {
     throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
                                 "\": " + error.what());
@@ -61,10 +62,25 @@ std::string compared_value(const json& value) {
   return value.dump();
 }
 
-PointQuery parse_point_query(const QueryParams& params,
-                             const std::set<std::string>& route_options) {
+const json& couette_point_defaults() {
+  static const json defaults = [] {
+    ExperimentSpec spec;
+    spec.geometry = Geometry::Couette;
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+    json values = spec_to_json(spec);
+    values.erase("seed");
+    values.erase("t_end");
+    return values;
+  }();
+  return defaults;
+}
+
+PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options,
+                             const json* defaults) {
+  const json& default_values = defaults ? *defaults : default_point_values();
   PointQuery query;
-  query.values = default_point_values();
+  query.values = default_values;
   for (const auto& [key, text] : params) {
     if (params.count(key) > 1) throw std::invalid_argument("query '" + key + "' is given twice");
     if (route_options.contains(key)) {
@@ -75,16 +91,16 @@ PointQuery parse_point_query(const QueryParams& params,
       throw std::invalid_argument("query '" + key +
                                   "' cannot select a parameter point (the seeds are averaged)");
     }
-    if (!default_point_values().contains(key)) {
+    if (!default_values.contains(key)) {
       std::string allowed;
-      for (const auto& item : default_point_values().items()) allowed += " " + item.key();
+      for (const auto& item : default_values.items()) allowed += " " + item.key();
       for (const auto& option : route_options) allowed += " " + option;
       throw std::invalid_argument("query '" + key +
                                   "' is not a spec key nor an option of this "
                                   "route; allowed:" +
                                   allowed);
     }
-    const json& default_value = default_point_values().at(key);
+    const json& default_value = default_values.at(key);
     const json value =
         default_value.is_string() ? json(parse_word(key, text)) : json(parse_number(key, text));
     query.given[key] = value;

@@ -94,8 +94,14 @@ struct PointQuery {
 
 // Parses the query: spec keys (not seed, t_end) with typed, validated values, and the
 // route options named in `route_options`. Throws std::invalid_argument naming the key
-// for an unknown or repeated key or a bad value.
-PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options);
+// for an unknown or repeated key or a bad value. `defaults`: the spec keys a query may
+// name with their defaults (the planar cell's when null; couette_point_defaults()).
+PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options,
+                             const nlohmann::json* defaults = nullptr);
+
+// The keys of a Couette point (spec_to_json of a Couette spec without seed and t_end)
+// with their defaults.
+const nlohmann::json& couette_point_defaults();
 
 // True when every spec key of `wanted` outside `ignored` equals the point's (floats
 // compared at 12 significant digits, as job ids are).

@@ -18,6 +18,7 @@
 #include "analysis/statistics.hpp"
 #include "analysis/temperature_difference.hpp"
 #include "analysis/yield_stress.hpp"
+#include "couette_routes.hpp"
 #include "json/spec_json.hpp"
 #include "packing.hpp"
 #include "sample.hpp"
@@ -1490,6 +1491,7 @@ AggregateResponse answer_aggregate(Store& store, const std::string& route,
       {"tables/delta_t", delta_t_route},
       {"tables/ts", ts_route},
   };
+  if (auto couette = answer_couette(store, route, params)) return *couette;
   const auto it = routes.find(route);
   if (it == routes.end()) throw NotFoundError("no route GET /api/v1/" + route);
   bool csv = false;
