@@ -214,8 +214,7 @@ struct CouetteSeed {
 };
 
 // Every seed of the point, by seed. Reads and decodes every stored sample of the point's
-// jobs: O(samples x bins) per request, about 0.1 s for 4 seeds of the paper's 80
-// rotations (2500 samples each).
+// jobs: O(samples x bins) per request.
 std::vector<CouetteSeed> couette_seeds(Store& store, const PointSummary& point) {
   const auto job_ids = store.read([&](SqliteDatabase& db) {
     auto rows = db.prepare(

@@ -287,6 +287,9 @@ async function main() {
       return status.jobs_by_state.completed === expectedJobs;
     }, 180000, 500);
 
+    // No more simulations: the Couette job below is uploaded by the test itself.
+    await stop(worker.child);
+
     // --- The plots of the point u = 0.5, with threshold 0.2 (a tiny cell is noisy).
     const points = (await api(`/api/v1/points?sweep=${sweepId}`)).json().points;
     const point = points.find((p) => p.spec.u === 0.5);
@@ -474,6 +477,104 @@ async function main() {
       await page.locator(`#panel-${id}`).screenshot({ path: join(shotDir, `panel-${id}.png`) });
     }
     await page.screenshot({ path: join(shotDir, 'dashboard.png'), fullPage: true });
+    // --- The Couette cell (Figs. 13, 14): a sweep of two seeds whose samples the test
+    // uploads as a worker would, with a known profile v_theta = Omega R_1 exp(-(r - R_1) / xi)
+    // from rotation 20 on (xi = 3 and 4), and two tracers turning slowly near the outer ring.
+    const couette = { geometry: 'couette', phi: 0.845, R_1: 10, R_2: 25, Omega: 0.01, bin_height: 1, dt: 0.01,
+      sample_interval: 100, t_end: 50400 };
+    const couetteSweep = await api('/api/v1/sweeps', {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify({ name: 'web test couette', base: couette, seeds: 2 }),
+    });
+    assert.equal(couetteSweep.status, 201, couetteSweep.text);
+    const couetteSweepId = couetteSweep.json().sweep_id;
+    const workerPost = (path, body) => api(path, {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${workerToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify(body),
+    });
+    const couetteSample = (seed, index) => {
+      const time = couette.sample_interval * (index + 1);
+      const rotations = couette.Omega * time / (2 * Math.PI);
+      const bins = Array.from({ length: 15 }, (_, b) => b + 0.5);
+      const xi = seed === 1 ? 3 : 4;
+      const ringSpeed = couette.Omega * couette.R_1;
+      return {
+        index, step: 10000 * (index + 1), time, bin_height: 1, v_x: [], v_y: [], dvy2: [],
+        phi: bins.map(() => 0.845),
+        v_theta: bins.map((d) => (rotations >= 20 ? ringSpeed * Math.exp(-d / xi) : ringSpeed)),
+        v_r: bins.map(() => 0), dv_theta2: bins.map((d) => 1e-4 * seed * Math.exp(-d / 5)),
+        torque_inner: 1e-3, torque_outer: -1e-3, rotations,
+        tracers: [23, 24].flatMap((r) => [r * Math.cos(0.2 * rotations), r * Math.sin(0.2 * rotations)]),
+        shear_stress: 0, shear_stress_kinetic: 0, shear_stress_conservative: 0, shear_stress_damping: 0,
+        wall_stress_top: 0, wall_stress_bottom: 0, top_wall_displacement: 0, strain: 0,
+        kinetic_energy: 1e-5, potential_energy: 1e-6, contact_number: 3,
+      };
+    };
+    for (;;) {
+      const lease = await workerPost('/api/v1/leases', { worker: 'web-test:couette' });
+      if (lease.status === 204) break;
+      assert.equal(lease.status, 200, lease.text);
+      const grant = lease.json();
+      const samples = Array.from({ length: 504 }, (_, i) => couetteSample(grant.spec.seed, i));
+      const stored = await workerPost(`/api/v1/jobs/${grant.job_id}/samples`, { attempt: grant.attempt, samples });
+      assert.equal(stored.status, 200, stored.text);
+      assert.equal((await workerPost(`/api/v1/jobs/${grant.job_id}/complete`, { attempt: grant.attempt })).status, 200);
+    }
+    const couettePoint = (await api(`/api/v1/points?sweep=${couetteSweepId}`)).json().points[0];
+    assert.equal(couettePoint.spec.geometry, 'couette');
+    await page.click(`#sweeps-table tr[data-sweep-id="${couetteSweepId}"]`);
+    await waitFor('the Couette panels', () => page.evaluate(() => {
+      const frames = window.shearflowCouetteFrames;
+      return !!window.shearflowCharts.couette_v_theta && frames && frames.frames.length === 3;
+    }), 30000);
+    assert.ok(await page.isHidden('#panel-profiles'), 'the planar panels stand aside for a Couette point');
+    assert.ok(await page.isVisible('#panel-couette-profiles'));
+
+    // Fig. 14: one curve per rotation window against r - R_1, with the served errors.
+    const v = await chartWithErrors('couette_v_theta');
+    const servedCouette = await routeJson(v.routes[0]);
+    assert.equal(servedCouette.windows.length, 2, 'the windows 20-80 and 60-80');
+    assert.ok(servedCouette.windows.every((w) => w.seeds === 2));
+    for (const [name, field] of [['couette_v_theta', 'v_theta_over_ring'], ['couette_dv_theta2', 'dv_theta2']]) {
+      const plotted = await chartWithErrors(name);
+      assert.equal(plotted.routes[0], v.routes[0]);
+      assertClose(plotted.data[0], servedCouette.distance, `${name} x`);
+      assert.equal(plotted.data.length, 3, `${name}: one series per window`);
+      servedCouette.windows.forEach((w, i) => {
+        assertClose(plotted.data[i + 1], asPlotted(w[field]), `${name} ${w.from_rotation}-${w.to_rotation}`);
+        assertClose(plotted.errors[i], asPlotted(w[`${field}_error`]), `${name} errors ${w.from_rotation}-${w.to_rotation}`);
+      });
+    }
+    // The band width of the known profile: xi ln 10 for xi = 3 and 4 (2 % for the
+    // interpolation between bin centres), printed in the panel's table.
+    const band = servedCouette.windows[0].band_width;
+    assert.ok(Math.abs(band - 3.5 * Math.log(10)) < 0.02 * 3.5 * Math.log(10), `band width ${band}`);
+    const couetteTable = await page.textContent('#panel-couette-profiles .table-slot');
+    assert.ok(couetteTable.includes(String(Number(band.toPrecision(4)))), `band width shown: ${couetteTable}`);
+
+    // Fig. 13: the tracers at 2, 6 and 19 rotations where the service puts them.
+    const frames = await page.evaluate(() => window.shearflowCouetteFrames);
+    const servedTracers = await routeJson(frames.route);
+    const series = servedTracers.series.find((s) => s.job_id === frames.job_id);
+    assert.ok(series, 'the pictured seed is served');
+    assert.deepEqual(frames.frames.map((f) => f.asked_rotations), [2, 6, 19]);
+    frames.frames.forEach((frame, i) => {
+      const snapshot = series.snapshots[i];
+      assert.equal(frame.rotations, snapshot.rotations);
+      assertClose(frame.tracers, snapshot.tracers, `tracers at ${snapshot.asked_rotations} rotations`);
+      assert.equal(frame.drawn, 2, 'both tracers drawn');
+      // Drawn at the served position: the pixel's radius from the centre over the canvas
+      // radius is r / (1.08 R_2) (the frame's scale).
+      const [x, y] = frame.pixels[1];
+      const radius = Math.hypot(x - 150, y - 150) / (150 - 8) * 1.08 * servedTracers.R_2;
+      assert.ok(Math.abs(radius - 24) < 1e-6, `tracer 1 drawn at radius ${radius}`);
+    });
+    await page.locator('#panel-couette-profiles').screenshot({ path: join(shotDir, 'panel-couette-profiles.png') });
+    await page.locator('#panel-couette-tracers').screenshot({ path: join(shotDir, 'panel-couette-tracers.png') });
+    log(`Couette: Fig. 14 with 2 windows (band width ${band.toFixed(3)}), Fig. 13 at 2, 6, 19 rotations`);
+
     assert.deepEqual(pageErrors, [], 'no script errors in the page');
     log(`passed; screenshots in ${shotDir}`);
   } finally {

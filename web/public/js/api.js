@@ -55,6 +55,11 @@ export const SPEC_KEYS = [
   { key: 'sample_interval', default: 10, kind: 'number' },
   { key: 'bin_height', default: 2.8, kind: 'number' },
   { key: 'protocol', default: 'shear', kind: 'word', words: ['shear', 'shear_wave'] },
+  // The Couette cell (geometry couette; the planar keys above then mean nothing).
+  { key: 'geometry', default: 'planar', kind: 'word', words: ['planar', 'couette'] },
+  { key: 'R_1', default: 10, kind: 'number', symbol: 'R₁' },
+  { key: 'R_2', default: 35, kind: 'number', symbol: 'R₂' },
+  { key: 'Omega', default: 0, kind: 'number', symbol: 'Ω' },
 ];
 export const POINT_KEYS = SPEC_KEYS.map((k) => k.key).filter((k) => k !== 't_end');
 

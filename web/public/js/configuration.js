@@ -62,6 +62,10 @@ export class ConfigurationView {
   }
 
   draw(config) {
+    if (config.particles.role.some((r) => r === 'inner_ring' || r === 'outer_ring')) {
+      this.drawAnnulus(config);
+      return;
+    }
     const p = config.particles;
     const n = p.x.length;
     // The cell spans the wall particles; bulk disks found outside it (escaped through
@@ -162,7 +166,55 @@ export class ConfigurationView {
     };
   }
 
-  drawColorbar(vMin, vMax) {
+  // A Couette configuration: disks to scale about the centre of the rings, the rings
+  // dark, the bulk coloured by its angular velocity component v_theta where the
+  // configuration has v_y (else one colour).
+  drawAnnulus(config) {
+    const p = config.particles;
+    const n = p.x.length;
+    const rings = [];
+    for (let i = 0; i < n; ++i) if (p.role[i] !== 'bulk') rings.push(i);
+    const cx = rings.reduce((a, i) => a + p.x[i], 0) / Math.max(1, rings.length);
+    const cy = rings.reduce((a, i) => a + p.y[i], 0) / Math.max(1, rings.length);
+    let reach = 0;
+    for (let i = 0; i < n; ++i) reach = Math.max(reach, Math.hypot(p.x[i] - cx, p.y[i] - cy) + p.d[i] / 2);
+    const side = 560;
+    const margin = 20;
+    this.canvas.width = side + 2 * margin;
+    this.canvas.height = side + 2 * margin;
+    const scale = side / (2 * reach);
+    const c = this.canvas.getContext('2d');
+    c.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    const px = (x) => margin + side / 2 + (x - cx) * scale;
+    const py = (y) => margin + side / 2 - (y - cy) * scale;
+    const vTheta = (i) => (p.v_y ? (-(p.y[i] - cy) * p.v_x[i] + (p.x[i] - cx) * p.v_y[i]) / Math.max(1e-12, Math.hypot(p.x[i] - cx, p.y[i] - cy)) : 0);
+    let vMin = Infinity;
+    let vMax = -Infinity;
+    for (let i = 0; i < n; ++i) {
+      if (p.role[i] !== 'bulk') continue;
+      vMin = Math.min(vMin, vTheta(i));
+      vMax = Math.max(vMax, vTheta(i));
+    }
+    if (!(vMax > vMin)) vMax = vMin + 1e-12;
+    let walls = 0;
+    for (let i = 0; i < n; ++i) {
+      const wall = p.role[i] !== 'bulk';
+      if (wall) walls += 1;
+      c.fillStyle = wall ? (p.role[i] === 'inner_ring' ? '#4a6fa5' : '#555') : p.v_y ? colour((vTheta(i) - vMin) / (vMax - vMin)) : '#cfd8e3';
+      c.strokeStyle = wall ? '#111' : 'rgba(0, 0, 0, 0.45)';
+      c.lineWidth = wall ? 1 : 0.5;
+      c.beginPath();
+      c.arc(px(p.x[i]), py(p.y[i]), (p.d[i] / 2) * scale, 0, 2 * Math.PI);
+      c.fill();
+      c.stroke();
+    }
+    if (p.v_y) this.drawColorbar(vMin, vMax, 'v\u03b8');
+    this.summary.textContent = `job ${config.job_id} at t = ${formatNumber(config.time, 5)} (step ${config.step}): ` +
+      `${n} disks, ${walls} in the rings (inner: blue, outer: grey)`;
+    window.shearflowConfiguration = { job_id: config.job_id, time: config.time, particles: n, drawn: n, walls, outside: 0, annulus: true };
+  }
+
+  drawColorbar(vMin, vMax, name = 'v\u2093') {
     const c = this.colorbar.getContext('2d');
     const h = this.canvas.height;
     this.colorbar.height = h;
@@ -177,7 +229,7 @@ export class ConfigurationView {
     c.strokeRect(4, top, 16, bottom - top);
     c.fillStyle = '#111';
     c.font = '12px sans-serif';
-    c.fillText('v\u2093', 4, top - 10);
+    c.fillText(name, 4, top - 10);
     c.fillText(formatNumber(vMax, 3), 24, top + 8);
     c.fillText(formatNumber(vMin, 3), 24, bottom);
   }

@@ -39,7 +39,7 @@ export class CouetteProfilesPanel extends Panel {
   async load(spec) {
     const names = ['couette_v_theta', 'couette_dv_theta2'];
     const windows = this.windows.value.replace(/\s+/g, '');
-    const route = `/api/v1/curves/couette?${pointQuery(spec, [], { windows })}`;
+    const route = `/api/v1/curves/couette?${pointQuery(spec, [], { Omega: spec.Omega, windows })}`;
     const bandRoute = `/api/v1/tables/couette_band?${pointQuery(spec, ['Omega'], { windows })}`;
     this.setDownloads([{ label: 'profiles', route }, { label: 'band width against \u03a9', route: bandRoute }]);
     const answer = await fetchOrExplain(this, route, names);
@@ -101,7 +101,7 @@ export class CouetteTracersPanel extends Panel {
 
   async load(spec) {
     const rotations = this.rotations.value.replace(/\s+/g, '');
-    const route = `/api/v1/curves/couette_tracers?${pointQuery(spec, [], { rotations })}`;
+    const route = `/api/v1/curves/couette_tracers?${pointQuery(spec, [], { Omega: spec.Omega, rotations })}`;
     this.setDownloads([{ label: 'tracer positions and paths', route }]);
     const answer = await fetchOrExplain(this, route, []);
     if (!answer) {
