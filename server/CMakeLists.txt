@@ -14,6 +14,7 @@ add_library(shearflow_server STATIC
   glass_route.cpp
   api_json.cpp
   configuration_route.cpp
+  couette_routes.cpp
   http_api.cpp
   job_records.cpp
   lease_sweeper.cpp

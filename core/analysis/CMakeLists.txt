@@ -13,6 +13,7 @@ add_library(shearflow_analysis STATIC
   structural_relaxation.cpp
   vogel_fulcher_fit.cpp
   glass_table.cpp
+  couette_profiles.cpp
 )
 target_include_directories(shearflow_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(shearflow_analysis PUBLIC Eigen3::Eigen)
