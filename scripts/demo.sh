@@ -16,7 +16,8 @@ BIN=$ROOT/$BUILD_DIR/bin
 [ "${BUILD_DIR#/}" != "$BUILD_DIR" ] && BIN=$BUILD_DIR/bin
 
 if [ "${SHEARFLOW_SKIP_SETUP:-0}" != 1 ]; then
-  scripts/setup.sh "$BUILD_DIR"
+  # Only the three programs the demo runs; scripts/test.sh builds the tests.
+  SHEARFLOW_TARGETS="shearflow shearflow-server shearflow-worker" scripts/setup.sh "$BUILD_DIR"
 fi
 for program in shearflow shearflow-server shearflow-worker; do
   [ -x "$BIN/$program" ] || { echo "demo: $BIN/$program is missing; build first" >&2; exit 1; }

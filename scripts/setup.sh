@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shearflow needs (only those missing) and builds it.
 # Usage: scripts/setup.sh [BUILD_DIR]   (default: build; run as root or with sudo)
+#   SHEARFLOW_TARGETS  the targets to build (default: all of them, tests included)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${1:-${BUILD_DIR:-build}}
@@ -18,6 +19,7 @@ PACKAGES=(
   lammps                         # the peer that `shearflow bench` runs against
   curl gnuplot-nox               # scripts/plot-paper.sh: the paper's figures as PNG
   slurm-wlm munge                # tests/slurm: workers as a real Slurm job array
+  prometheus                     # promtool: a test checks /metrics with Prometheus' own linter
 )
 
 missing=()
@@ -37,5 +39,10 @@ fi
 scripts/web-setup.sh
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DSHEARFLOW_WERROR="${SHEARFLOW_WERROR:-OFF}" >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)"
+if [ -n "${SHEARFLOW_TARGETS:-}" ]; then
+  read -ra TARGETS <<< "$SHEARFLOW_TARGETS"
+  cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${TARGETS[@]}"
+else
+  cmake --build "$BUILD_DIR" -j"$(nproc)"
+fi
 echo "setup: built into $BUILD_DIR/bin"

@@ -13,14 +13,17 @@ add_library(shearflow_server STATIC
   aggregate_routes.cpp
   api_json.cpp
   configuration_route.cpp
+  group_commit.cpp
   http_api.cpp
   job_records.cpp
   lease_sweeper.cpp
   progress_meter.cpp
   projector.cpp
+  request_metrics.cpp
   schema_migrator.cpp
   sha256.cpp
   sqlite_db.cpp
+  sqlite_reader_pool.cpp
   status_report.cpp
   store.cpp
   sweep_expansion.cpp

@@ -7,17 +7,21 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "aggregate_routes.hpp"
 #include "api_json.hpp"
 #include "configuration_route.hpp"
 #include "progress_meter.hpp"
+#include "request_metrics.hpp"
 #include "status_report.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -147,6 +151,70 @@ std::int64_t query_int(const httplib::Request& req, const std::string& key, std:
   return value;
 }
 
+// cpp-httplib serves each connection on one thread of its task queue until the client
+// closes it or it idles past the keep-alive timeout: with keep-alive workers, a fixed
+// pool of 8 threads (the default on 2 cores) leaves every other connection waiting.
+// This queue starts a thread whenever a connection arrives and none is idle, up to
+// `max_threads` (then connections wait for one); threads stay for the next connection.
+class GrowingThreadPool : public httplib::TaskQueue {
+ public:
+  explicit GrowingThreadPool(std::size_t max_threads) : max_threads_(max_threads) {}
+  ~GrowingThreadPool() override = default;
+
+  void enqueue(std::function<void()> task) override {
+    std::lock_guard lock(mutex_);
+    tasks_.push_back(std::move(task));
+    if (idle_ < tasks_.size() && threads_.size() < max_threads_) {
+      threads_.emplace_back([this] { work(); });
+    } else {
+      ready_.notify_one();
+    }
+  }
+
+  void shutdown() override {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    ready_.notify_all();
+    for (std::thread& thread : threads_) thread.join();  // enqueue() no longer runs
+  }
+
+ private:
+  void work() {
+    std::unique_lock lock(mutex_);
+    while (true) {
+      ++idle_;
+      ready_.wait(lock, [this] { return stopping_ || !tasks_.empty(); });
+      --idle_;
+      if (tasks_.empty()) return;  // stopping, nothing left
+      std::function<void()> task = std::move(tasks_.front());
+      tasks_.pop_front();
+      lock.unlock();
+      task();
+      lock.lock();
+    }
+  }
+
+  const std::size_t max_threads_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<std::function<void()>> tasks_;
+  std::vector<std::thread> threads_;
+  std::size_t idle_ = 0;
+  bool stopping_ = false;
+};
+
+// When the request this thread serves was routed (each connection is served by one
+// thread, one request at a time); read by the logger after the response.
+thread_local std::optional<std::chrono::steady_clock::time_point> request_started;
+
+// Connections served at once (one thread each); more wait to be served.
+constexpr std::size_t kMaxConnectionThreads = 1024;
+// Requests one keep-alive connection may carry before the server closes it (httplib's
+// default is 5, which makes a busy worker reconnect every fifth request).
+constexpr std::size_t kKeepAliveMaxRequests = 10000;
+
 }  // namespace
 
 struct HttpApi::Impl {
@@ -182,6 +250,7 @@ struct HttpApi::Impl {
   std::atomic<bool> serve_returned{false};
   std::mutex responses_mutex;
   std::map<int, std::int64_t> responses;  // by status code, for /metrics
+  RequestMetrics request_metrics;         // durations by route, for /metrics
   int listening_socket = -1;              // seen by the socket options hook in bind()
 
   using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
@@ -277,7 +346,9 @@ struct HttpApi::Impl {
                    std::lock_guard lock(responses_mutex);
                    counts = responses;
                  }
-                 res.set_content(prometheus_metrics(store, meter, counts),
+                 res.set_content(prometheus_metrics(store, meter, counts) +
+                                     request_metrics.prometheus_text() +
+                                     group_commit_prometheus_text(store.group_commit_stats()),
                                  "text/plain; version=0.0.4");
                }));
     server.Get("/api/v1/status", wrap([this](const auto&, auto& res) {
@@ -504,6 +575,7 @@ struct HttpApi::Impl {
     }
     // Unknown routes and httplib's own refusals get the same error shape.
     server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      request_started = std::chrono::steady_clock::now();
       return refuse_unauthorised_read(req, res) ? httplib::Server::HandlerResponse::Handled
                                                 : httplib::Server::HandlerResponse::Unhandled;
     });
@@ -519,11 +591,20 @@ struct HttpApi::Impl {
           res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
       send_error(res, res.status, code, "no route " + req.method + " " + req.path);
     });
-    server.set_logger([this](const httplib::Request&, const httplib::Response& res) {
+    server.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+      if (request_started) {
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - *request_started)
+                .count();
+        request_started.reset();
+        request_metrics.record(route_label(req.method, req.path, res.status), seconds);
+      }
       std::lock_guard lock(responses_mutex);
       ++responses[res.status];
     });
     server.set_payload_max_length(options.limits.max_body_bytes);
+    server.new_task_queue = [] { return new GrowingThreadPool(kMaxConnectionThreads); };
+    server.set_keep_alive_max_count(kKeepAliveMaxRequests);
     server.set_socket_options([this](socket_t socket) {
       httplib::default_socket_options(socket);
       listening_socket = socket;

@@ -21,12 +21,16 @@ namespace {
   throw std::runtime_error("sqlite: " + message);
 }
 
+// Statements kept compiled per connection: the store's SQL texts are a few dozen.
+constexpr std::size_t kCachedStatements = 256;
+
 }  // namespace
 
-SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
-  const int code =
-      sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
+SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : path_(path) {
+  const int flags = access == SqliteAccess::ReadOnly
+                        ? SQLITE_OPEN_READONLY | SQLITE_OPEN_FULLMUTEX
+                        : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
+  const int code = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (code != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(code);
     sqlite3_close(db_);
@@ -37,6 +41,15 @@ SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
   if (sqlite3_busy_timeout(db_, 5000) != SQLITE_OK) {
     throw std::runtime_error("sqlite: cannot set busy timeout on '" + path + "'");
   }
+  if (access == SqliteAccess::ReadOnly) {
+    // The writer switched the file to WAL (a persistent mode); a reader only checks it.
+    auto mode = prepare("PRAGMA journal_mode");
+    if (!mode.step() || mode.column_text(0) != "wal") {
+      throw std::runtime_error("sqlite: '" + path + "' is not in WAL journal mode");
+    }
+    exec("PRAGMA query_only=ON;");
+    return;
+  }
   auto mode = prepare("PRAGMA journal_mode=WAL");
   if (!mode.step() || mode.column_text(0) != "wal") {
     throw std::runtime_error("sqlite: cannot switch '" + path + "' to WAL journal mode");
@@ -45,6 +58,7 @@ SqliteDatabase::SqliteDatabase(const std::string& path) : path_(path) {
 }
 
 SqliteDatabase::~SqliteDatabase() {
+  for (auto& [sql, statement] : statement_cache_) sqlite3_finalize(statement);
   sqlite3_close_v2(db_);
 }
 
@@ -63,6 +77,10 @@ std::int64_t SqliteDatabase::last_insert_rowid() const {
   return sqlite3_last_insert_rowid(db_);
 }
 
+bool SqliteDatabase::in_transaction() const {
+  return sqlite3_get_autocommit(db_) == 0;
+}
+
 int SqliteDatabase::changes() const {
   return sqlite3_changes(db_);
 }
@@ -73,13 +91,27 @@ std::int64_t SqliteDatabase::query_int(std::string_view sql) {
 }
 
 SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db), sql_(sql) {
+  auto cached = db_.statement_cache_.find(sql_);
+  if (cached != db_.statement_cache_.end()) {
+    statement_ = cached->second;
+    db_.statement_cache_.erase(cached);
+    return;
+  }
   check(
       sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_, nullptr),
       "prepare");
 }
 
 SqliteStatement::~SqliteStatement() {
-  sqlite3_finalize(statement_);
+  if (!statement_) return;
+  // A failed step reports its error again here; the statement is reset all the same.
+  sqlite3_reset(statement_);
+  sqlite3_clear_bindings(statement_);
+  if (db_.statement_cache_.size() >= kCachedStatements) {
+    sqlite3_finalize(statement_);
+    return;
+  }
+  db_.statement_cache_.emplace(std::move(sql_), statement_);
 }
 
 void SqliteStatement::check(int code, const char* what) const {

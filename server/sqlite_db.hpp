@@ -5,6 +5,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 struct sqlite3;
@@ -15,7 +16,8 @@ namespace shearflow {
 class SqliteDatabase;
 
 // A prepared statement; every sqlite3 return code is checked and a failure throws
-// std::runtime_error naming the SQL and SQLite's message.
+// std::runtime_error naming the SQL and SQLite's message. Compiled once per connection
+// and SQL text: on destruction it is reset and kept for the next prepare of that text.
 class SqliteStatement {
  public:
   SqliteStatement(SqliteDatabase& db, std::string_view sql);
@@ -73,10 +75,16 @@ class SqliteStatement {
   std::string sql_;
 };
 
-// One SQLite connection (the server's single writer): WAL journal, foreign keys on.
+// How a connection opens its database.
+enum class SqliteAccess {
+  ReadWrite,  // the server's single writer: creates the file, switches it to WAL
+  ReadOnly,   // a reader beside it: never writes, never waits for the writer (WAL)
+};
+
+// One SQLite connection: WAL journal, foreign keys on.
 class SqliteDatabase {
  public:
-  explicit SqliteDatabase(const std::string& path);
+  explicit SqliteDatabase(const std::string& path, SqliteAccess access = SqliteAccess::ReadWrite);
   ~SqliteDatabase();
   SqliteDatabase(const SqliteDatabase&) = delete;
   SqliteDatabase& operator=(const SqliteDatabase&) = delete;
@@ -88,12 +96,17 @@ class SqliteDatabase {
   int changes() const;
   // The first column of the first row of `sql`, as an integer (0 when no row).
   std::int64_t query_int(std::string_view sql);
+  // Whether a transaction is open (SQLite rolls one back by itself after some errors,
+  // e.g. a full disk).
+  bool in_transaction() const;
   const std::string& path() const { return path_; }
 
  private:
   friend class SqliteStatement;
   sqlite3* db_ = nullptr;
   std::string path_;
+  // Compiled statements not in use, by SQL text (at most kCachedStatements).
+  std::unordered_multimap<std::string, sqlite3_stmt*> statement_cache_;
 };
 
 // BEGIN IMMEDIATE on construction; rolls back on destruction unless committed, so a

@@ -24,6 +24,9 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxReasonLength = 2000;
 constexpr std::size_t kMaxWorkerLength = 200;
+// Read-only connections for the GET routes: enough for the aggregate routes of a few
+// dashboards at once on a small machine; more readers wait for one to come back.
+constexpr std::size_t kReaderConnections = 4;
 
 const char* kJobColumns =
     "j.job_id, j.state, j.attempt, j.failed_attempts, j.worker, j.lease_expires_at, j.spec, "
@@ -85,7 +88,13 @@ double Store::wall_clock() {
 }
 
 Store::Store(const std::string& path, StoreOptions options, Clock clock)
-    : options_(options), clock_(std::move(clock)), db_(path) {
+    : options_(options),
+      clock_(std::move(clock)),
+      db_(path),
+      writes_(db_),
+      readers_(path, kReaderConnections, [](SqliteDatabase& reader) {
+        reader.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");
+      }) {
   if (!(options_.lease_seconds > 0.0) || !std::isfinite(options_.lease_seconds)) {
     throw std::invalid_argument("lease seconds = " + format_time(options_.lease_seconds) +
                                 " must be positive");
@@ -106,27 +115,17 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
 }
 
 int Store::schema_version() {
-  std::lock_guard lock(mutex_);
-  return shearflow::schema_version(db_);
+  auto reader = readers_.borrow();
+  return shearflow::schema_version(reader.db());
 }
 
 // ---------------------------------------------------------------------------------
 // Event log
 
-std::int64_t Store::append(const EventDraft& draft, double time) {
-  db_.prepare(
-         "INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
-         "VALUES (?, ?, ?, ?, ?, ?)")
-      .bind_all(time, draft.type, draft.sweep_id, draft.job_id, draft.attempt, draft.payload.dump())
-      .run();
-  const std::int64_t seq = db_.last_insert_rowid();
-  // Apply the event as stored, exactly as a replay will.
-  Projector::apply(db_, read_event(seq));
-  return seq;
-}
+namespace {
 
-Event Store::read_event(std::int64_t seq) {
-  auto row = db_.prepare(
+Event read_event(SqliteDatabase& db, std::int64_t seq) {
+  auto row = db.prepare(
       "SELECT seq, time, type, sweep_id, job_id, attempt, payload FROM events WHERE seq = ?");
   row.bind_all(seq);
   if (!row.step()) throw std::runtime_error("event " + std::to_string(seq) + " vanished");
@@ -141,20 +140,55 @@ Event Store::read_event(std::int64_t seq) {
   return event;
 }
 
+std::optional<JobRecord> find_job(SqliteDatabase& db, const std::string& job_id) {
+  auto row = db.prepare(std::string("SELECT ") + kJobColumns + "WHERE j.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) return std::nullopt;
+  return read_job_row(row);
+}
+
+JobRecord require_job(SqliteDatabase& db, const std::string& job_id) {
+  auto job = find_job(db, job_id);
+  if (!job) throw NotFoundError("job '" + job_id + "' does not exist");
+  return *job;
+}
+
+}  // namespace
+
+std::int64_t Store::append(const EventDraft& draft, double time) {
+  Event event;
+  event.time = time;
+  event.type = draft.type;
+  event.sweep_id = draft.sweep_id;
+  event.job_id = draft.job_id;
+  event.attempt = draft.attempt;
+  event.payload = draft.payload;
+  db_.prepare(
+         "INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
+         "VALUES (?, ?, ?, ?, ?, ?)")
+      .bind_all(time, event.type, event.sweep_id, event.job_id, event.attempt, event.payload.dump())
+      .run();
+  event.seq = db_.last_insert_rowid();
+  // Apply the event as a replay will read it back: the payload's text round-trips
+  // (nlohmann::json writes each double in the shortest form that parses to it).
+  Projector::apply(db_, event);
+  return event.seq;
+}
+
 std::int64_t Store::rebuild_projections() {
-  std::lock_guard lock(mutex_);
-  SqliteTransaction transaction(db_);
-  Projector::clear(db_);
-  auto rows = db_.prepare("SELECT seq FROM events ORDER BY seq");
-  std::vector<std::int64_t> seqs;
-  while (rows.step()) seqs.push_back(rows.column_int(0));
-  for (std::int64_t seq : seqs) Projector::apply(db_, read_event(seq));
-  transaction.commit();
-  return static_cast<std::int64_t>(seqs.size());
+  return writes_.run([&]() -> std::int64_t {
+    Projector::clear(db_);
+    auto rows = db_.prepare("SELECT seq FROM events ORDER BY seq");
+    std::vector<std::int64_t> seqs;
+    while (rows.step()) seqs.push_back(rows.column_int(0));
+    for (std::int64_t seq : seqs) Projector::apply(db_, read_event(db_, seq));
+    return static_cast<std::int64_t>(seqs.size());
+  });
 }
 
 std::string Store::projection_dump() {
-  std::lock_guard lock(mutex_);
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
   static const std::vector<std::pair<std::string, std::string>> order = [] {
     std::vector<std::pair<std::string, std::string>> all = {{"sweeps", "sweep_id"},
                                                             {"sweep_jobs", "sweep_id, job_id"},
@@ -167,7 +201,7 @@ std::string Store::projection_dump() {
   std::string dump;
   for (const auto& [table, key] : order) {
     dump += "[" + table + "]\n";
-    auto rows = db_.prepare("SELECT * FROM " + table + " ORDER BY " + key);
+    auto rows = db.prepare("SELECT * FROM " + table + " ORDER BY " + key);
     while (rows.step()) {
       for (int column = 0; column < rows.column_count(); ++column) {
         if (column) dump += '|';
@@ -180,24 +214,11 @@ std::string Store::projection_dump() {
 }
 
 // ---------------------------------------------------------------------------------
-// Lookups used by commands (caller holds the mutex)
-
-std::optional<JobRecord> Store::find_job(const std::string& job_id) {
-  auto row = db_.prepare(std::string("SELECT ") + kJobColumns + "WHERE j.job_id = ?");
-  row.bind_all(job_id);
-  if (!row.step()) return std::nullopt;
-  return read_job_row(row);
-}
-
-JobRecord Store::require_job(const std::string& job_id) {
-  auto job = find_job(job_id);
-  if (!job) throw NotFoundError("job '" + job_id + "' does not exist");
-  return *job;
-}
+// Lookups used by commands (inside a GroupCommit batch)
 
 JobRecord Store::require_current_lease(const std::string& job_id, std::int64_t attempt,
                                        double now) {
-  JobRecord job = require_job(job_id);
+  JobRecord job = require_job(db_, job_id);
   if (attempt != job.attempt) {
     throw ConflictError("stale_attempt", "job " + job_id + ": attempt " + std::to_string(attempt) +
                                              " is stale; the current attempt is " +
@@ -220,7 +241,7 @@ void Store::give_up_if_exhausted(const std::string& job_id, const std::string& l
                                  double now) {
   // The projector has just applied the attempt's end and counted it (or not: an attempt
   // that stored new samples or a checkpoint is progress, not a failure).
-  const JobRecord job = require_job(job_id);
+  const JobRecord job = require_job(db_, job_id);
   if (job.failed_attempts < options_.max_attempts) return;
   append({"job_failed", std::nullopt, job.id, job.attempt,
           json{{"reason", "gave up after " + std::to_string(job.failed_attempts) +
@@ -240,73 +261,68 @@ void Store::drop_unreferenced_blobs() {
 
 SubmitResult Store::submit_sweep(const json& request) {
   const ExpandedSweep sweep = expand_sweep(request);  // validation before any write
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  SubmitResult result;
-  result.sweep_id = sweep.id;
-  auto existing = db_.prepare("SELECT spec, t_end, state FROM jobs WHERE job_id = ?");
-  std::vector<const SweepJob*> new_jobs;
-  std::vector<const SweepJob*> extended_jobs;
-  for (const SweepJob& job : sweep.jobs) {
-    result.job_ids.push_back(job.id);
-    existing.bind_all(job.id);
-    if (existing.step()) {
-      const ExperimentSpec stored = spec_from_json(json::parse(existing.column_text(0)));
-      if (canonical_trajectory(stored) != job.trajectory) {
-        throw std::runtime_error("job id collision: " + job.id + " names two different specs");
+  return writes_.run([&]() -> SubmitResult {
+    const double now = clock_();
+    SubmitResult result;
+    result.sweep_id = sweep.id;
+    auto existing = db_.prepare("SELECT spec, t_end, state FROM jobs WHERE job_id = ?");
+    std::vector<const SweepJob*> new_jobs;
+    std::vector<const SweepJob*> extended_jobs;
+    for (const SweepJob& job : sweep.jobs) {
+      result.job_ids.push_back(job.id);
+      existing.bind_all(job.id);
+      if (existing.step()) {
+        const ExperimentSpec stored = spec_from_json(json::parse(existing.column_text(0)));
+        if (canonical_trajectory(stored) != job.trajectory) {
+          throw std::runtime_error("job id collision: " + job.id + " names two different specs");
+        }
+        // A later t_end continues the stored trajectory; an earlier one is already covered.
+        if (job.spec.t_end > existing.column_double(1)) extended_jobs.push_back(&job);
+        ++result.existing;
+        const JobState state = parse_job_state(existing.column_text(2));
+        if (state == JobState::Failed) ++result.failed;
+        if (state == JobState::Cancelled) ++result.cancelled;
+      } else {
+        new_jobs.push_back(&job);
       }
-      // A later t_end continues the stored trajectory; an earlier one is already covered.
-      if (job.spec.t_end > existing.column_double(1)) extended_jobs.push_back(&job);
-      ++result.existing;
-      const JobState state = parse_job_state(existing.column_text(2));
-      if (state == JobState::Failed) ++result.failed;
-      if (state == JobState::Cancelled) ++result.cancelled;
-    } else {
-      new_jobs.push_back(&job);
+      existing.reset();
     }
-    existing.reset();
-  }
-  result.created = static_cast<std::int64_t>(new_jobs.size());
-  result.extended = static_cast<std::int64_t>(extended_jobs.size());
+    result.created = static_cast<std::int64_t>(new_jobs.size());
+    result.extended = static_cast<std::int64_t>(extended_jobs.size());
 
-  auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
-  known.bind_all(sweep.id);
-  if (!known.step()) {
-    result.sweep_created = true;
-    append({"sweep_submitted", sweep.id, std::nullopt, std::nullopt,
-            json{{"name", sweep.name}, {"request", sweep.request}, {"job_ids", result.job_ids}}},
-           now);
-  }
-  for (const SweepJob* job : new_jobs) {
-    append({"job_created", sweep.id, job->id, std::nullopt,
-            json{{"spec", spec_to_json(job->spec)},
-                 {"canonical", job->canonical},
-                 {"seed", job->spec.seed},
-                 {"t_end", job->spec.t_end},
-                 {"total_steps", job->spec.total_steps()},
-                 {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
-           now);
-  }
-  for (const SweepJob* job : extended_jobs) {
-    append({"job_extended", sweep.id, job->id, std::nullopt,
-            json{{"spec", spec_to_json(job->spec)},
-                 {"canonical", job->canonical},
-                 {"t_end", job->spec.t_end},
-                 {"total_steps", job->spec.total_steps()},
-                 {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
-           now);
-  }
-  transaction.commit();
-  return result;
+    auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+    known.bind_all(sweep.id);
+    if (!known.step()) {
+      result.sweep_created = true;
+      append({"sweep_submitted", sweep.id, std::nullopt, std::nullopt,
+              json{{"name", sweep.name}, {"request", sweep.request}, {"job_ids", result.job_ids}}},
+             now);
+    }
+    for (const SweepJob* job : new_jobs) {
+      append({"job_created", sweep.id, job->id, std::nullopt,
+              json{{"spec", spec_to_json(job->spec)},
+                   {"canonical", job->canonical},
+                   {"seed", job->spec.seed},
+                   {"t_end", job->spec.t_end},
+                   {"total_steps", job->spec.total_steps()},
+                   {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+             now);
+    }
+    for (const SweepJob* job : extended_jobs) {
+      append({"job_extended", sweep.id, job->id, std::nullopt,
+              json{{"spec", spec_to_json(job->spec)},
+                   {"canonical", job->canonical},
+                   {"t_end", job->spec.t_end},
+                   {"total_steps", job->spec.total_steps()},
+                   {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+             now);
+    }
+    return result;
+  });
 }
 
 std::int64_t Store::expire_leases() {
-  std::lock_guard lock(mutex_);
-  SqliteTransaction transaction(db_);
-  const std::int64_t expired = expire_leases_locked(clock_());
-  transaction.commit();
-  return expired;
+  return writes_.run([&] { return expire_leases_locked(clock_()); });
 }
 
 std::int64_t Store::expire_leases_locked(double now) {
@@ -331,31 +347,29 @@ std::optional<LeaseGrant> Store::lease(const std::string& worker) {
     throw std::invalid_argument("lease: 'worker' = \"" + clipped(worker, 60) +
                                 "\" must be a non-empty string of at most 200 characters");
   }
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  expire_leases_locked(now);
-  auto next =
-      db_.prepare("SELECT job_id FROM jobs WHERE state = 'queued' ORDER BY created_seq LIMIT 1");
-  if (!next.step()) {
-    transaction.commit();
-    return std::nullopt;
-  }
-  const std::string job_id = next.column_text(0);
-  JobRecord job = require_job(job_id);
-  LeaseGrant grant;
-  grant.job_id = job_id;
-  grant.attempt = job.attempt + 1;
-  grant.lease_seconds = options_.lease_seconds;
-  grant.lease_expires_at = now + options_.lease_seconds;
-  append({"job_leased", std::nullopt, job_id, grant.attempt,
-          json{{"worker", worker}, {"lease_expires_at", grant.lease_expires_at}}},
-         now);
-  grant.spec = job.spec;
-  grant.samples_stored = job.samples_stored;
-  grant.checkpoint = job.checkpoint;
-  transaction.commit();
-  return grant;
+  return writes_.run([&]() -> std::optional<LeaseGrant> {
+    const double now = clock_();
+    expire_leases_locked(now);
+    auto next =
+        db_.prepare("SELECT job_id FROM jobs WHERE state = 'queued' ORDER BY created_seq LIMIT 1");
+    if (!next.step()) {
+      return std::nullopt;
+    }
+    const std::string job_id = next.column_text(0);
+    JobRecord job = require_job(db_, job_id);
+    LeaseGrant grant;
+    grant.job_id = job_id;
+    grant.attempt = job.attempt + 1;
+    grant.lease_seconds = options_.lease_seconds;
+    grant.lease_expires_at = now + options_.lease_seconds;
+    append({"job_leased", std::nullopt, job_id, grant.attempt,
+            json{{"worker", worker}, {"lease_expires_at", grant.lease_expires_at}}},
+           now);
+    grant.spec = job.spec;
+    grant.samples_stored = job.samples_stored;
+    grant.checkpoint = job.checkpoint;
+    return grant;
+  });
 }
 
 double Store::heartbeat(const std::string& job_id, std::int64_t attempt, std::uint64_t step,
@@ -364,20 +378,20 @@ double Store::heartbeat(const std::string& job_id, std::int64_t attempt, std::ui
     throw std::invalid_argument("heartbeat: 'time' = " + format_time(time) +
                                 " must be a finite non-negative number");
   }
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  const JobRecord job = require_current_lease(job_id, attempt, now);
-  if (step > job.total_steps) {
-    throw std::invalid_argument("heartbeat: 'step' = " + std::to_string(step) +
-                                " exceeds the job's " + std::to_string(job.total_steps) + " steps");
-  }
-  const double expires = now + options_.lease_seconds;
-  append({"heartbeat", std::nullopt, job_id, attempt,
-          json{{"step", step}, {"time", time}, {"lease_expires_at", expires}}},
-         now);
-  transaction.commit();
-  return expires;
+  return writes_.run([&]() -> double {
+    const double now = clock_();
+    const JobRecord job = require_current_lease(job_id, attempt, now);
+    if (step > job.total_steps) {
+      throw std::invalid_argument("heartbeat: 'step' = " + std::to_string(step) +
+                                  " exceeds the job's " + std::to_string(job.total_steps) +
+                                  " steps");
+    }
+    const double expires = now + options_.lease_seconds;
+    append({"heartbeat", std::nullopt, job_id, attempt,
+            json{{"step", step}, {"time", time}, {"lease_expires_at", expires}}},
+           now);
+    return expires;
+  });
 }
 
 SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t attempt,
@@ -395,50 +409,49 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
       throw std::invalid_argument("samples[" + std::to_string(i) + "]: " + error.what());
     }
   }
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  const JobRecord job = require_current_lease(job_id, attempt, now);
-  const ExperimentSpec job_spec = spec_from_json(job.spec);
-  SampleUploadResult result;
-  std::uint64_t next = job.samples_stored;
-  json fresh = json::array();
-  for (std::size_t i = 0; i < parsed.size(); ++i) {
-    const std::uint64_t index = parsed[i].index;
-    if (i > 0 && index <= parsed[i - 1].index) {
-      throw UnprocessableError("sample_out_of_order",
-                               "samples[" + std::to_string(i) +
-                                   "].index = " + std::to_string(index) +
-                                   " does not come after samples[" + std::to_string(i - 1) +
-                                   "].index = " + std::to_string(parsed[i - 1].index));
+  return writes_.run([&]() -> SampleUploadResult {
+    const double now = clock_();
+    const JobRecord job = require_current_lease(job_id, attempt, now);
+    const ExperimentSpec job_spec = spec_from_json(job.spec);
+    SampleUploadResult result;
+    std::uint64_t next = job.samples_stored;
+    json fresh = json::array();
+    for (std::size_t i = 0; i < parsed.size(); ++i) {
+      const std::uint64_t index = parsed[i].index;
+      if (i > 0 && index <= parsed[i - 1].index) {
+        throw UnprocessableError("sample_out_of_order",
+                                 "samples[" + std::to_string(i) +
+                                     "].index = " + std::to_string(index) +
+                                     " does not come after samples[" + std::to_string(i - 1) +
+                                     "].index = " + std::to_string(parsed[i - 1].index));
+      }
+      if (index < next) {
+        ++result.duplicates;
+        continue;
+      }
+      if (index >= job.samples_expected) {
+        throw UnprocessableError(
+            "sample_out_of_range",
+            "samples[" + std::to_string(i) + "].index = " + std::to_string(index) +
+                " is beyond the job's " + std::to_string(job.samples_expected) + " samples");
+      }
+      if (index != next) {
+        throw UnprocessableError(
+            "sample_gap", "samples[" + std::to_string(i) + "].index = " + std::to_string(index) +
+                              " leaves a gap: the next index expected is " + std::to_string(next));
+      }
+      check_sample_fits_job(parsed[i], job_spec, i);
+      fresh.push_back(sample_to_json(parsed[i]));
+      ++next;
     }
-    if (index < next) {
-      ++result.duplicates;
-      continue;
+    result.stored = static_cast<std::int64_t>(fresh.size());
+    if (!fresh.empty()) {
+      append({"samples_stored", std::nullopt, job_id, attempt,
+              json{{"first_index", job.samples_stored}, {"samples", fresh}}},
+             now);
     }
-    if (index >= job.samples_expected) {
-      throw UnprocessableError("sample_out_of_range",
-                               "samples[" + std::to_string(i) +
-                                   "].index = " + std::to_string(index) + " is beyond the job's " +
-                                   std::to_string(job.samples_expected) + " samples");
-    }
-    if (index != next) {
-      throw UnprocessableError(
-          "sample_gap", "samples[" + std::to_string(i) + "].index = " + std::to_string(index) +
-                            " leaves a gap: the next index expected is " + std::to_string(next));
-    }
-    check_sample_fits_job(parsed[i], job_spec, i);
-    fresh.push_back(sample_to_json(parsed[i]));
-    ++next;
-  }
-  result.stored = static_cast<std::int64_t>(fresh.size());
-  if (!fresh.empty()) {
-    append({"samples_stored", std::nullopt, job_id, attempt,
-            json{{"first_index", job.samples_stored}, {"samples", fresh}}},
-           now);
-  }
-  transaction.commit();
-  return result;
+    return result;
+  });
 }
 
 CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::int64_t attempt,
@@ -450,69 +463,65 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
     throw UnprocessableError("bad_checkpoint", std::string("checkpoint: ") + error.what());
   }
   check_checkpoint_decodes(bytes);
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  const JobRecord job = require_current_lease(job_id, attempt, now);
-  const ExperimentSpec job_spec = spec_from_json(job.spec);
-  if (!same_trajectory(info.spec, job_spec)) {
-    throw UnprocessableError("checkpoint_mismatch", "checkpoint: its spec " +
-                                                        canonical_spec(info.spec) + " is not job " +
-                                                        job_id + "'s trajectory");
-  }
-  if (info.step > job.total_steps) {
-    throw UnprocessableError("checkpoint_mismatch", "checkpoint: step " +
-                                                        std::to_string(info.step) +
-                                                        " is beyond the job's " +
-                                                        std::to_string(job.total_steps) + " steps");
-  }
-  if (info.samples_done > job.samples_stored) {
-    throw ConflictError("samples_missing",
-                        "checkpoint: it follows " + std::to_string(info.samples_done) +
-                            " samples but only " + std::to_string(job.samples_stored) +
-                            " are stored; upload the samples first");
-  }
-  if (job.checkpoint && info.step <= job.checkpoint->step) {
-    transaction.commit();
-    return {false, job.checkpoint->step};
-  }
-  const std::string digest = sha256_hex(bytes);
-  db_.prepare("INSERT OR IGNORE INTO checkpoint_blobs (sha256, data) VALUES (?, ?)")
-      .bind(1, digest)
-      .bind_blob(2, bytes)
-      .run();
-  append({"checkpoint_stored", std::nullopt, job_id, attempt,
-          json{{"step", info.step},
-               {"time", info.time},
-               {"samples_done", info.samples_done},
-               {"bytes", bytes.size()},
-               {"sha256", digest}}},
-         now);
-  drop_unreferenced_blobs();
-  transaction.commit();
-  return {true, info.step};
+  return writes_.run([&]() -> CheckpointUploadResult {
+    const double now = clock_();
+    const JobRecord job = require_current_lease(job_id, attempt, now);
+    const ExperimentSpec job_spec = spec_from_json(job.spec);
+    if (!same_trajectory(info.spec, job_spec)) {
+      throw UnprocessableError("checkpoint_mismatch",
+                               "checkpoint: its spec " + canonical_spec(info.spec) +
+                                   " is not job " + job_id + "'s trajectory");
+    }
+    if (info.step > job.total_steps) {
+      throw UnprocessableError("checkpoint_mismatch",
+                               "checkpoint: step " + std::to_string(info.step) +
+                                   " is beyond the job's " + std::to_string(job.total_steps) +
+                                   " steps");
+    }
+    if (info.samples_done > job.samples_stored) {
+      throw ConflictError("samples_missing",
+                          "checkpoint: it follows " + std::to_string(info.samples_done) +
+                              " samples but only " + std::to_string(job.samples_stored) +
+                              " are stored; upload the samples first");
+    }
+    if (job.checkpoint && info.step <= job.checkpoint->step) {
+      return {false, job.checkpoint->step};
+    }
+    const std::string digest = sha256_hex(bytes);
+    db_.prepare("INSERT OR IGNORE INTO checkpoint_blobs (sha256, data) VALUES (?, ?)")
+        .bind(1, digest)
+        .bind_blob(2, bytes)
+        .run();
+    append({"checkpoint_stored", std::nullopt, job_id, attempt,
+            json{{"step", info.step},
+                 {"time", info.time},
+                 {"samples_done", info.samples_done},
+                 {"bytes", bytes.size()},
+                 {"sha256", digest}}},
+           now);
+    drop_unreferenced_blobs();
+    return {true, info.step};
+  });
 }
 
 void Store::complete(const std::string& job_id, std::int64_t attempt) {
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  const JobRecord job = require_current_lease(job_id, attempt, now);
-  if (job.samples_stored < job.samples_expected && extended_during_lease(job_id)) {
-    // The worker reached the t_end of its lease, but the job now runs to a later one:
-    // it goes back to the queue and continues from its latest checkpoint.
-    append({"lease_released", std::nullopt, job_id, attempt, json{{"extended", true}}}, now);
-    transaction.commit();
-    return;
-  }
-  if (job.samples_stored != job.samples_expected) {
-    throw ConflictError("samples_missing", "job " + job_id + " has " +
-                                               std::to_string(job.samples_stored) + " of " +
-                                               std::to_string(job.samples_expected) +
-                                               " samples; upload the rest before completing");
-  }
-  append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
-  transaction.commit();
+  return writes_.run([&] {
+    const double now = clock_();
+    const JobRecord job = require_current_lease(job_id, attempt, now);
+    if (job.samples_stored < job.samples_expected && extended_during_lease(job_id)) {
+      // The worker reached the t_end of its lease, but the job now runs to a later one:
+      // it goes back to the queue and continues from its latest checkpoint.
+      append({"lease_released", std::nullopt, job_id, attempt, json{{"extended", true}}}, now);
+      return;
+    }
+    if (job.samples_stored != job.samples_expected) {
+      throw ConflictError("samples_missing", "job " + job_id + " has " +
+                                                 std::to_string(job.samples_stored) + " of " +
+                                                 std::to_string(job.samples_expected) +
+                                                 " samples; upload the rest before completing");
+    }
+    append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
+  });
 }
 
 bool Store::extended_during_lease(const std::string& job_id) {
@@ -526,98 +535,93 @@ bool Store::extended_during_lease(const std::string& job_id) {
 void Store::fail(const std::string& job_id, std::int64_t attempt, const std::string& reason) {
   if (reason.empty()) throw std::invalid_argument("fail: 'reason' must be a non-empty string");
   const std::string stated = clipped(reason, kMaxReasonLength);
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  require_current_lease(job_id, attempt, now);
-  append({"attempt_failed", std::nullopt, job_id, attempt, json{{"reason", stated}}}, now);
-  give_up_if_exhausted(job_id, stated, now);
-  transaction.commit();
+  return writes_.run([&] {
+    const double now = clock_();
+    require_current_lease(job_id, attempt, now);
+    append({"attempt_failed", std::nullopt, job_id, attempt, json{{"reason", stated}}}, now);
+    give_up_if_exhausted(job_id, stated, now);
+  });
 }
 
 void Store::release(const std::string& job_id, std::int64_t attempt) {
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  require_current_lease(job_id, attempt, now);
-  append({"lease_released", std::nullopt, job_id, attempt, json::object()}, now);
-  transaction.commit();
+  return writes_.run([&] {
+    const double now = clock_();
+    require_current_lease(job_id, attempt, now);
+    append({"lease_released", std::nullopt, job_id, attempt, json::object()}, now);
+  });
 }
 
 void Store::cancel_job(const std::string& job_id, const std::string& reason) {
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  const JobRecord job = require_job(job_id);
-  if (is_terminal(job.state)) {
-    throw ConflictError("finished", "job " + job_id + " is already " + to_string(job.state));
-  }
-  append({"job_cancelled", std::nullopt, job_id, job.attempt,
-          json{{"reason", clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}}},
-         now);
-  transaction.commit();
+  return writes_.run([&] {
+    const double now = clock_();
+    const JobRecord job = require_job(db_, job_id);
+    if (is_terminal(job.state)) {
+      throw ConflictError("finished", "job " + job_id + " is already " + to_string(job.state));
+    }
+    append({"job_cancelled", std::nullopt, job_id, job.attempt,
+            json{{"reason", clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}}},
+           now);
+  });
 }
 
 std::int64_t Store::cancel_sweep(const std::string& sweep_id, const std::string& reason) {
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
-  known.bind_all(sweep_id);
-  if (!known.step()) throw NotFoundError("sweep '" + sweep_id + "' does not exist");
-  auto rows = db_.prepare(
-      "SELECT j.job_id, j.attempt FROM sweep_jobs s JOIN jobs j ON j.job_id = s.job_id "
-      "WHERE s.sweep_id = ? AND j.state IN ('queued', 'running') ORDER BY s.position");
-  rows.bind_all(sweep_id);
-  std::vector<std::pair<std::string, std::int64_t>> open;
-  while (rows.step()) open.emplace_back(rows.column_text(0), rows.column_int(1));
-  const std::string stated =
-      clipped(reason.empty() ? "sweep " + sweep_id + " cancelled" : reason, kMaxReasonLength);
-  for (const auto& [job_id, attempt] : open) {
-    append({"job_cancelled", sweep_id, job_id, attempt, json{{"reason", stated}}}, now);
-  }
-  transaction.commit();
-  return static_cast<std::int64_t>(open.size());
+  return writes_.run([&]() -> std::int64_t {
+    const double now = clock_();
+    auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+    known.bind_all(sweep_id);
+    if (!known.step()) throw NotFoundError("sweep '" + sweep_id + "' does not exist");
+    auto rows = db_.prepare(
+        "SELECT j.job_id, j.attempt FROM sweep_jobs s JOIN jobs j ON j.job_id = s.job_id "
+        "WHERE s.sweep_id = ? AND j.state IN ('queued', 'running') ORDER BY s.position");
+    rows.bind_all(sweep_id);
+    std::vector<std::pair<std::string, std::int64_t>> open;
+    while (rows.step()) open.emplace_back(rows.column_text(0), rows.column_int(1));
+    const std::string stated =
+        clipped(reason.empty() ? "sweep " + sweep_id + " cancelled" : reason, kMaxReasonLength);
+    for (const auto& [job_id, attempt] : open) {
+      append({"job_cancelled", sweep_id, job_id, attempt, json{{"reason", stated}}}, now);
+    }
+    return static_cast<std::int64_t>(open.size());
+  });
 }
 
 RetryResult Store::retry_jobs(const RetryRequest& request) {
   if (!request.sweep_id && request.job_ids.empty()) {
     throw std::invalid_argument("retry: name a 'sweep' or a non-empty list of 'job_ids'");
   }
-  std::lock_guard lock(mutex_);
-  const double now = clock_();
-  SqliteTransaction transaction(db_);
-  std::vector<std::string> named;
-  if (request.sweep_id) {
-    auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
-    known.bind_all(*request.sweep_id);
-    if (!known.step()) throw NotFoundError("sweep '" + *request.sweep_id + "' does not exist");
-    auto rows = db_.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
-    rows.bind_all(*request.sweep_id);
-    while (rows.step()) named.push_back(rows.column_text(0));
-  }
-  named.insert(named.end(), request.job_ids.begin(), request.job_ids.end());
-  std::vector<JobRecord> jobs;
-  std::vector<std::string> seen;
-  for (const std::string& job_id : named) {
-    if (std::find(seen.begin(), seen.end(), job_id) != seen.end()) continue;
-    seen.push_back(job_id);
-    jobs.push_back(require_job(job_id));  // all ids checked before the first write
-  }
-  RetryResult result;
-  for (const JobRecord& job : jobs) {
-    if (job.state != JobState::Failed && job.state != JobState::Cancelled) {
-      result.skipped.push_back({job.id, job.state});
-      continue;
+  return writes_.run([&]() -> RetryResult {
+    const double now = clock_();
+    std::vector<std::string> named;
+    if (request.sweep_id) {
+      auto known = db_.prepare("SELECT 1 FROM sweeps WHERE sweep_id = ?");
+      known.bind_all(*request.sweep_id);
+      if (!known.step()) throw NotFoundError("sweep '" + *request.sweep_id + "' does not exist");
+      auto rows = db_.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
+      rows.bind_all(*request.sweep_id);
+      while (rows.step()) named.push_back(rows.column_text(0));
     }
-    append(
-        {"job_retried", request.sweep_id, job.id, job.attempt,
-         json{{"previous_state", to_string(job.state)}, {"failed_attempts", job.failed_attempts}}},
-        now);
-    result.retried.push_back(job.id);
-  }
-  transaction.commit();
-  return result;
+    named.insert(named.end(), request.job_ids.begin(), request.job_ids.end());
+    std::vector<JobRecord> jobs;
+    std::vector<std::string> seen;
+    for (const std::string& job_id : named) {
+      if (std::find(seen.begin(), seen.end(), job_id) != seen.end()) continue;
+      seen.push_back(job_id);
+      jobs.push_back(require_job(db_, job_id));  // all ids checked before the first write
+    }
+    RetryResult result;
+    for (const JobRecord& job : jobs) {
+      if (job.state != JobState::Failed && job.state != JobState::Cancelled) {
+        result.skipped.push_back({job.id, job.state});
+        continue;
+      }
+      append({"job_retried", request.sweep_id, job.id, job.attempt,
+              json{{"previous_state", to_string(job.state)},
+                   {"failed_attempts", job.failed_attempts}}},
+             now);
+      result.retried.push_back(job.id);
+    }
+    return result;
+  });
 }
 
 // ---------------------------------------------------------------------------------
@@ -636,10 +640,11 @@ const char* kSweepStats =
 }  // namespace
 
 std::vector<SweepRecord> Store::sweeps() {
-  std::lock_guard lock(mutex_);
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
   std::vector<SweepRecord> result;
   auto rows =
-      db_.prepare("SELECT sweep_id, name, request, created_at FROM sweeps ORDER BY created_seq");
+      db.prepare("SELECT sweep_id, name, request, created_at FROM sweeps ORDER BY created_seq");
   while (rows.step()) {
     SweepRecord sweep;
     sweep.id = rows.column_text(0);
@@ -648,7 +653,7 @@ std::vector<SweepRecord> Store::sweeps() {
     sweep.created_at = rows.column_double(3);
     result.push_back(std::move(sweep));
   }
-  auto stats = db_.prepare(kSweepStats);
+  auto stats = db.prepare(kSweepStats);
   for (SweepRecord& sweep : result) {
     for (JobState state : all_job_states()) sweep.jobs_by_state[to_string(state)] = 0;
     stats.bind_all(sweep.id);
@@ -680,13 +685,14 @@ std::vector<JobRecord> Store::jobs(const JobFilter& filter) {
     throw std::invalid_argument("offset = " + std::to_string(filter.offset) +
                                 " must be non-negative");
   }
-  std::lock_guard lock(mutex_);
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
   std::string sql = std::string("SELECT ") + kJobColumns;
   if (filter.sweep_id) sql += "JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = ?1 ";
   sql += "WHERE (?2 IS NULL OR j.state = ?2) ";
   sql += filter.sweep_id ? "ORDER BY s.position " : "ORDER BY j.created_seq ";
   sql += "LIMIT ?3 OFFSET ?4";
-  auto rows = db_.prepare(sql);
+  auto rows = db.prepare(sql);
   if (filter.sweep_id) rows.bind(1, *filter.sweep_id);
   rows.bind(2, filter.state ? std::optional(to_string(*filter.state)) : std::nullopt);
   rows.bind(3, filter.limit);
@@ -697,9 +703,10 @@ std::vector<JobRecord> Store::jobs(const JobFilter& filter) {
 }
 
 JobRecord Store::job(const std::string& job_id) {
-  std::lock_guard lock(mutex_);
-  JobRecord job = require_job(job_id);
-  auto rows = db_.prepare(
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
+  JobRecord job = require_job(db, job_id);
+  auto rows = db.prepare(
       "SELECT s.sweep_id FROM sweep_jobs s JOIN sweeps w ON w.sweep_id = s.sweep_id "
       "WHERE s.job_id = ? ORDER BY w.created_seq");
   rows.bind_all(job_id);
@@ -708,22 +715,24 @@ JobRecord Store::job(const std::string& job_id) {
 }
 
 std::vector<Event> Store::job_events(const std::string& job_id) {
-  std::lock_guard lock(mutex_);
-  require_job(job_id);
-  auto rows = db_.prepare("SELECT seq FROM events WHERE job_id = ? ORDER BY seq");
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
+  require_job(db, job_id);
+  auto rows = db.prepare("SELECT seq FROM events WHERE job_id = ? ORDER BY seq");
   rows.bind_all(job_id);
   std::vector<std::int64_t> seqs;
   while (rows.step()) seqs.push_back(rows.column_int(0));
   std::vector<Event> events;
-  for (std::int64_t seq : seqs) events.push_back(read_event(seq));
+  for (std::int64_t seq : seqs) events.push_back(read_event(db, seq));
   return events;
 }
 
 std::vector<std::string> Store::job_samples(const std::string& job_id, std::uint64_t from,
                                             std::uint64_t to) {
-  std::lock_guard lock(mutex_);
-  require_job(job_id);
-  auto rows = db_.prepare(
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
+  require_job(db, job_id);
+  auto rows = db.prepare(
       "SELECT data FROM samples WHERE job_id = ? AND sample_index >= ? AND sample_index < ? "
       "ORDER BY sample_index");
   rows.bind_all(job_id, static_cast<std::int64_t>(std::min<std::uint64_t>(from, INT64_MAX)),
@@ -734,9 +743,10 @@ std::vector<std::string> Store::job_samples(const std::string& job_id, std::uint
 }
 
 std::optional<std::vector<std::uint8_t>> Store::latest_checkpoint(const std::string& job_id) {
-  std::lock_guard lock(mutex_);
-  require_job(job_id);
-  auto row = db_.prepare(
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
+  require_job(db, job_id);
+  auto row = db.prepare(
       "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
       "WHERE c.job_id = ?");
   row.bind_all(job_id);
@@ -745,25 +755,27 @@ std::optional<std::vector<std::uint8_t>> Store::latest_checkpoint(const std::str
 }
 
 std::map<std::string, std::int64_t> Store::jobs_by_state() {
-  std::lock_guard lock(mutex_);
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
   std::map<std::string, std::int64_t> counts;
   for (JobState state : all_job_states()) counts[to_string(state)] = 0;
-  auto rows = db_.prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  auto rows = db.prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
   while (rows.step()) counts[rows.column_text(0)] = rows.column_int(1);
   return counts;
 }
 
 StoreCounters Store::counters() {
-  std::lock_guard lock(mutex_);
+  auto reader = readers_.borrow();
+  SqliteDatabase& db = reader.db();
   StoreCounters counters;
-  counters.events = db_.query_int("SELECT COALESCE(MAX(seq), 0) FROM events");
-  counters.sweeps = db_.query_int("SELECT COUNT(*) FROM sweeps");
-  counters.samples = db_.query_int("SELECT COUNT(*) FROM samples");
-  counters.leases_granted = db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'job_leased'");
+  counters.events = db.query_int("SELECT COALESCE(MAX(seq), 0) FROM events");
+  counters.sweeps = db.query_int("SELECT COUNT(*) FROM sweeps");
+  counters.samples = db.query_int("SELECT COUNT(*) FROM samples");
+  counters.leases_granted = db.query_int("SELECT COUNT(*) FROM events WHERE type = 'job_leased'");
   counters.leases_expired =
-      db_.query_int("SELECT COUNT(*) FROM events WHERE type = 'lease_expired'");
+      db.query_int("SELECT COUNT(*) FROM events WHERE type = 'lease_expired'");
   counters.checkpoint_bytes =
-      db_.query_int("SELECT COALESCE(SUM(bytes), 0) FROM latest_checkpoints");
+      db.query_int("SELECT COALESCE(SUM(bytes), 0) FROM latest_checkpoints");
   return counters;
 }
 

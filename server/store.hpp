@@ -3,15 +3,16 @@
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "group_commit.hpp"
 #include "job_records.hpp"
 #include "sqlite_db.hpp"
+#include "sqlite_reader_pool.hpp"
 
 namespace shearflow {
 
@@ -31,8 +32,11 @@ struct StoreCounters {
 };
 
 // The event store: every command validates against the projections, appends its
-// events and applies them to the projections in one transaction, through the single
-// writer connection. Thread-safe (one mutex). Domain refusals throw NotFoundError,
+// events and applies them to the projections atomically on the single writer
+// connection, in a transaction it shares with the commands of other threads that
+// arrive meanwhile (GroupCommit); it returns once that transaction is committed. Reads
+// go through read-only connections (SqliteReaderPool), each on one committed snapshot,
+// and never wait for the writer. Thread-safe. Domain refusals throw NotFoundError,
 // ConflictError or UnprocessableError; malformed input throws std::invalid_argument.
 class Store {
  public:
@@ -82,13 +86,15 @@ class Store {
   std::string projection_dump();
   int schema_version();
 
-  // Runs `reader` on the database under the store's lock and returns its result: for
-  // read-only queries of the projections (the aggregate routes). It must not write.
+  // Runs `reader` on a read-only connection (one committed snapshot) and returns its
+  // result: for queries of the projections (the aggregate routes).
   template <typename Reader>
   auto read(Reader&& reader) {
-    std::lock_guard lock(mutex_);
-    return reader(db_);
+    auto lease = readers_.borrow();
+    return reader(lease.db());
   }
+  // How many commands each write transaction carried so far (/metrics).
+  GroupCommitStats group_commit_stats() { return writes_.stats(); }
 
   const StoreOptions& options() const { return options_; }
   double now() const { return clock_(); }
@@ -102,9 +108,6 @@ class Store {
     nlohmann::json payload = nlohmann::json::object();
   };
   std::int64_t append(const EventDraft& draft, double time);
-  Event read_event(std::int64_t seq);
-  std::optional<JobRecord> find_job(const std::string& job_id);
-  JobRecord require_job(const std::string& job_id);
   JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
   std::int64_t expire_leases_locked(double now);
   // Fails the job for good once max_attempts of its attempts failed without progress.
@@ -115,8 +118,9 @@ class Store {
 
   StoreOptions options_;
   Clock clock_;
-  std::mutex mutex_;
-  SqliteDatabase db_;
+  SqliteDatabase db_;  // the writer, used only inside writes_' batches
+  GroupCommit writes_;
+  SqliteReaderPool readers_;
 };
 
 }  // namespace shearflow

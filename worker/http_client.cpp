@@ -80,6 +80,7 @@ struct HttpClient::Impl {
   }
 
   HttpResponse finish(const httplib::Result& result, const char* method, const std::string& path) {
+    last_request = std::chrono::steady_clock::now();
     if (!result) {
       std::string reason = httplib::to_string(result.error());
       if (result.error() == httplib::Error::SSLServerVerification) {
@@ -100,10 +101,21 @@ struct HttpClient::Impl {
     return response;
   }
 
+  // A connection idle for longer than this is closed before the next request: the
+  // server closes idle keep-alive connections after 5 s (cpp-httplib's default), and a
+  // request sent just as it does would fail without an answer.
+  static constexpr std::chrono::seconds kMaxIdle{2};
+
+  void drop_idle_connection() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_request > kMaxIdle) client.stop();
+  }
+
   httplib::Client client;
   std::string path_prefix;
   std::string bearer_token;
   bool https;
+  std::chrono::steady_clock::time_point last_request{};
 };
 
 HttpClient::HttpClient(const std::string& base_url, std::string bearer_token,
@@ -119,7 +131,9 @@ HttpClient::HttpClient(const std::string& base_url, std::string bearer_token,
     impl_->client.set_ca_cert_path(ca_cert_file);
   }
   impl_->client.enable_server_certificate_verification(true);
-  impl_->client.set_keep_alive(false);
+  // One connection for every request (until the server closes it): no TCP (and TLS)
+  // handshake per heartbeat or upload.
+  impl_->client.set_keep_alive(true);
   set_timeouts(3.0, 60.0);
 }
 
@@ -129,17 +143,20 @@ HttpClient& HttpClient::operator=(HttpClient&&) noexcept = default;
 
 HttpResponse HttpClient::get(const std::string& path) {
   const std::string full = impl_->path_prefix + path;
+  impl_->drop_idle_connection();
   return impl_->finish(impl_->client.Get(full, impl_->headers()), "GET", full);
 }
 
 HttpResponse HttpClient::post_json(const std::string& path, const std::string& json_body) {
   const std::string full = impl_->path_prefix + path;
+  impl_->drop_idle_connection();
   return impl_->finish(impl_->client.Post(full, impl_->headers(), json_body, "application/json"),
                        "POST", full);
 }
 
 HttpResponse HttpClient::put_binary(const std::string& path, std::span<const std::uint8_t> body) {
   const std::string full = impl_->path_prefix + path;
+  impl_->drop_idle_connection();
   return impl_->finish(
       impl_->client.Put(full, impl_->headers(), reinterpret_cast<const char*>(body.data()),
                         body.size(), "application/octet-stream"),

@@ -24,8 +24,9 @@ class HttpTransportError : public std::runtime_error {
 };
 
 // A small blocking HTTP/1.1 client for one server (base URL "http(s)://host:port[/prefix]"),
-// sending an optional bearer token with every request. Hides cpp-httplib. Over https://
-// it checks the server's certificate and host name against the system's trust store, or
+// sending an optional bearer token with every request over one keep-alive connection
+// (reopened after 2 s idle). Hides cpp-httplib. Not thread-safe: one client per thread. Over
+// https:// it checks the server's certificate and host name against the system's trust store, or
 // only against the CA certificates in `ca_cert_file` (PEM; the `--ca-cert` flag) when set.
 class HttpClient {
  public:

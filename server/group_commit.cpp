@@ -1,0 +1,87 @@
+#include "group_commit.hpp"
+
+#include "sqlite_db.hpp"
+
+namespace shearflow {
+
+void GroupCommit::submit(Item& item) {
+  std::unique_lock lock(mutex_);
+  queued_.push_back(&item);
+  while (!item.done) {
+    if (batch_running_) {
+      finished_.wait(lock);
+      continue;
+    }
+    // This thread runs the next batch: its own command and every one queued with it.
+    std::vector<Item*> batch;
+    batch.swap(queued_);
+    batch_running_ = true;
+    lock.unlock();
+    run_batch(batch);
+    lock.lock();
+    for (Item* done : batch) done->done = true;
+    batch_running_ = false;
+    ++stats_.batches;
+    stats_.commands += batch.size();
+    for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
+      if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
+    }
+    finished_.notify_all();
+  }
+}
+
+void GroupCommit::run_batch(const std::vector<Item*>& batch) {
+  // Every command of the batch gets `error`: none of them is stored.
+  auto fail_all = [&](std::exception_ptr error) {
+    for (Item* item : batch) item->error = error;
+  };
+  try {
+    db_.exec("BEGIN IMMEDIATE");
+  } catch (...) {
+    return fail_all(std::current_exception());
+  }
+  for (Item* item : batch) {
+    try {
+      db_.exec("SAVEPOINT command");
+    } catch (...) {
+      if (!db_.in_transaction()) return fail_all(std::current_exception());
+      item->error = std::current_exception();
+      continue;
+    }
+    try {
+      item->command();
+      db_.exec("RELEASE command");
+    } catch (...) {
+      item->error = std::current_exception();
+      if (!db_.in_transaction()) return fail_all(item->error);  // SQLite rolled it all back
+      try {
+        db_.exec("ROLLBACK TO command; RELEASE command");
+      } catch (...) {
+        try {
+          db_.exec("ROLLBACK");
+        } catch (...) {
+          // Already rolled back.
+        }
+        return fail_all(item->error);
+      }
+    }
+  }
+  try {
+    db_.exec("COMMIT");
+  } catch (...) {
+    const std::exception_ptr error = std::current_exception();
+    try {
+      if (db_.in_transaction()) db_.exec("ROLLBACK");
+    } catch (...) {
+      // Already rolled back.
+    }
+    fail_all(error);
+  }
+}
+
+GroupCommitStats GroupCommit::stats() {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+}  // namespace shearflow

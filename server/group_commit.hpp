@@ -1,0 +1,78 @@
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <type_traits>
+#include <vector>
+
+namespace shearflow {
+
+class SqliteDatabase;
+
+// Group commits so far, for /metrics: how many commands each transaction carried.
+struct GroupCommitStats {
+  // Upper bounds of the batch-size histogram's buckets (the last one is +Inf).
+  static constexpr std::array<double, 9> kBounds = {1, 2, 4, 8, 16, 32, 64, 128, 256};
+  std::array<std::uint64_t, kBounds.size()> at_most{};  // batches of size <= each bound
+  std::uint64_t batches = 0;
+  std::uint64_t commands = 0;
+};
+
+// Runs the commands of concurrent threads on the single writer connection, gathered into
+// one transaction (one commit, one WAL write) per batch: a thread that finds no batch
+// running takes every command queued so far and runs each inside its own savepoint,
+// while the commands arriving meanwhile queue for the next batch. A command that throws
+// rolls back only its savepoint; each caller returns (or throws) only after the batch's
+// COMMIT, so nothing is acknowledged before it is committed. When SQLite itself rolls the
+// transaction back (a full disk), or the COMMIT fails, every command of the batch gets
+// that error, as none of them is stored.
+class GroupCommit {
+ public:
+  explicit GroupCommit(SqliteDatabase& db) : db_(db) {}
+  GroupCommit(const GroupCommit&) = delete;
+  GroupCommit& operator=(const GroupCommit&) = delete;
+
+  // Runs `command` (which writes through the writer connection and must not start a
+  // transaction) in the next batch and returns its result once the batch is committed.
+  template <typename Command>
+  auto run(Command&& command) -> std::invoke_result_t<Command&> {
+    using Result = std::invoke_result_t<Command&>;
+    if constexpr (std::is_void_v<Result>) {
+      Item item([&] { command(); });
+      submit(item);
+      if (item.error) std::rethrow_exception(item.error);
+    } else {
+      std::optional<Result> result;
+      Item item([&] { result.emplace(command()); });
+      submit(item);
+      if (item.error) std::rethrow_exception(item.error);
+      return std::move(*result);
+    }
+  }
+
+  GroupCommitStats stats();
+
+ private:
+  struct Item {
+    explicit Item(std::function<void()> command_in) : command(std::move(command_in)) {}
+    std::function<void()> command;
+    std::exception_ptr error;
+    bool done = false;
+  };
+  void submit(Item& item);
+  void run_batch(const std::vector<Item*>& batch);
+
+  SqliteDatabase& db_;
+  std::mutex mutex_;
+  std::condition_variable finished_;
+  std::vector<Item*> queued_;
+  bool batch_running_ = false;
+  GroupCommitStats stats_;
+};
+
+}  // namespace shearflow
