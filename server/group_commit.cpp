@@ -40,6 +40,41 @@ void GroupCommit::run_batch(const std::vector<Item*>& batch) {
   } catch (...) {
     return fail_all(std::current_exception());
   }
+  if (batch.size() == 1) {
+    // Alone in its transaction: no savepoint (and no sub-journal of the pages it
+    // changes) is needed, as a refusal rolls back the whole transaction.
+    try {
+      batch.front()->command();
+    } catch (...) {
+      batch.front()->error = std::current_exception();
+      try {
+        if (db_.in_transaction()) db_.exec("ROLLBACK");
+      } catch (...) {
+        // Already rolled back.
+      }
+      return;
+    }
+  } else {
+    run_in_savepoints(batch);
+    if (!db_.in_transaction()) return;  // every command got the error that ended it
+  }
+  try {
+    db_.exec("COMMIT");
+  } catch (...) {
+    const std::exception_ptr error = std::current_exception();
+    try {
+      if (db_.in_transaction()) db_.exec("ROLLBACK");
+    } catch (...) {
+      // Already rolled back.
+    }
+    fail_all(error);
+  }
+}
+
+void GroupCommit::run_in_savepoints(const std::vector<Item*>& batch) {
+  auto fail_all = [&](std::exception_ptr error) {
+    for (Item* item : batch) item->error = error;
+  };
   for (Item* item : batch) {
     try {
       db_.exec("SAVEPOINT command");
@@ -65,17 +100,6 @@ void GroupCommit::run_batch(const std::vector<Item*>& batch) {
         return fail_all(item->error);
       }
     }
-  }
-  try {
-    db_.exec("COMMIT");
-  } catch (...) {
-    const std::exception_ptr error = std::current_exception();
-    try {
-      if (db_.in_transaction()) db_.exec("ROLLBACK");
-    } catch (...) {
-      // Already rolled back.
-    }
-    fail_all(error);
   }
 }
 

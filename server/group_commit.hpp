@@ -25,7 +25,8 @@ struct GroupCommitStats {
 
 // Runs the commands of concurrent threads on the single writer connection, gathered into
 // one transaction (one commit, one WAL write) per batch: a thread that finds no batch
-// running takes every command queued so far and runs each inside its own savepoint,
+// running takes every command queued so far and runs each inside its own savepoint
+// (a batch of one needs none),
 // while the commands arriving meanwhile queue for the next batch. A command that throws
 // rolls back only its savepoint; each caller returns (or throws) only after the batch's
 // COMMIT, so nothing is acknowledged before it is committed. When SQLite itself rolls the
@@ -66,6 +67,10 @@ class GroupCommit {
   };
   void submit(Item& item);
   void run_batch(const std::vector<Item*>& batch);
+  // Runs each command of `batch` in its own savepoint; on return either the transaction
+  // is open (the commands that threw are undone) or SQLite ended it and every command
+  // carries the error.
+  void run_in_savepoints(const std::vector<Item*>& batch);
 
   SqliteDatabase& db_;
   std::mutex mutex_;

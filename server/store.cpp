@@ -112,6 +112,9 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   // The aggregate routes read thousands of rows a request: keep them in memory (64 MiB
   // page cache, the file memory-mapped) rather than pread page by page.
   db_.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");
+  // A group commit's savepoints keep the pages each command changes in a sub-journal:
+  // in memory, not in a temporary file.
+  db_.exec("PRAGMA temp_store = MEMORY");
 }
 
 int Store::schema_version() {
