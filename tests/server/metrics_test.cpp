@@ -46,11 +46,9 @@ TEST(RequestMetrics, CountsEachDurationInEveryBucketAtOrAboveIt) {
   metrics.record("GET /healthz", 0.3);
   const std::string text = metrics.prometheus_text();
   const std::string name = "shearflow_http_request_duration_seconds";
-  EXPECT_NE(text.find(name + "_bucket{route=\"GET /healthz\",le=\"0.001\"} 0\n"),
-            std::string::npos)
+  EXPECT_NE(text.find(name + "_bucket{route=\"GET /healthz\",le=\"0.001\"} 0\n"), std::string::npos)
       << text;
-  EXPECT_NE(text.find(name + "_bucket{route=\"GET /healthz\",le=\"0.005\"} 1\n"),
-            std::string::npos)
+  EXPECT_NE(text.find(name + "_bucket{route=\"GET /healthz\",le=\"0.005\"} 1\n"), std::string::npos)
       << text;
   EXPECT_NE(text.find(name + "_bucket{route=\"GET /healthz\",le=\"0.5\"} 2\n"), std::string::npos)
       << text;
