@@ -294,7 +294,9 @@ TEST(Fault, AZombieWorkerThatKeepsUploadingIsRefusedAndTheHeirsResultsStand) {
   std::map<int, int> answers;
   int writes = 0;
   std::uint64_t next = 3;
-  while (heir.running()) {
+  // At least five rounds even when the heir is quick: after its completion the zombie's
+  // writes must still be refused.
+  while (heir.running() || writes < 30) {
     const json fake =
         json::array({made_up_sample(spec, next, 99.0), made_up_sample(spec, next + 1, 99.0)});
     ++answers[zombie.post_json(path + "/samples", json{{"attempt", 1}, {"samples", fake}}.dump())
