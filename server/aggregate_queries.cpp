@@ -151,9 +151,11 @@ std::vector<PointSummary> read_points(SqliteDatabase& db, const std::optional<st
     PointSummary point;
     point.key = rows.column_text(0);
     // A point's stored spec leaves out the keys spec_to_json omits at 0: every key of
-    // the defaults, overwritten by the point's own.
-    point.spec = default_point_values();
-    point.spec.update(json::parse(rows.column_text(1)));
+    // its geometry's defaults, overwritten by the point's own.
+    const json stored = json::parse(rows.column_text(1));
+    const bool couette = stored.value("geometry", std::string("planar")) == "couette";
+    point.spec = couette ? couette_point_defaults() : default_point_values();
+    point.spec.update(stored);
     point.jobs = rows.column_int(2);
     point.completed = rows.column_int(3);
     point.with_samples = rows.column_int(4);

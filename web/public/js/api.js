@@ -57,8 +57,8 @@ export const SPEC_KEYS = [
   { key: 'protocol', default: 'shear', kind: 'word', words: ['shear', 'shear_wave'] },
   // The Couette cell (geometry couette; the planar keys above then mean nothing).
   { key: 'geometry', default: 'planar', kind: 'word', words: ['planar', 'couette'] },
-  { key: 'R_1', default: 10, kind: 'number', symbol: 'R₁' },
-  { key: 'R_2', default: 35, kind: 'number', symbol: 'R₂' },
+  { key: 'R_1', default: 5, kind: 'number', symbol: 'R₁' },
+  { key: 'R_2', default: 20, kind: 'number', symbol: 'R₂' },
   { key: 'Omega', default: 0, kind: 'number', symbol: 'Ω' },
 ];
 export const POINT_KEYS = SPEC_KEYS.map((k) => k.key).filter((k) => k !== 't_end');
