@@ -59,11 +59,14 @@ void CouetteNeighborList::list_pairs(const ParticleSystem& system) {
   const int ny = std::max(1, static_cast<int>(std::floor((*y_high - *y_low) / reach)));
   const double cell_x = (*x_high - *x_low) / nx;
   const double cell_y = (*y_high - *y_low) / ny;
+  // Plain copies: a lambda may not capture structured bindings (C++20 allows it, clang 14
+  // does not).
+  const double x_min = *x_low, y_min = *y_low;
   auto cell_of = [&](std::size_t i) {
     const int cx =
-        cell_x > 0.0 ? std::min(nx - 1, static_cast<int>((x_ref_[i] - *x_low) / cell_x)) : 0;
+        cell_x > 0.0 ? std::min(nx - 1, static_cast<int>((x_ref_[i] - x_min) / cell_x)) : 0;
     const int cy =
-        cell_y > 0.0 ? std::min(ny - 1, static_cast<int>((y_ref_[i] - *y_low) / cell_y)) : 0;
+        cell_y > 0.0 ? std::min(ny - 1, static_cast<int>((y_ref_[i] - y_min) / cell_y)) : 0;
     return cy * nx + cx;
   };
   // Counting sort of the particles into cells, each cell's particles in index order.
