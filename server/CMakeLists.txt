@@ -22,6 +22,7 @@ add_library(shearflow_server STATIC
   progress_meter.cpp
   projector.cpp
   request_metrics.cpp
+  route_answer.cpp
   schema_migrator.cpp
   sha256.cpp
   sqlite_db.cpp

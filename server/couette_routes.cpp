@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "analysis/couette_profiles.hpp"
+#include "route_answer.hpp"
 #include "sqlite_db.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -22,41 +23,6 @@ namespace an = analysis;
 
 json number(double value) {
   return std::isfinite(value) ? json(value) : json(nullptr);
-}
-
-// A JSON body and the same as CSV rows (the shape of aggregate_routes' answers).
-struct Answer {
-  json body = json::object();
-  std::vector<std::string> header;
-  std::vector<std::vector<json>> rows;
-};
-
-std::string csv_cell(const json& value) {
-  if (value.is_null()) return "";
-  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
-  if (value.is_number()) return value.dump();
-  std::string text = value.is_string() ? value.get<std::string>() : value.dump();
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
-
-std::string csv_text(const Answer& answer) {
-  std::string text;
-  for (std::size_t i = 0; i < answer.header.size(); ++i) {
-    if (i) text += ',';
-    text += answer.header[i];
-  }
-  text += '\n';
-  for (const auto& row : answer.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) text += ',';
-      text += csv_cell(row[i]);
-    }
-    text += '\n';
-  }
-  return text;
 }
 
 // ---------------------------------------------------------------------------------
