@@ -15,6 +15,14 @@ add_library(shearflow_server STATIC
   configuration_route.cpp
   http_api.cpp
   job_records.cpp
+  routes/linearization_routes.cpp
+  routes/points_route.cpp
+  routes/profile_routes.cpp
+  routes/route_support.cpp
+  routes/shear_wave_routes.cpp
+  routes/table.cpp
+  routes/temperature_routes.cpp
+  routes/yield_routes.cpp
   lease_sweeper.cpp
   progress_meter.cpp
   projector.cpp

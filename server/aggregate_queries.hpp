@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/seed_groups.hpp"
 #include "analysis/yield_stress.hpp"
 
 // Reads of the aggregate projections (aggregate_projection.hpp) and the selection of
@@ -38,13 +39,8 @@ struct EnsembleSums {
   std::vector<double> sums, squares;
 };
 
-// v_x sums per seed group at one sample index.
-struct VxGroupSums {
-  std::int64_t index = 0;
-  double time = 0.0;
-  std::vector<double> counts;  // kSeedGroups
-  std::vector<double> sums;    // kSeedGroups x bins
-};
+// v_x sums per seed group at one sample index (kSeedGroups counts, kSeedGroups x bins sums).
+using VxGroupSums = analysis::GroupedProfileSums;
 
 // One job's sums over its steady-state samples (time >= t_end / 2).
 struct SteadySums {

@@ -3,6 +3,7 @@
 # Uses the core's header-only value types (sample.hpp, spec.hpp) and Eigen.
 add_library(shearflow_analysis STATIC
   statistics.cpp
+  seed_groups.cpp
   ensemble.cpp
   nonlinearity.cpp
   power_law_fit.cpp

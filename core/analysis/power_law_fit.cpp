@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
-#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -26,24 +24,6 @@ LinearFit line_at(const LogData& data, double u_l) {
   std::vector<double> x(data.u.size());
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::log(data.u[i] - u_l);
   return fit_line(x, data.y, data.w);
-}
-
-// Standard deviation of the finite values; NaN with fewer than 2.
-double spread(const std::vector<double>& values) {
-  RunningMean m;
-  for (double v : values) {
-    if (std::isfinite(v)) m.add(v);
-  }
-  return std::sqrt(m.variance());
-}
-
-// Normal deviate from a fully specified engine (Box-Muller), so resamples are the
-// same on every standard library.
-double normal(std::mt19937_64& rng) {
-  constexpr double kScale = 0x1.0p-53;
-  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * kScale;
-  const double u2 = static_cast<double>(rng() >> 11) * kScale;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 }  // namespace
@@ -125,37 +105,6 @@ PowerLawFit fit_linearization_power_law(const std::vector<double>& u,
   fit.residual_sum_of_squares = line.residual_sum_of_squares;
   fit.points = data.u.size();
   fit.A_error = fit.u_l_error = fit.beta_error = kNaN;
-  return fit;
-}
-
-PowerLawFit bootstrap_linearization_power_law(const std::vector<double>& u,
-                                              const std::vector<double>& t_l,
-                                              const std::vector<double>& t_l_error, double t_s,
-                                              std::size_t resamples, std::uint64_t rng_seed,
-                                              const PowerLawFitOptions& options) {
-  if (t_l_error.size() != t_l.size()) {
-    throw std::invalid_argument("power-law bootstrap: " + std::to_string(t_l_error.size()) +
-                                " errors for " + std::to_string(t_l.size()) + " t_l values");
-  }
-  PowerLawFit fit = fit_linearization_power_law(u, t_l, t_s, options);
-  std::mt19937_64 rng(rng_seed);
-  std::vector<double> A, u_l, beta;
-  std::vector<double> drawn(t_l.size());
-  for (std::size_t r = 0; r < resamples; ++r) {
-    for (std::size_t i = 0; i < t_l.size(); ++i) drawn[i] = t_l[i] + t_l_error[i] * normal(rng);
-    try {
-      const PowerLawFit refit = fit_linearization_power_law(u, drawn, t_s, options);
-      A.push_back(refit.A);
-      u_l.push_back(refit.u_l);
-      beta.push_back(refit.beta);
-    } catch (const std::invalid_argument&) {
-      // Too few points above t_s in this resample: it gives no fit.
-    }
-  }
-  fit.resamples = beta.size();
-  fit.A_error = spread(A);
-  fit.u_l_error = spread(u_l);
-  fit.beta_error = spread(beta);
   return fit;
 }
 

@@ -1,7 +1,6 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
 #include <vector>
 
 #include "analysis/statistics.hpp"
@@ -21,7 +20,8 @@ struct PowerLawFitOptions {
   std::vector<double> relative_weights;
 };
 
-// Fitted A, u_l, beta. Errors are filled only by the bootstrap functions (NaN here).
+// Fitted A, u_l, beta. Errors are NaN here; fit_with_jackknife (linearization_table.hpp)
+// fills them from the seed groups.
 struct PowerLawFit {
   double A = 0.0;
   double u_l = 0.0;
@@ -31,7 +31,7 @@ struct PowerLawFit {
   double beta_error = 0.0;
   double residual_sum_of_squares = 0.0;  // in log space, at the optimum
   std::size_t points = 0;                // points used (t_l > t_s)
-  std::size_t resamples = 0;             // bootstrap resamples that gave a fit
+  std::size_t resamples = 0;             // jackknife replicates that gave a fit
 };
 
 // Least squares of log(t_l - t_s) = log A + beta log(u - u_l) over (A, u_l, beta): for
@@ -43,17 +43,6 @@ struct PowerLawFit {
 PowerLawFit fit_linearization_power_law(const std::vector<double>& u,
                                         const std::vector<double>& t_l, double t_s,
                                         const PowerLawFitOptions& options = {});
-
-// The same fit with errors from a parametric bootstrap of a t_l(u) table: each resample
-// draws t_l ~ Normal(t_l, t_l_error) independently per u and is refitted; errors are the
-// standard deviations of the refitted parameters. Deterministic for a given rng_seed.
-// (For errors from the seeds themselves see linearization_table.hpp.)
-PowerLawFit bootstrap_linearization_power_law(const std::vector<double>& u,
-                                              const std::vector<double>& t_l,
-                                              const std::vector<double>& t_l_error, double t_s,
-                                              std::size_t resamples = 500,
-                                              std::uint64_t rng_seed = 20060301,
-                                              const PowerLawFitOptions& options = {});
 
 // Slope of log y against log x (Fig. 5b: x = 1/b_n, y = t_l; the paper finds 0.14) with
 // its standard error from the residual scatter; with y_error given, points are weighted

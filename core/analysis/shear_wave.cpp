@@ -41,11 +41,11 @@ Eigen::Vector4d grid_start(double omega_0, const std::vector<double>& t,
     gammas[j] = j == 0 ? 0.0 : omega_0 * 0.005 * std::pow(200.0, (j - 1) / (kGammas - 2.0));
     for (std::size_t m = 0; m < points; ++m) envelope[j * points + m] = std::exp(-gammas[j] * t[m]);
   }
-  double cc = 0.0;
-  for (std::size_t m = 0; m < points; ++m) cc += c[m] * c[m];
+  const Eigen::Map<const Eigen::VectorXd> target(c.data(), static_cast<Eigen::Index>(points));
   Eigen::Vector4d best(1.0, 0.0, omega_0, 0.0);
   double best_rss = std::numeric_limits<double>::infinity();
   std::vector<double> cosine(points), sine(points);
+  Eigen::MatrixXd basis(static_cast<Eigen::Index>(points), 2);
   for (int i = 0; i < kOmegas; ++i) {
     const double omega = omega_0 * (0.6 + 0.025 * i);
     for (std::size_t m = 0; m < points; ++m) {
@@ -53,16 +53,14 @@ Eigen::Vector4d grid_start(double omega_0, const std::vector<double>& t,
       sine[m] = std::sin(omega * t[m]);
     }
     for (int j = 0; j < kGammas; ++j) {
-      Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
-      Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
       for (std::size_t m = 0; m < points; ++m) {
-        const Eigen::Vector2d basis =
-            envelope[j * points + m] * Eigen::Vector2d(cosine[m], sine[m]);
-        normal += basis * basis.transpose();
-        rhs += basis * c[m];
+        const auto row = static_cast<Eigen::Index>(m);
+        basis(row, 0) = envelope[j * points + m] * cosine[m];
+        basis(row, 1) = envelope[j * points + m] * sine[m];
       }
-      const Eigen::Vector2d amplitudes = normal.ldlt().solve(rhs);
-      const double rss = cc - amplitudes.dot(rhs);  // at the least-squares amplitudes
+      // The least-squares amplitudes by Householder QR of the two basis columns.
+      const Eigen::Vector2d amplitudes = basis.householderQr().solve(target);
+      const double rss = (target - basis * amplitudes).squaredNorm();
       if (rss < best_rss) {
         best_rss = rss;
         best = Eigen::Vector4d(amplitudes[0], amplitudes[1], omega, gammas[j]);

@@ -41,6 +41,9 @@ class RunningMean {
 
 // Mean and standard error of independent values.
 Estimate mean_with_error(const std::vector<double>& values);
+// The same per bin for profiles of one length (e.g. each seed's time average); count is
+// the number of profiles; empty for none. Throws std::invalid_argument on unequal lengths.
+ProfileEstimate profile_mean_with_error(const std::vector<std::vector<double>>& profiles);
 
 // Closed time interval [t_start, t_end].
 struct TimeWindow {

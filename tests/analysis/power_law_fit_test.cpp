@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 namespace shearflow::analysis {
 namespace {
@@ -52,31 +51,6 @@ TEST(PowerLawFit, RejectsTooFewPointsAndABadBound) {
   std::vector<double> t_l;
   for (double u : kU) t_l.push_back(eq6(u));
   EXPECT_THROW(fit_linearization_power_law(kU, t_l, kTs, options), std::invalid_argument);
-}
-
-// 4% log-normal scatter on t_l - t_s; the parametric bootstrap's errors must cover the
-// true beta and u_l (3 standard errors) and be of a sensible size.
-TEST(PowerLawFit, NoisyPowerLawGivesBetaAndThresholdWithinTheirErrors) {
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  const double relative = 0.04;
-  std::vector<double> t_l, t_l_error;
-  for (double u : kU) {
-    const double excess = kA * std::pow(u - kUl, kBeta);
-    t_l.push_back(kTs + excess * std::exp(relative * gauss(rng)));
-    t_l_error.push_back(relative * excess);
-  }
-  const PowerLawFit fit = bootstrap_linearization_power_law(kU, t_l, t_l_error, kTs, 400, 5);
-  EXPECT_GT(fit.resamples, 390u);
-  EXPECT_GT(fit.beta_error, 0.0);
-  EXPECT_LT(fit.beta_error, 0.2);
-  EXPECT_GT(fit.u_l_error, 0.0);
-  EXPECT_NEAR(fit.beta, kBeta, 3.0 * fit.beta_error);
-  EXPECT_NEAR(fit.u_l, kUl, 3.0 * fit.u_l_error);
-
-  // Deterministic: the same seed gives the same errors.
-  const PowerLawFit again = bootstrap_linearization_power_law(kU, t_l, t_l_error, kTs, 400, 5);
-  EXPECT_EQ(again.beta_error, fit.beta_error);
 }
 
 TEST(LogLogSlope, RecoversFig5bSlope) {

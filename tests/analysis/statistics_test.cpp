@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 namespace shearflow::analysis {
 namespace {
@@ -125,6 +126,17 @@ TEST(Jackknife, ErrorOfTheMeanFromLeaveOneOutMeans) {
   // the ordinary standard error of the mean, sqrt(14 / 3 / 4).
   EXPECT_NEAR(jackknife_error({11.0 / 3.0, 10.0 / 3.0, 3.0, 2.0}), std::sqrt(14.0 / 12.0), 1e-14);
   EXPECT_TRUE(std::isnan(jackknife_error({1.0})));
+}
+
+TEST(ProfileMeanWithError, GivesEachBinsMeanAndStandardErrorOverProfiles) {
+  // Bin 0: 1, 3 (mean 2, error 1); bin 1: 2, 2 (mean 2, error 0).
+  const ProfileEstimate e = profile_mean_with_error({{1.0, 2.0}, {3.0, 2.0}});
+  EXPECT_EQ(e.count, 2u);
+  EXPECT_EQ(e.mean, (std::vector<double>{2.0, 2.0}));
+  EXPECT_NEAR(e.standard_error[0], 1.0, 1e-15);
+  EXPECT_NEAR(e.standard_error[1], 0.0, 1e-15);
+  EXPECT_EQ(profile_mean_with_error({}).count, 0u);
+  EXPECT_THROW(profile_mean_with_error({{1.0}, {1.0, 2.0}}), std::invalid_argument);
 }
 
 }  // namespace
