@@ -1,6 +1,7 @@
 # The simulation engine: depends on Eigen only.
 add_library(shearflow_core STATIC
   spec.cpp
+  spec_fields.cpp
   particle_system.cpp
   neighbor_list.cpp
   force_compute.cpp

@@ -1,9 +1,12 @@
 #include "checkpoint.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+
+#include "spec_fields.hpp"
 
 namespace shearflow {
 namespace {
@@ -70,41 +73,47 @@ class ByteReader {
   std::size_t offset_ = 0;
 };
 
+// The spec's fields in the order of spec_fields(): doubles, integers, and a word as its
+// position in the field's list (one byte).
 void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
-  for (double value : {spec.phi, spec.u, spec.b_n}) out.put(value);
-  out.put(spec.seed);
-  out.put(spec.omega);
-  out.put(static_cast<std::uint8_t>(spec.vibrated_wall));
-  out.put(spec.amplitude);
-  out.put(static_cast<std::uint8_t>(spec.mode));
-  for (double value : {spec.stress, spec.L_y, spec.aspect, spec.dt, spec.t_end,
-                       spec.sample_interval, spec.bin_height}) {
-    out.put(value);
+  for (const SpecField& field : spec_fields()) {
+    switch (field.kind) {
+      case FieldKind::Number:
+        out.put(spec.*field.number);
+        break;
+      case FieldKind::Integer:
+        out.put(spec.*field.integer);
+        break;
+      case FieldKind::Word: {
+        const auto position = std::find(field.words.begin(), field.words.end(), field.word(spec)) -
+                              field.words.begin();
+        out.put(static_cast<std::uint8_t>(position));
+        break;
+      }
+    }
   }
-  out.put(static_cast<std::uint8_t>(spec.protocol));
 }
 
 ExperimentSpec get_spec(ByteReader& in) {
   ExperimentSpec spec;
-  spec.phi = in.get<double>();
-  spec.u = in.get<double>();
-  spec.b_n = in.get<double>();
-  spec.seed = in.get<std::uint64_t>();
-  spec.omega = in.get<double>();
-  const auto wall = in.get<std::uint8_t>();
-  if (wall > 2) throw std::invalid_argument("checkpoint: bad vibrated_wall code");
-  spec.vibrated_wall = static_cast<VibratedWall>(wall);
-  spec.amplitude = in.get<double>();
-  const auto mode = in.get<std::uint8_t>();
-  if (mode > 1) throw std::invalid_argument("checkpoint: bad mode code");
-  spec.mode = static_cast<DriveMode>(mode);
-  for (double* field : {&spec.stress, &spec.L_y, &spec.aspect, &spec.dt, &spec.t_end,
-                        &spec.sample_interval, &spec.bin_height}) {
-    *field = in.get<double>();
+  for (const SpecField& field : spec_fields()) {
+    switch (field.kind) {
+      case FieldKind::Number:
+        spec.*field.number = in.get<double>();
+        break;
+      case FieldKind::Integer:
+        spec.*field.integer = in.get<std::uint64_t>();
+        break;
+      case FieldKind::Word: {
+        const auto position = in.get<std::uint8_t>();
+        if (position >= field.words.size()) {
+          throw std::invalid_argument(std::string("checkpoint: bad ") + field.key + " code");
+        }
+        field.set_word(spec, field.words[position]);
+        break;
+      }
+    }
   }
-  const auto protocol = in.get<std::uint8_t>();
-  if (protocol > 1) throw std::invalid_argument("checkpoint: bad protocol code");
-  spec.protocol = static_cast<Protocol>(protocol);
   try {
     spec.validate();
   } catch (const std::invalid_argument& error) {

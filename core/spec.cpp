@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "spec_fields.hpp"
+
 namespace shearflow {
 namespace {
 
@@ -132,11 +134,21 @@ int ExperimentSpec::bin_count() const {
 }
 
 bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
-  return a.phi == b.phi && a.u == b.u && a.b_n == b.b_n && a.seed == b.seed && a.omega == b.omega &&
-         a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
-         a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
-         a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
-         a.protocol == b.protocol;
+  for (const SpecField& field : spec_fields()) {
+    if (!field.trajectory) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        if (a.*field.number != b.*field.number) return false;
+        break;
+      case FieldKind::Integer:
+        if (a.*field.integer != b.*field.integer) return false;
+        break;
+      case FieldKind::Word:
+        if (field.word(a) != field.word(b)) return false;
+        break;
+    }
+  }
+  return true;
 }
 
 }  // namespace shearflow

@@ -1,6 +1,5 @@
 #include "aggregate_projection.hpp"
 
-#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -14,12 +13,6 @@ namespace shearflow {
 namespace {
 
 using nlohmann::json;
-
-std::string quantised(double value) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.12g", value);
-  return buffer;
-}
 
 // What the projection needs to know of a job.
 struct PointJob {
@@ -163,23 +156,13 @@ std::vector<double> padded_to_layout(std::vector<double> values, std::size_t bin
   return values;
 }
 
-std::string canonical_point(const json& point_spec) {
-  json canonical = json::object();
-  for (const auto& item : point_spec.items()) {
-    canonical[item.key()] =
-        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
-  }
-  canonical["engine"] = kEngineVersion;
-  return canonical.dump();
-}
-
 ParameterPoint parameter_point(const ExperimentSpec& spec) {
   ParameterPoint point;
   point.spec = spec_to_json(spec);
   point.spec.erase("seed");
   point.spec.erase("t_end");
-  point.canonical = canonical_point(point.spec);
-  point.key = sha256_hex(point.canonical).substr(0, 16);
+  point.canonical = canonical_values(point.spec);
+  point.key = content_id(point.canonical);
   return point;
 }
 

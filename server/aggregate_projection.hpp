@@ -60,12 +60,10 @@ std::vector<double> padded_to_layout(std::vector<double> values, std::size_t bin
 // A parameter point: the spec without seed and t_end, its canonical text and key.
 struct ParameterPoint {
   nlohmann::json spec;    // spec_to_json without seed and t_end
-  std::string canonical;  // sorted keys, floats to 12 digits, engine version
-  std::string key;        // first 16 hex digits of SHA-256 of canonical
+  std::string canonical;  // canonical_values(spec)
+  std::string key;        // content_id(canonical)
 };
 ParameterPoint parameter_point(const ExperimentSpec& spec);
-// The canonical text of point values shaped like ParameterPoint::spec.
-std::string canonical_point(const nlohmann::json& point_spec);
 
 // Doubles <-> BLOB bytes (host order; the server and its database live on one machine).
 std::vector<std::uint8_t> to_blob(std::span<const double> values);

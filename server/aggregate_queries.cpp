@@ -1,7 +1,6 @@
 #include "aggregate_queries.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -53,11 +52,7 @@ std::string parse_word(const std::string& key, const std::string& text) {
 }  // namespace
 
 std::string compared_value(const json& value) {
-  if (value.is_number_float()) {
-    char buffer[40];
-    std::snprintf(buffer, sizeof buffer, "%.12g", value.get<double>());
-    return buffer;
-  }
+  if (value.is_number_float()) return quantised(value.get<double>());
   return value.dump();
 }
 

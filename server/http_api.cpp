@@ -17,6 +17,7 @@
 #include "aggregate_routes.hpp"
 #include "api_json.hpp"
 #include "configuration_route.hpp"
+#include "json/spec_json.hpp"
 #include "progress_meter.hpp"
 #include "status_report.hpp"
 #include "store.hpp"
@@ -480,6 +481,10 @@ struct HttpApi::Impl {
           store.release(req.matches[1], require_attempt(parse_body(req)));
           send_json(res, 200, json{{"job_id", std::string(req.matches[1])}, {"state", "queued"}});
         }));
+
+    // The spec's keys, kinds and defaults (core/spec_fields.hpp), for the dashboard's form.
+    server.Get("/api/v1/spec/fields",
+               wrap([](const auto&, auto& res) { send_json(res, 200, spec_fields_to_json()); }));
 
     // The aggregate curves and tables (aggregate_routes.hpp).
     auto aggregate = [this](const std::string& route, const httplib::Request& req,

@@ -107,4 +107,8 @@ std::string sha256_hex(std::string_view text) {
   return to_hex(sha256(text));
 }
 
+std::string content_id(std::string_view canonical) {
+  return sha256_hex(canonical).substr(0, 16);
+}
+
 }  // namespace shearflow

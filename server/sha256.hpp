@@ -16,4 +16,8 @@ std::array<std::uint8_t, 32> sha256(std::string_view text);
 std::string sha256_hex(std::span<const std::uint8_t> data);
 std::string sha256_hex(std::string_view text);
 
+// The id of a canonical text: the first 16 hex digits of its SHA-256 (the ids of jobs,
+// parameter points and sweeps).
+std::string content_id(std::string_view canonical);
+
 }  // namespace shearflow

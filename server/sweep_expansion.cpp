@@ -145,7 +145,7 @@ std::size_t requested_job_count(const json& request) {
 }
 
 std::string job_id_for(const std::string& trajectory) {
-  return sha256_hex(trajectory).substr(0, 16);
+  return content_id(trajectory);
 }
 
 ExpandedSweep expand_sweep(const json& request) {
@@ -183,8 +183,7 @@ ExpandedSweep expand_sweep(const json& request) {
   json base_without_seed = base;
   base_without_seed.erase("seed");
   sweep.request = json{{"base", base_without_seed}, {"grid", grid}, {"seeds", seeds}};
-  sweep.id =
-      sha256_hex(json{{"name", sweep.name}, {"request", sweep.request}}.dump()).substr(0, 16);
+  sweep.id = content_id(json{{"name", sweep.name}, {"request", sweep.request}}.dump());
 
   std::vector<std::string> keys;
   for (const auto& item : grid.items()) keys.push_back(item.key());

@@ -5,19 +5,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "../spec_fields.hpp"
 #include "../version.hpp"
 
 namespace shearflow {
 namespace {
 
 using nlohmann::json;
-
-const std::set<std::string>& known_keys() {
-  static const std::set<std::string> keys = {
-      "phi",    "u",   "b_n",    "seed", "omega", "vibrated_wall",   "amplitude",  "mode",
-      "stress", "L_y", "aspect", "dt",   "t_end", "sample_interval", "bin_height", "protocol"};
-  return keys;
-}
 
 double read_number(const json& object, const std::string& key) {
   const json& value = object.at(key);
@@ -35,13 +29,14 @@ std::string read_string(const json& object, const std::string& key) {
   return value.get<std::string>();
 }
 
-std::uint64_t read_seed(const json& object) {
-  const json& value = object.at("seed");
+std::uint64_t read_integer(const json& object, const std::string& key) {
+  const json& value = object.at(key);
   if (value.is_number_unsigned()) return value.get<std::uint64_t>();
   if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
     return static_cast<std::uint64_t>(value.get<std::int64_t>());
   }
-  throw std::invalid_argument("spec: 'seed' = " + value.dump() + " must be a non-negative integer");
+  throw std::invalid_argument("spec: '" + key + "' = " + value.dump() +
+                              " must be a non-negative integer");
 }
 
 void require_key(const json& object, const std::string& key) {
@@ -50,96 +45,98 @@ void require_key(const json& object, const std::string& key) {
   }
 }
 
-// Quantises a float to 12 significant digits so that 0.1 + 0.2 and 0.3 name one job.
+}  // namespace
+
 std::string quantised(double value) {
   char buffer[40];
   std::snprintf(buffer, sizeof buffer, "%.12g", value);
   return buffer;
 }
 
-}  // namespace
+std::string canonical_values(const json& values) {
+  json canonical = json::object();
+  for (const auto& item : values.items()) {
+    canonical[item.key()] =
+        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  }
+  canonical["engine"] = kEngineVersion;
+  return canonical.dump();  // nlohmann::json objects keep keys sorted
+}
 
 ExperimentSpec spec_from_json(const json& object) {
   if (!object.is_object()) {
     throw std::invalid_argument("spec: must be a JSON object, got " + object.dump());
   }
   for (const auto& item : object.items()) {
-    if (!known_keys().count(item.key())) {
+    if (!find_spec_field(item.key())) {
       throw std::invalid_argument("spec: unknown key '" + item.key() + "' (value " +
                                   item.value().dump() + ")");
     }
   }
-  require_key(object, "phi");
-  require_key(object, "seed");
-  require_key(object, "t_end");
-  ExperimentSpec spec;
-  spec.phi = read_number(object, "phi");
-  spec.seed = read_seed(object);
-  spec.t_end = read_number(object, "t_end");
-  auto optional_number = [&](const char* key, double& field) {
-    if (object.contains(key)) field = read_number(object, key);
-  };
-  optional_number("u", spec.u);
-  optional_number("b_n", spec.b_n);
-  optional_number("omega", spec.omega);
-  optional_number("amplitude", spec.amplitude);
-  optional_number("stress", spec.stress);
-  optional_number("L_y", spec.L_y);
-  optional_number("aspect", spec.aspect);
-  optional_number("dt", spec.dt);
-  optional_number("sample_interval", spec.sample_interval);
-  optional_number("bin_height", spec.bin_height);
-  if (object.contains("vibrated_wall")) {
-    spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
+  for (const SpecField& field : spec_fields()) {
+    if (field.required) require_key(object, field.key);
   }
-  if (object.contains("mode")) spec.mode = parse_drive_mode(read_string(object, "mode"));
-  if (object.contains("protocol")) spec.protocol = parse_protocol(read_string(object, "protocol"));
+  ExperimentSpec spec;
+  for (const SpecField& field : spec_fields()) {
+    if (!object.contains(field.key)) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        spec.*field.number = read_number(object, field.key);
+        break;
+      case FieldKind::Integer:
+        spec.*field.integer = read_integer(object, field.key);
+        break;
+      case FieldKind::Word:
+        field.set_word(spec, read_string(object, field.key));
+        break;
+    }
+  }
   spec.validate();
   return spec;
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
-  return json{{"phi", spec.phi},
-              {"u", spec.u},
-              {"b_n", spec.b_n},
-              {"seed", spec.seed},
-              {"omega", spec.omega},
-              {"vibrated_wall", to_string(spec.vibrated_wall)},
-              {"amplitude", spec.amplitude},
-              {"mode", to_string(spec.mode)},
-              {"stress", spec.stress},
-              {"L_y", spec.L_y},
-              {"aspect", spec.aspect},
-              {"dt", spec.dt},
-              {"t_end", spec.t_end},
-              {"sample_interval", spec.sample_interval},
-              {"bin_height", spec.bin_height},
-              {"protocol", to_string(spec.protocol)}};
-}
-
-namespace {
-
-json canonical_fields(const ExperimentSpec& spec) {
-  json canonical = json::object();
-  const json fields = spec_to_json(spec);
-  for (const auto& item : fields.items()) {
-    canonical[item.key()] =
-        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  json object = json::object();
+  for (const SpecField& field : spec_fields()) {
+    switch (field.kind) {
+      case FieldKind::Number:
+        object[field.key] = spec.*field.number;
+        break;
+      case FieldKind::Integer:
+        object[field.key] = spec.*field.integer;
+        break;
+      case FieldKind::Word:
+        object[field.key] = field.word(spec);
+        break;
+    }
   }
-  canonical["engine"] = kEngineVersion;
-  return canonical;  // nlohmann::json objects keep keys sorted
+  return object;
 }
 
-}  // namespace
+json spec_fields_to_json() {
+  const json defaults = spec_to_json(ExperimentSpec{});
+  json fields = json::array();
+  for (const SpecField& field : spec_fields()) {
+    static const char* const kinds[] = {"number", "integer", "word"};
+    json row = {{"key", field.key},
+                {"kind", kinds[static_cast<int>(field.kind)]},
+                {"default", field.required ? json(nullptr) : defaults.at(field.key)},
+                {"required", field.required},
+                {"trajectory", field.trajectory}};
+    if (field.kind == FieldKind::Word) row["words"] = field.words;
+    fields.push_back(std::move(row));
+  }
+  return {{"fields", fields}};
+}
 
 std::string canonical_spec(const ExperimentSpec& spec) {
-  return canonical_fields(spec).dump();
+  return canonical_values(spec_to_json(spec));
 }
 
 std::string canonical_trajectory(const ExperimentSpec& spec) {
-  json canonical = canonical_fields(spec);
-  canonical.erase("t_end");
-  return canonical.dump();
+  json values = spec_to_json(spec);
+  values.erase("t_end");
+  return canonical_values(values);
 }
 
 json sample_to_json(const Sample& s) {

@@ -13,6 +13,13 @@ namespace shearflow {
 ExperimentSpec spec_from_json(const nlohmann::json& object);
 nlohmann::json spec_to_json(const ExperimentSpec& spec);
 
+// The text by which a float of a spec is compared and named: 12 significant digits, so
+// that 0.1 + 0.2 and 0.3 name one job.
+std::string quantised(double value);
+// The canonical form of spec values (spec_to_json's object or a part of it): keys sorted,
+// floats quantised, plus the engine version. Job, trajectory and point ids hash it.
+std::string canonical_values(const nlohmann::json& values);
+
 // The canonical form of a spec: every key, sorted, floats quantised to 12 significant
 // digits, plus the engine version.
 std::string canonical_spec(const ExperimentSpec& spec);
@@ -20,6 +27,11 @@ std::string canonical_spec(const ExperimentSpec& spec);
 // The canonical form of the trajectory a spec names: canonical_spec without t_end, so
 // that a run and its extension to a later t_end are one trajectory (one job).
 std::string canonical_trajectory(const ExperimentSpec& spec);
+
+// The spec's fields (spec_fields.hpp) as served by GET /api/v1/spec/fields:
+// {"fields": [{"key", "kind": number|integer|word, "default" (null when required),
+// "required", "trajectory", "words" (a word's)}]}, in the table's order.
+nlohmann::json spec_fields_to_json();
 
 nlohmann::json sample_to_json(const Sample& sample);
 Sample sample_from_json(const nlohmann::json& object);  // throws std::invalid_argument

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 #include "progress_meter.hpp"
 #include "raw_http_client.hpp"
 #include "server_test_support.hpp"
+#include "spec.hpp"
 #include "store.hpp"
 
 namespace shearflow {
@@ -70,6 +72,23 @@ TEST_F(HttpApiTest, HealthAndMetricsAreOpen) {
   EXPECT_EQ(metrics.status, 200);
   EXPECT_NE(metrics.body.find("shearflow_jobs{state=\"queued\"} 0"), std::string::npos)
       << metrics.body;
+}
+
+TEST_F(HttpApiTest, SpecFieldsServeTheDefaultsOfTheSpec) {
+  const HttpReply reply = http(port, "GET", "/api/v1/spec/fields");
+  ASSERT_EQ(reply.status, 200) << reply.body;
+  const json fields = reply.json_body().at("fields");
+  std::map<std::string, json> by_key;
+  for (const auto& field : fields) by_key[field.at("key").get<std::string>()] = field;
+  const ExperimentSpec defaults;
+  EXPECT_EQ(by_key.at("b_n").at("default"), defaults.b_n);
+  EXPECT_EQ(by_key.at("L_y").at("default"), defaults.L_y);
+  EXPECT_EQ(by_key.at("phi").at("default"), nullptr);  // required
+  EXPECT_TRUE(by_key.at("phi").at("required").get<bool>());
+  EXPECT_EQ(by_key.at("seed").at("kind"), "integer");
+  EXPECT_FALSE(by_key.at("t_end").at("trajectory").get<bool>());
+  EXPECT_EQ(by_key.at("vibrated_wall").at("words"), json::array({"none", "top", "bottom"}));
+  EXPECT_EQ(by_key.at("protocol").at("default"), "shear");
 }
 
 TEST_F(HttpApiTest, WritesNeedTheRightToken) {

@@ -37,26 +37,23 @@ async function readJson(response) {
   return body;
 }
 
-// The spec keys of a parameter point (a spec without seed and t_end), in the order the
-// form shows them, with the server's defaults (core/spec.hpp).
-export const SPEC_KEYS = [
-  { key: 'phi', default: null, kind: 'number', symbol: 'φ' },
-  { key: 'u', default: 0, kind: 'number', symbol: 'u' },
-  { key: 'b_n', default: 0.0375, kind: 'number', symbol: 'b_n' },
-  { key: 'omega', default: 0, kind: 'number', symbol: 'ω' },
-  { key: 'vibrated_wall', default: 'none', kind: 'word', words: ['none', 'top', 'bottom'] },
-  { key: 'amplitude', default: 0.2, kind: 'number', symbol: 'A' },
-  { key: 'mode', default: 'velocity', kind: 'word', words: ['velocity', 'stress'] },
-  { key: 'stress', default: 0, kind: 'number', symbol: 'σ_xy' },
-  { key: 'L_y', default: 72.7, kind: 'number', symbol: 'L_y' },
-  { key: 'aspect', default: 0.25, kind: 'number', symbol: 'L_x/L_y' },
-  { key: 'dt', default: 0.01, kind: 'number', symbol: 'Δt' },
-  { key: 't_end', default: null, kind: 'number', symbol: 't_end' },
-  { key: 'sample_interval', default: 10, kind: 'number' },
-  { key: 'bin_height', default: 2.8, kind: 'number' },
-  { key: 'protocol', default: 'shear', kind: 'word', words: ['shear', 'shear_wave'] },
-];
-export const POINT_KEYS = SPEC_KEYS.map((k) => k.key).filter((k) => k !== 't_end');
+// The spec keys the form shows (all but seed), in the server's order, with its defaults
+// (null: required), kinds and words: GET /api/v1/spec/fields, filled by loadSpecFields.
+export const SPEC_KEYS = [];
+// The keys of a parameter point: a spec without seed and t_end.
+export const POINT_KEYS = [];
+
+// Reads the spec fields from the server once, before the form and the plots are built.
+export async function loadSpecFields() {
+  const answer = await getJson('/api/v1/spec/fields');
+  SPEC_KEYS.length = 0;
+  POINT_KEYS.length = 0;
+  for (const field of answer.fields) {
+    if (field.key === 'seed') continue;
+    SPEC_KEYS.push(field);
+    if (field.trajectory) POINT_KEYS.push(field.key);
+  }
+}
 
 // The query string that selects `spec`'s parameter point, leaving out `dropped` keys
 // (the varied key of a family route) and keys at their defaults, plus `extra`.

@@ -1,6 +1,6 @@
 // The dashboard: wires the status tables, the submit form, the plots and the
 // configuration picture, and polls the server every POLL_MS.
-import { POINT_KEYS, getJson } from './api.js';
+import { POINT_KEYS, getJson, loadSpecFields } from './api.js';
 import { ConfigurationView } from './configuration.js';
 import { Plots } from './plots.js';
 import { StatusView } from './status.js';
@@ -100,6 +100,15 @@ const status = new StatusView({
     document.getElementById('configuration-section').scrollIntoView({ behavior: 'smooth' });
   },
 });
+
+try {
+  await loadSpecFields();
+} catch (error) {
+  const banner = document.createElement('p');
+  banner.className = 'banner';
+  banner.textContent = `The spec fields could not be read from the server (GET /api/v1/spec/fields): ${error.message}`;
+  document.querySelector('main').prepend(banner);
+}
 
 // eslint-disable-next-line no-new
 new SubmitForm({
