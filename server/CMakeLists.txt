@@ -38,7 +38,7 @@ add_library(shearflow_server STATIC
 )
 target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
-  PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_schema nlohmann_json::nlohmann_json
+  PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_protocol shearflow_schema nlohmann_json::nlohmann_json
          Threads::Threads
   PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto)
 

@@ -24,17 +24,6 @@ double progress_fraction(const JobRecord& job) {
   return std::clamp(job.progress_time / job.t_end, 0.0, 1.0);
 }
 
-json checkpoint_json(const std::string& job_id, const CheckpointRecord& checkpoint) {
-  return json{{"step", checkpoint.step},
-              {"time", checkpoint.time},
-              {"samples_done", checkpoint.samples_done},
-              {"bytes", checkpoint.bytes},
-              {"sha256", checkpoint.sha256},
-              {"attempt", checkpoint.attempt},
-              {"stored_at", checkpoint.stored_at},
-              {"url", "/api/v1/jobs/" + job_id + "/checkpoint"}};
-}
-
 json job_summary_json(const JobRecord& job) {
   return json{{"id", job.id},
               {"state", to_string(job.state)},
@@ -60,7 +49,8 @@ json job_summary_json(const JobRecord& job) {
 
 json job_json(const JobRecord& job) {
   json out = job_summary_json(job);
-  out["checkpoint"] = job.checkpoint ? checkpoint_json(job.id, *job.checkpoint) : json(nullptr);
+  out["checkpoint"] =
+      job.checkpoint ? protocol::checkpoint_to_json(job.id, *job.checkpoint) : json(nullptr);
   out["sweeps"] = job.sweep_ids;
   return out;
 }
@@ -86,17 +76,6 @@ json sweep_json(const SweepRecord& sweep, std::optional<double> steps_per_second
                                              : 0.0},
               {"steps_per_second", steps_per_second.value_or(0.0)},
               {"eta_seconds", eta}};
-}
-
-json lease_json(const LeaseGrant& lease) {
-  return json{{"job_id", lease.job_id},
-              {"attempt", lease.attempt},
-              {"lease_expires_at", lease.lease_expires_at},
-              {"lease_seconds", lease.lease_seconds},
-              {"spec", lease.spec},
-              {"samples_stored", lease.samples_stored},
-              {"checkpoint", lease.checkpoint ? checkpoint_json(lease.job_id, *lease.checkpoint)
-                                              : json(nullptr)}};
 }
 
 json event_json(const Event& event) {

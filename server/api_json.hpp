@@ -8,11 +8,9 @@
 namespace shearflow {
 
 // JSON shapes of the HTTP API (docs/API.md).
-nlohmann::json checkpoint_json(const std::string& job_id, const CheckpointRecord& checkpoint);
 nlohmann::json job_summary_json(const JobRecord& job);  // for lists
 nlohmann::json job_json(const JobRecord& job);          // GET /api/v1/jobs/{id}
 nlohmann::json sweep_json(const SweepRecord& sweep, std::optional<double> steps_per_second);
-nlohmann::json lease_json(const LeaseGrant& lease);
 // A samples_stored event lists its indices instead of the samples themselves.
 nlohmann::json event_json(const Event& event);
 

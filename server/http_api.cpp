@@ -414,7 +414,7 @@ struct HttpApi::Impl {
                   meter.record(lease->job_id, lease->attempt,
                                lease->checkpoint ? lease->checkpoint->step : 0,
                                lease->checkpoint ? lease->checkpoint->time : 0.0, store.now());
-                  send_json(res, 200, lease_json(*lease));
+                  send_json(res, 200, protocol::lease_to_json(*lease));
                 }));
     server.Post(jobs + "/heartbeat", wrap([this](const auto& req, auto& res) {
                   require(req, TokenScope::Worker);

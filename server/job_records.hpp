@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "protocol/lease.hpp"
+
 namespace shearflow {
 
 enum class JobState { Queued, Running, Completed, Failed, Cancelled };
@@ -16,16 +18,9 @@ JobState parse_job_state(const std::string& text);  // throws std::invalid_argum
 bool is_terminal(JobState state);
 const std::vector<JobState>& all_job_states();
 
-// The latest stored checkpoint of a job (its bytes live in the content store).
-struct CheckpointRecord {
-  std::uint64_t step = 0;
-  double time = 0.0;
-  std::uint64_t samples_done = 0;
-  std::uint64_t bytes = 0;
-  std::string sha256;
-  std::int64_t attempt = 0;
-  double stored_at = 0.0;
-};
+// The latest stored checkpoint of a job (its bytes live in the content store), as the
+// protocol describes it.
+using CheckpointRecord = protocol::CheckpointRef;
 
 // A job as the projection holds it.
 struct JobRecord {
@@ -75,16 +70,8 @@ struct Event {
   nlohmann::json payload = nlohmann::json::object();
 };
 
-// What a worker gets from POST /api/v1/leases.
-struct LeaseGrant {
-  std::string job_id;
-  std::int64_t attempt = 0;
-  double lease_expires_at = 0.0;
-  double lease_seconds = 0.0;
-  nlohmann::json spec;
-  std::uint64_t samples_stored = 0;
-  std::optional<CheckpointRecord> checkpoint;
-};
+// What a worker gets from POST /api/v1/leases (the worker reads the same type).
+using LeaseGrant = protocol::Lease;
 
 struct SubmitResult {
   std::string sweep_id;

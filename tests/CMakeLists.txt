@@ -21,6 +21,7 @@ endfunction()
 
 shearflow_test_folder(core shearflow_core shearflow_core_json)
 shearflow_test_folder(analysis shearflow_analysis)
+shearflow_test_folder(protocol shearflow_protocol)
 if(TARGET shearflow_server)
   shearflow_test_folder(server shearflow_server)
 endif()

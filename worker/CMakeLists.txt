@@ -19,7 +19,7 @@ add_library(shearflow_worker STATIC
 )
 target_include_directories(shearflow_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_worker
-  PUBLIC shearflow_core shearflow_core_json nlohmann_json::nlohmann_json
+  PUBLIC shearflow_core shearflow_core_json shearflow_protocol nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 
 add_executable(shearflow-worker main.cpp)

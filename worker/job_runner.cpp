@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "json/spec_json.hpp"
+#include "protocol/paths.hpp"
 #include "stop_signal.hpp"
 
 namespace shearflow::worker {
@@ -86,7 +87,7 @@ JobOutcome JobRunner::run() {
   spool_.emplace(JobSpool::open(options_.spool_directory, lease_.job_id, lease_.attempt));
   progress_.start(lease_.job_id, lease_.attempt, 0);
   try {
-    spec_ = spec_from_json(lease_.spec_json);
+    spec_ = spec_from_json(lease_.spec);
   } catch (const std::exception& error) {
     return fail(std::string("invalid spec: ") + error.what());
   }
@@ -112,7 +113,7 @@ JobOutcome JobRunner::run() {
       spool_samples();
       // The final state too, so that an extension to a later t_end continues from here.
       spool_checkpoint();
-      spool_->append("complete", "POST", job_path(lease_.job_id, "complete"),
+      spool_->append("complete", "POST", protocol::job_path(lease_.job_id, "complete"),
                      attempt_body(lease_.attempt));
       progress_.update(simulation_->step(), simulation_->total_steps(), simulation_->time(),
                        spec_.t_end, true);
@@ -186,7 +187,7 @@ std::optional<Simulation> JobRunner::start_simulation() {
 std::optional<std::vector<std::uint8_t>> JobRunner::download_checkpoint() {
   for (int tries = 0; tries < 5 && !stop_requested(); ++tries) {
     try {
-      auto bytes = api_.fetch_checkpoint(lease_.checkpoint->url);
+      auto bytes = api_.fetch_checkpoint(protocol::checkpoint_url(lease_.job_id));
       if (!bytes) note("checkpoint announced but not found; starting afresh");
       return bytes;
     } catch (const HttpTransportError& error) {
@@ -204,7 +205,7 @@ std::optional<std::vector<std::uint8_t>> JobRunner::download_checkpoint() {
 void JobRunner::spool_samples() {
   last_upload_ = Clock::now();
   if (pending_samples_.empty()) return;
-  spool_->append("samples", "POST", job_path(lease_.job_id, "samples"),
+  spool_->append("samples", "POST", protocol::job_path(lease_.job_id, "samples"),
                  samples_body(lease_.attempt, pending_samples_));
   pending_samples_ = json::array();
 }
@@ -213,7 +214,8 @@ void JobRunner::spool_checkpoint() {
   last_checkpoint_ = Clock::now();
   if (last_checkpoint_step_ && *last_checkpoint_step_ == simulation_->step()) return;
   const std::vector<std::uint8_t> bytes = simulation_->checkpoint();
-  spool_->append("checkpoint", "PUT", checkpoint_path(lease_.job_id, lease_.attempt),
+  spool_->append("checkpoint", "PUT",
+                 protocol::checkpoint_upload_path(lease_.job_id, lease_.attempt),
                  std::string(bytes.begin(), bytes.end()));
   last_checkpoint_step_ = simulation_->step();
 }
@@ -241,7 +243,7 @@ bool JobRunner::drain_once() {
       outcome_ = JobOutcome::Failed;
       // Tell the server why; the job goes back to the queue or fails there.
       try {
-        api_.send("POST", job_path(lease_.job_id, "fail"),
+        api_.send("POST", protocol::job_path(lease_.job_id, "fail"),
                   fail_body(lease_.attempt, "upload refused: " + refusal_));
       } catch (const HttpTransportError&) {
       }
@@ -326,7 +328,7 @@ JobOutcome JobRunner::finish_with(JobOutcome outcome) {
 
 JobOutcome JobRunner::fail(const std::string& reason) {
   note("failing: " + reason);
-  spool_->append("fail", "POST", job_path(lease_.job_id, "fail"),
+  spool_->append("fail", "POST", protocol::job_path(lease_.job_id, "fail"),
                  fail_body(lease_.attempt, reason));
   const JobOutcome outcome =
       deliver_all(Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -339,7 +341,7 @@ JobOutcome JobRunner::stop() {
   note("signal " + std::to_string(stop_signal_number()) + ": checkpointing and releasing");
   spool_samples();
   spool_checkpoint();
-  spool_->append("release", "POST", job_path(lease_.job_id, "release"),
+  spool_->append("release", "POST", protocol::job_path(lease_.job_id, "release"),
                  attempt_body(lease_.attempt));
   return deliver_all(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(options_.shutdown_timeout)),

@@ -1,5 +1,9 @@
 #include "server_api.hpp"
 
+#include <stdexcept>
+
+#include "protocol/paths.hpp"
+
 namespace shearflow::worker {
 namespace {
 
@@ -36,31 +40,14 @@ ServerApi::ServerApi(HttpClient client, std::string worker_name)
 
 std::optional<Lease> ServerApi::lease() {
   const HttpResponse response =
-      client_.post_json("/api/v1/leases", json{{"worker", worker_name_}}.dump());
+      client_.post_json(protocol::kLeasesPath, json{{"worker", worker_name_}}.dump());
   if (response.status == 204) return std::nullopt;
   if (response.status != 200) throw_unexpected("lease", response);
   const json body = parse_object("lease", response);
   try {
-    Lease lease;
-    lease.job_id = body.at("job_id").get<std::string>();
-    lease.attempt = body.at("attempt").get<std::uint64_t>();
-    lease.lease_expires_at = body.value("lease_expires_at", 0.0);
-    lease.lease_seconds = body.value("lease_seconds", 60.0);
-    lease.spec_json = body.at("spec");
-    lease.samples_stored = body.value("samples_stored", std::uint64_t{0});
-    if (body.contains("checkpoint") && body["checkpoint"].is_object()) {
-      const json& checkpoint = body["checkpoint"];
-      CheckpointRef ref;
-      ref.step = checkpoint.value("step", std::uint64_t{0});
-      ref.time = checkpoint.value("time", 0.0);
-      ref.samples_done = checkpoint.value("samples_done", std::uint64_t{0});
-      ref.bytes = checkpoint.value("bytes", std::uint64_t{0});
-      ref.url = checkpoint.value("url", "/api/v1/jobs/" + lease.job_id + "/checkpoint");
-      lease.checkpoint = ref;
-    }
-    return lease;
-  } catch (const json::exception& error) {
-    throw ServerError(response.status, std::string("lease: malformed answer: ") + error.what());
+    return protocol::lease_from_json(body);
+  } catch (const std::invalid_argument& error) {
+    throw ServerError(response.status, std::string("malformed answer: ") + error.what());
   }
 }
 
@@ -74,7 +61,7 @@ std::optional<std::vector<std::uint8_t>> ServerApi::fetch_checkpoint(const std::
 HttpResponse ServerApi::heartbeat(const std::string& job_id, std::uint64_t attempt,
                                   std::uint64_t step, double time) {
   const json body = {{"attempt", attempt}, {"step", step}, {"time", time}};
-  return client_.post_json(job_path(job_id, "heartbeat"), body.dump());
+  return client_.post_json(protocol::job_path(job_id, "heartbeat"), body.dump());
 }
 
 HttpResponse ServerApi::send(const std::string& method, const std::string& path,
@@ -86,16 +73,8 @@ HttpResponse ServerApi::send(const std::string& method, const std::string& path,
   return client_.post_json(path, body);
 }
 
-std::string job_path(const std::string& job_id, const std::string& action) {
-  return "/api/v1/jobs/" + job_id + "/" + action;
-}
-
 std::string samples_body(std::uint64_t attempt, const json& samples) {
   return json{{"attempt", attempt}, {"samples", samples}}.dump();
-}
-
-std::string checkpoint_path(const std::string& job_id, std::uint64_t attempt) {
-  return job_path(job_id, "checkpoint") + "?attempt=" + std::to_string(attempt);
 }
 
 std::string attempt_body(std::uint64_t attempt) {

@@ -8,29 +8,13 @@
 #include <vector>
 
 #include "http_client.hpp"
+#include "protocol/lease.hpp"
 #include "spec.hpp"
 
 namespace shearflow::worker {
 
-// Where a leased job's latest checkpoint stands, as the lease describes it.
-struct CheckpointRef {
-  std::uint64_t step = 0;
-  double time = 0.0;
-  std::uint64_t samples_done = 0;
-  std::uint64_t bytes = 0;
-  std::string url;
-};
-
 // A job leased to this worker under one attempt (the fencing token of every write).
-struct Lease {
-  std::string job_id;
-  std::uint64_t attempt = 0;
-  double lease_expires_at = 0.0;
-  double lease_seconds = 0.0;
-  nlohmann::json spec_json;
-  std::uint64_t samples_stored = 0;
-  std::optional<CheckpointRef> checkpoint;
-};
+using Lease = protocol::Lease;
 
 // How the server answered a write.
 enum class WriteOutcome {
@@ -79,10 +63,8 @@ class ServerApi {
   std::string worker_name_;
 };
 
-// Paths and bodies of the uploads made under a lease.
-std::string job_path(const std::string& job_id, const std::string& action);
+// Bodies of the uploads made under a lease (their paths: protocol/paths.hpp).
 std::string samples_body(std::uint64_t attempt, const nlohmann::json& samples);
-std::string checkpoint_path(const std::string& job_id, std::uint64_t attempt);
 std::string attempt_body(std::uint64_t attempt);
 std::string fail_body(std::uint64_t attempt, const std::string& reason);
 
