@@ -1,6 +1,5 @@
 #include "analysis/statistics.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -144,39 +143,6 @@ LinearFit RunningLine::fit() const {
   return fit;
 }
 
-namespace {
-
-// Weighted linear least squares min sum_i w_i (y_i - (X beta)_i)^2 by Householder QR of
-// the design matrix scaled by sqrt(w): the coefficients, the unscaled covariance
-// (X^T W X)^-1 = R^-1 R^-T, and the weighted residual sum of squares.
-struct LeastSquares {
-  Eigen::VectorXd coefficients;
-  Eigen::MatrixXd covariance;
-  double residual_sum_of_squares = 0.0;
-};
-
-LeastSquares least_squares(Eigen::MatrixXd design, Eigen::VectorXd y,
-                           const std::vector<double>& weights) {
-  if (!weights.empty()) {
-    for (Eigen::Index i = 0; i < design.rows(); ++i) {
-      const double root = std::sqrt(weights[static_cast<std::size_t>(i)]);
-      design.row(i) *= root;
-      y[i] *= root;
-    }
-  }
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
-  LeastSquares result;
-  result.coefficients = qr.solve(y);
-  const Eigen::Index p = design.cols();
-  const auto r = qr.matrixQR().topLeftCorner(p, p).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd r_inverse = r.solve(Eigen::MatrixXd::Identity(p, p));
-  result.covariance = r_inverse * r_inverse.transpose();
-  result.residual_sum_of_squares = (y - design * result.coefficients).squaredNorm();
-  return result;
-}
-
-}  // namespace
-
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
                    const std::vector<double>& weights) {
   const std::size_t n = x.size();
@@ -185,41 +151,38 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
   }
   if (n < 2)
     throw std::invalid_argument("fit_line: needs at least 2 points, got " + std::to_string(n));
-  double sw = 0.0, sx = 0.0;
+  double sw = 0.0, sx = 0.0, sy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
     sw += w;
     sx += w * x[i];
+    sy += w * y[i];
   }
-  double sxx = 0.0;  // weighted spread of x about its mean: zero leaves the slope undefined
+  const double x_mean = sx / sw;
+  const double y_mean = sy / sw;
+  double sxx = 0.0, sxy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
-    sxx += w * (x[i] - sx / sw) * (x[i] - sx / sw);
+    sxx += w * (x[i] - x_mean) * (x[i] - x_mean);
+    sxy += w * (x[i] - x_mean) * (y[i] - y_mean);
   }
   if (!(sxx > 0.0)) throw std::invalid_argument("fit_line: all x values are equal");
-  // About the weighted mean of x, where the two columns are orthogonal and the QR is
-  // well conditioned even for x far from 0 (late times of a run).
-  const double x_mean = sx / sw;
-  Eigen::MatrixXd design(static_cast<Eigen::Index>(n), 2);
-  for (std::size_t i = 0; i < n; ++i) {
-    design(static_cast<Eigen::Index>(i), 0) = 1.0;
-    design(static_cast<Eigen::Index>(i), 1) = x[i] - x_mean;
-  }
-  const LeastSquares solution = least_squares(
-      std::move(design), Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(n)),
-      weights);
-  const Eigen::MatrixXd& c = solution.covariance;
   LinearFit fit;
   fit.points = n;
-  fit.slope = solution.coefficients[1];
-  fit.intercept = solution.coefficients[0] - fit.slope * x_mean;
-  fit.residual_sum_of_squares = solution.residual_sum_of_squares;
+  fit.slope = sxy / sxx;
+  fit.intercept = y_mean - fit.slope * x_mean;
+  double rss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    const double r = y[i] - fit.intercept - fit.slope * x[i];
+    rss += w * r * r;
+  }
+  fit.residual_sum_of_squares = rss;
   if (n > 2) {
     // Residual variance per unit weight (weights taken as relative, not absolute).
-    const double s2 = solution.residual_sum_of_squares / static_cast<double>(n - 2);
-    fit.slope_error = std::sqrt(s2 * c(1, 1));
-    fit.intercept_error =
-        std::sqrt(s2 * (c(0, 0) - 2.0 * x_mean * c(0, 1) + x_mean * x_mean * c(1, 1)));
+    const double s2 = rss / static_cast<double>(n - 2);
+    fit.slope_error = std::sqrt(s2 / sxx);
+    fit.intercept_error = std::sqrt(s2 * (1.0 / sw + x_mean * x_mean / sxx));
   } else {
     fit.slope_error = kNaN;
     fit.intercept_error = kNaN;
@@ -234,7 +197,7 @@ LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vecto
     throw std::invalid_argument("fit_line_through_origin: x, y and weights differ in length");
   }
   if (n == 0) throw std::invalid_argument("fit_line_through_origin: no points");
-  double sxx = 0.0;
+  double sxx = 0.0, sxy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
     if (!(w >= 0.0)) {
@@ -242,19 +205,20 @@ LinearFit fit_line_through_origin(const std::vector<double>& x, const std::vecto
                                   std::to_string(w) + " is negative");
     }
     sxx += w * x[i] * x[i];
+    sxy += w * x[i] * y[i];
   }
   if (!(sxx > 0.0)) throw std::invalid_argument("fit_line_through_origin: all x values are zero");
-  const auto rows = static_cast<Eigen::Index>(n);
-  const LeastSquares solution =
-      least_squares(Eigen::Map<const Eigen::VectorXd>(x.data(), rows),
-                    Eigen::Map<const Eigen::VectorXd>(y.data(), rows), weights);
   LinearFit fit;
   fit.points = n;
-  fit.slope = solution.coefficients[0];
-  fit.residual_sum_of_squares = solution.residual_sum_of_squares;
-  fit.slope_error = n > 1 ? std::sqrt(solution.residual_sum_of_squares /
-                                      static_cast<double>(n - 1) * solution.covariance(0, 0))
-                          : kNaN;
+  fit.slope = sxy / sxx;
+  double rss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    const double r = y[i] - fit.slope * x[i];
+    rss += w * r * r;
+  }
+  fit.residual_sum_of_squares = rss;
+  fit.slope_error = n > 1 ? std::sqrt(rss / static_cast<double>(n - 1) / sxx) : kNaN;
   return fit;
 }
 
