@@ -163,14 +163,17 @@ Rows at_midpoints(Rows rows, const PointSummary& point) {
 
 std::vector<an::GroupedProfileSeries> grouped_v_x(Store& store,
                                                   const std::vector<PointSummary>& points) {
-  const auto rows = store.read([&](SqliteDatabase& db) {
+  auto rows = store.read([&](SqliteDatabase& db) {
     std::vector<std::vector<VxGroupSums>> all_rows;
     for (const auto& point : points) all_rows.push_back(read_vx_groups(db, point.key));
     return all_rows;
   });
+  // Moved, not copied: a copy of every point's sums at once doubled the peak heap, and
+  // its page faults made tables/tl twice as slow as one point at a time.
   std::vector<an::GroupedProfileSeries> series;
+  series.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    series.emplace_back(at_midpoints(rows[i], points[i]));
+    series.emplace_back(at_midpoints(std::move(rows[i]), points[i]));
   }
   return series;
 }
