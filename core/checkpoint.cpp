@@ -6,6 +6,7 @@
 #include <string>
 #include <type_traits>
 
+#include "checkpoint_io.hpp"
 #include "spec_fields.hpp"
 
 namespace shearflow {
@@ -15,68 +16,17 @@ constexpr char kMagic[8] = {'S', 'H', 'F', 'L', 'C', 'K', 'P', 'T'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
 constexpr std::size_t kTrailerBytes = 8;
 
-class ByteWriter {
- public:
-  template <typename T>
-  void put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* raw = reinterpret_cast<const std::uint8_t*>(&value);
-    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
-  }
-  template <typename T>
-  void put_vector(const std::vector<T>& values) {
-    put<std::uint64_t>(values.size());
-    const auto* raw = reinterpret_cast<const std::uint8_t*>(values.data());
-    bytes_.insert(bytes_.end(), raw, raw + values.size() * sizeof(T));
-  }
-  std::vector<std::uint8_t>& bytes() { return bytes_; }
+}  // namespace
 
- private:
-  std::vector<std::uint8_t> bytes_;
-};
-
-class ByteReader {
- public:
-  explicit ByteReader(std::span<const std::uint8_t> bytes) : bytes_(bytes) {}
-  template <typename T>
-  T get() {
-    require(sizeof(T));
-    T value;
-    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
-    offset_ += sizeof(T);
-    return value;
-  }
-  template <typename T>
-  std::vector<T> get_vector() {
-    const auto count = get<std::uint64_t>();
-    if (count > (bytes_.size() - offset_) / sizeof(T)) {
-      throw std::invalid_argument("checkpoint: array of " + std::to_string(count) +
-                                  " elements at byte " + std::to_string(offset_) +
-                                  " runs past the end of the file");
-    }
-    std::vector<T> values(count);
-    // An empty vector's data() may be null, and memcpy from or to null is undefined
-    // even for zero bytes.
-    if (count > 0) std::memcpy(values.data(), bytes_.data() + offset_, count * sizeof(T));
-    offset_ += count * sizeof(T);
-    return values;
-  }
-  bool at_end() const { return offset_ == bytes_.size(); }
-
- private:
-  void require(std::size_t n) const {
-    if (bytes_.size() - offset_ < n) {
-      throw std::invalid_argument("checkpoint: truncated at byte " + std::to_string(offset_));
-    }
-  }
-  std::span<const std::uint8_t> bytes_;
-  std::size_t offset_ = 0;
-};
-
-// The spec's fields in the order of spec_fields(): doubles, integers, and a word as its
-// position in the field's list (one byte).
+// The spec's fields in the order of spec_fields(), those the format carries for this
+// spec (in_checkpoint): doubles, integers, a word as its position in the field's list
+// (one byte), a list as its length and doubles. A Couette spec is written in format
+// version 4 (couette_checkpoint.cpp), every other in version 3.
 void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
+  const std::uint32_t version = spec.geometry == Geometry::Couette ? kCouetteCheckpointFormatVersion
+                                                                   : kCheckpointFormatVersion;
   for (const SpecField& field : spec_fields()) {
+    if (!in_checkpoint(field, spec, version)) continue;
     switch (field.kind) {
       case FieldKind::Number:
         out.put(spec.*field.number);
@@ -90,13 +40,19 @@ void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
         out.put(static_cast<std::uint8_t>(position));
         break;
       }
+      case FieldKind::NumberList:
+        out.put_vector(spec.*field.numbers);
+        break;
     }
   }
 }
 
-ExperimentSpec get_spec(ByteReader& in) {
+// Fields a version does not carry keep their defaults (b_t = bulk_temperature = 0 before
+// version 3, the planar geometry before version 4).
+ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   ExperimentSpec spec;
   for (const SpecField& field : spec_fields()) {
+    if (!in_checkpoint(field, spec, version)) continue;
     switch (field.kind) {
       case FieldKind::Number:
         spec.*field.number = in.get<double>();
@@ -112,7 +68,14 @@ ExperimentSpec get_spec(ByteReader& in) {
         field.set_word(spec, field.words[position]);
         break;
       }
+      case FieldKind::NumberList:
+        spec.*field.numbers = in.get_vector<double>();
+        break;
     }
+  }
+  // Version 4 is the Couette cell's only.
+  if (version >= kCouetteCheckpointFormatVersion && spec.geometry != Geometry::Couette) {
+    throw std::invalid_argument("checkpoint: bad geometry code");
   }
   try {
     spec.validate();
@@ -122,13 +85,8 @@ ExperimentSpec get_spec(ByteReader& in) {
   return spec;
 }
 
-struct Payload {
-  std::uint32_t version = 0;
-  std::span<const std::uint8_t> bytes;
-};
-
 // Checks the envelope and returns the format version and the payload.
-Payload payload_of(std::span<const std::uint8_t> bytes) {
+CheckpointPayload open_checkpoint(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < kHeaderBytes + kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated (" + std::to_string(bytes.size()) +
                                 " bytes, shorter than the header)");
@@ -140,11 +98,11 @@ Payload payload_of(std::span<const std::uint8_t> bytes) {
   const auto version = header.get<std::uint32_t>();
   header.get<std::uint32_t>();
   const auto payload_bytes = header.get<std::uint64_t>();
-  if (version < kOldestCheckpointFormatVersion || version > kCheckpointFormatVersion) {
+  if (version < kOldestCheckpointFormatVersion || version > kCouetteCheckpointFormatVersion) {
     throw std::invalid_argument("checkpoint: format version " + std::to_string(version) +
                                 " is not supported (this build reads versions " +
                                 std::to_string(kOldestCheckpointFormatVersion) + " to " +
-                                std::to_string(kCheckpointFormatVersion) + ")");
+                                std::to_string(kCouetteCheckpointFormatVersion) + ")");
   }
   if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated or padded (header says " +
@@ -159,7 +117,18 @@ Payload payload_of(std::span<const std::uint8_t> bytes) {
   return {version, bytes.subspan(kHeaderBytes, payload_bytes)};
 }
 
-}  // namespace
+std::vector<std::uint8_t> seal_checkpoint(std::uint32_t version,
+                                          const std::vector<std::uint8_t>& payload) {
+  ByteWriter file;
+  for (char c : kMagic) file.put(c);
+  file.put(version);
+  file.put(std::uint32_t{0});
+  file.put(static_cast<std::uint64_t>(payload.size()));
+  auto& bytes = file.bytes();
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  file.put(fnv1a64(bytes));
+  return std::move(bytes);
+}
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
   std::uint64_t hash = 0xcbf29ce484222325ULL;
@@ -205,23 +174,34 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
                             &sums.phase_sum_vy, &sums.phase_sum_vy2, &sums.phase_sum_theta_vy}) {
     payload.put_vector(*array);
   }
+  payload.put_vector(s.omega);  // version 3
+  payload.put_vector(s.torque);
+  if (state.spec.protocol == Protocol::Glass) {
+    const GlassState& glass = state.glass;
+    payload.put(glass.k_0);
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      payload.put_vector(*array);
+    }
+    payload.put_vector(glass.origin_steps);
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      payload.put_vector(glass.origin_x[o]);
+      payload.put_vector(glass.origin_y[o]);
+    }
+  }
 
-  ByteWriter file;
-  for (char c : kMagic) file.put(c);
-  file.put(kCheckpointFormatVersion);
-  file.put(std::uint32_t{0});
-  file.put(static_cast<std::uint64_t>(payload.bytes().size()));
-  auto& bytes = file.bytes();
-  bytes.insert(bytes.end(), payload.bytes().begin(), payload.bytes().end());
-  file.put(fnv1a64(bytes));
-  return std::move(bytes);
+  return seal_checkpoint(kCheckpointFormatVersion, payload.bytes());
 }
 
 SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
-  const Payload payload = payload_of(bytes);
+  const CheckpointPayload payload = open_checkpoint(bytes);
+  if (payload.version >= kCouetteCheckpointFormatVersion) {
+    throw std::invalid_argument(
+        "checkpoint: a Couette cell's checkpoint (format version 3), not a planar one");
+  }
   ByteReader in(payload.bytes);
   SimulationState state;
-  state.spec = get_spec(in);
+  state.spec = get_spec(in, payload.version);
   state.step = in.get<std::uint64_t>();
   state.samples_done = in.get<std::uint64_t>();
   state.rng_state = in.get<std::array<std::uint64_t, 4>>();
@@ -265,13 +245,37 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
       sums.phase_sum_vy2 = sums.sum_vy2;
     }
   }
+  if (payload.version >= 3) {
+    s.omega = in.get_vector<double>();
+    s.torque = in.get_vector<double>();
+  } else {  // written before dynamic friction: b_t = 0, nothing rotates
+    s.omega.assign(s.x.size(), 0.0);
+    s.torque.assign(s.x.size(), 0.0);
+  }
+  GlassState& glass = state.glass;
+  if (state.spec.protocol == Protocol::Glass) {
+    glass.k_0 = in.get<double>();
+    for (auto* array : {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      *array = in.get_vector<double>();
+    }
+    glass.origin_steps = in.get_vector<std::uint64_t>();
+    if (glass.origin_steps.size() > static_cast<std::size_t>(kSelfOrigins)) {
+      throw std::invalid_argument("checkpoint: " + std::to_string(glass.origin_steps.size()) +
+                                  " glass time origins, more than " + std::to_string(kSelfOrigins));
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      glass.origin_x.push_back(in.get_vector<double>());
+      glass.origin_y.push_back(in.get_vector<double>());
+    }
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
   const int bins = state.spec.bin_count();
   bool consistent = n > 0 && s.y.size() == n && s.vx.size() == n && s.vy.size() == n &&
                     s.fx.size() == n && s.fy.size() == n && s.diameter.size() == n &&
-                    s.role.size() == n && state.x_ref.size() == n && state.y_ref.size() == n &&
+                    s.role.size() == n && s.omega.size() == n && s.torque.size() == n &&
+                    state.x_ref.size() == n && state.y_ref.size() == n &&
                     state.walls.rest_y.size() == n - s.count(ParticleRole::Bulk) &&
                     sums.count.size() == static_cast<std::size_t>(bins);
   for (const auto* array : {&sums.sum_vx, &sums.sum_vy, &sums.sum_vy2, &sums.area}) {
@@ -282,16 +286,25 @@ SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
                                                     static_cast<std::size_t>(phase_bins);
   }
   for (auto role : s.role) consistent = consistent && static_cast<int>(role) <= 2;
+  if (state.spec.protocol == Protocol::Glass) {
+    for (const auto* array :
+         {&glass.unwrapped_x, &glass.unwrapped_y, &glass.last_x, &glass.last_y}) {
+      consistent = consistent && array->size() == n;
+    }
+    for (std::size_t o = 0; o < glass.origin_steps.size(); ++o) {
+      consistent = consistent && glass.origin_x[o].size() == n && glass.origin_y[o].size() == n;
+    }
+  }
   if (!consistent) throw std::invalid_argument("checkpoint: inconsistent array sizes");
   return state;
 }
 
 CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
-  const Payload payload = payload_of(bytes);
+  const CheckpointPayload payload = open_checkpoint(bytes);
   ByteReader in(payload.bytes);
   CheckpointInfo info;
   info.format_version = payload.version;
-  info.spec = get_spec(in);
+  info.spec = get_spec(in, payload.version);
   info.step = in.get<std::uint64_t>();
   info.samples_done = in.get<std::uint64_t>();
   info.time = static_cast<double>(info.step) * info.spec.dt;

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "glass_protocol.hpp"
 #include "observables.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
@@ -24,15 +25,24 @@ struct SimulationState {
   std::uint64_t samples_done = 0;
   std::array<std::uint64_t, 4> rng_state{};
   double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
+  GlassState glass;            // protocol glass only
 };
 
-// Binary checkpoint, format version 2, little-endian host layout:
+// Binary checkpoint, format version 3, little-endian host layout:
 //   "SHFLCKPT" | u32 version | u32 reserved | u64 payload bytes | payload | u64 FNV-1a-64
 // of everything before it. The payload is the state, field by field. Version 2 appends
 // the per-phase sums of SampleSums (phase_count, phase_sum_theta, phase_sum_theta2,
 // phase_sum_vy, phase_sum_vy2, phase_sum_theta_vy) to the payload of version 1; version 1 is still
-// read (see decode_checkpoint).
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+// read (see decode_checkpoint). Version 3 appends b_t and bulk_temperature to the spec
+// and the angular velocities and torques (omega, torque) to the end of the payload;
+// versions 1 and 2 read as b_t = 0, bulk_temperature = 0, omega = torque = 0.
+// Protocol glass (code 2, new in version 3) adds its schedule after b_t and
+// bulk_temperature and its GlassState at the very end of the payload; the payload of
+// every other protocol is as above.
+// Version 4 is the Couette cell's (couette_checkpoint.hpp): the version 3 spec plus the
+// geometry and R_1, R_2, Omega, then the Couette state; planar runs write version 3.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
+inline constexpr std::uint32_t kCouetteCheckpointFormatVersion = 4;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);

@@ -1,10 +1,14 @@
 #include "simulation.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
+#include "bulk_thermostat.hpp"
 #include "checkpoint.hpp"
+#include "couette_simulation.hpp"
 #include "force_compute.hpp"
+#include "glass_protocol.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
 #include "observables.hpp"
@@ -49,6 +53,16 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
        number(b.sample_interval)},
       {"bin_height", a.bin_height != b.bin_height, number(a.bin_height), number(b.bin_height)},
       {"protocol", a.protocol != b.protocol, to_string(a.protocol), to_string(b.protocol)},
+      {"b_t", a.b_t != b.b_t, number(a.b_t), number(b.b_t)},
+      {"bulk_temperature", a.bulk_temperature != b.bulk_temperature, number(a.bulk_temperature),
+       number(b.bulk_temperature)},
+      {"temperatures", a.temperatures != b.temperatures,
+       std::to_string(a.temperatures.size()) + " values",
+       std::to_string(b.temperatures.size()) + " values"},
+      {"temperature_interval", a.temperature_interval != b.temperature_interval,
+       number(a.temperature_interval), number(b.temperature_interval)},
+      {"equilibration_time", a.equilibration_time != b.equilibration_time,
+       number(a.equilibration_time), number(b.equilibration_time)},
   };
   for (const auto& field : fields) {
     if (field.differs) {
@@ -68,26 +82,7 @@ ParticleSystem prepare_quiescent_packing(const ExperimentSpec& spec, Rng& rng,
   ParticleSystem walled = system;
   cut_walls(walled, spec.L_y);
   shear_modulus = static_shear_modulus(walled, spec.L_y);
-  const std::size_t n = system.size();
-  double mean_vx = 0.0, mean_vy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] = rng.uniform() - 0.5;
-    system.vy[i] = rng.uniform() - 0.5;
-    mean_vx += system.vx[i] / n;
-    mean_vy += system.vy[i] / n;
-  }
-  double kinetic = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] -= mean_vx;
-    system.vy[i] -= mean_vy;
-    kinetic += 0.5 * (system.vx[i] * system.vx[i] + system.vy[i] * system.vy[i]);
-  }
-  // Kinetic energy per particle = T (two degrees of freedom, T/2 each).
-  const double scale = std::sqrt(kShearWaveTemperature * n / kinetic);
-  for (std::size_t i = 0; i < n; ++i) {
-    system.vx[i] *= scale;
-    system.vy[i] *= scale;
-  }
+  set_velocities(system, kShearWaveTemperature, rng);
   return system;
 }
 
@@ -101,14 +96,30 @@ struct Simulation::Impl {
   SampleAccumulator accumulator;
   VelocityVerlet integrator;
   std::uint64_t stride;
+  bool rotating;  // dynamic friction: the disks' angular velocities are integrated
+  BulkThermostat thermostat;
+  bool thermostatted;  // bulk_temperature > 0
+  // The thermostats' noise (bulk_temperature > 0, or protocol glass); its state is the
+  // checkpoint's rng_state.
+  Rng rng;
+  // Protocol glass: the observer.
+  std::optional<GlassObserver> glass;
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
-        forces(state.spec.protocol == Protocol::ShearWave ? 0.0 : state.spec.b_n),
+        forces(state.spec.protocol == Protocol::Shear ? state.spec.b_n : 0.0, state.spec.b_t),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
-        stride(observation_stride(state.spec)) {}
+        stride(observation_stride(state.spec)),
+        rotating(state.spec.b_t > 0.0),
+        thermostat(state.spec, walls.bulk_count()),
+        thermostatted(state.spec.bulk_temperature > 0.0) {
+    rng.set_state(state.rng_state);
+    if (state.spec.protocol == Protocol::Glass) {
+      glass.emplace(state.spec, state.system, state.glass);
+    }
+  }
 
   // One step: the integrator's kick and drift, the walls' motion, the forces at the
   // new positions (damping sees half-step bulk velocities), the final kick, and the
@@ -117,6 +128,7 @@ struct Simulation::Impl {
     ParticleSystem& s = state.system;
     const std::size_t bulk = walls.bulk_count();
     integrator.first_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
     const std::uint64_t next = state.step + 1;
     const double t_new = static_cast<double>(next) * state.spec.dt;
     walls.move(s, state.walls, t_new);
@@ -128,7 +140,10 @@ struct Simulation::Impl {
     } else {
       forces.compute(s, list);
     }
+    if (thermostatted) thermostat.apply(s, rng);
     integrator.second_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
+    if (glass) langevin_kick(s, glass->schedule().temperature(state.step), state.spec.dt, rng);
     walls.finish_step(s, state.walls);
     state.step = next;
     if (observe) {
@@ -141,6 +156,7 @@ struct Simulation::Impl {
         sample.transverse_current = transverse_current(s, kShearWaveModes);
         sample.shear_modulus = state.shear_modulus;
       }
+      if (glass) sample.glass = glass->observe(state.glass, s, next, state.spec.steps_per_sample());
       ++state.samples_done;
       if (sink) sink(sample);
     }
@@ -149,17 +165,25 @@ struct Simulation::Impl {
 
 Simulation::Simulation(const ExperimentSpec& spec) {
   spec.validate();
+  if (spec.geometry == Geometry::Couette) {
+    couette_ = std::make_unique<CouetteSimulation>(spec);
+    return;
+  }
   Rng rng(spec.seed);
   SimulationState initial;
   initial.spec = spec;
   if (spec.protocol == Protocol::Shear) {
     initial.system = prepare_packing(spec, rng).system;
-  } else {
+  } else if (spec.protocol == Protocol::ShearWave) {
     initial.system = prepare_quiescent_packing(spec, rng, initial.shear_modulus);
+  } else {
+    initial.system = quench_periodic_packing(spec, rng).system;
+    set_velocities(initial.system, spec.temperatures.front(), rng);
   }
   initial.rng_state = rng.state();
   impl_ = std::make_unique<Impl>(std::move(initial));
   Impl& impl = *impl_;
+  if (impl.glass) impl.state.glass = impl.glass->initial_state(impl.state.system);
   impl.state.walls = impl.walls.initial_state(impl.state.system);
   impl.state.sums.reset(spec.bin_count(), vibration_phase_bins(spec));
   impl.list.build(impl.state.system);
@@ -167,10 +191,15 @@ Simulation::Simulation(const ExperimentSpec& spec) {
 }
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::Simulation(std::unique_ptr<CouetteSimulation> couette) : couette_(std::move(couette)) {}
 
 Simulation Simulation::resume(const ExperimentSpec& spec,
                               std::span<const std::uint8_t> checkpoint) {
   spec.validate();
+  if (spec.geometry == Geometry::Couette) {
+    return Simulation(
+        std::make_unique<CouetteSimulation>(CouetteSimulation::resume(spec, checkpoint)));
+  }
   SimulationState state = decode_checkpoint(checkpoint);
   if (!same_trajectory(state.spec, spec)) {
     throw std::invalid_argument("checkpoint: written for another spec: " +
@@ -193,6 +222,7 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sink) {
+  if (couette_) return couette_->advance(max_steps, sink);
   const std::uint64_t end = impl_->state.spec.total_steps();
   std::uint64_t taken = 0;
   while (taken < max_steps && impl_->state.step < end) {
@@ -203,29 +233,45 @@ std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sin
 }
 
 bool Simulation::finished() const {
+  if (couette_) return couette_->finished();
   return impl_->state.step >= total_steps();
 }
 std::uint64_t Simulation::step() const {
+  if (couette_) return couette_->step();
   return impl_->state.step;
 }
 double Simulation::time() const {
+  if (couette_) return couette_->time();
   return static_cast<double>(impl_->state.step) * impl_->state.spec.dt;
 }
+double Simulation::rotations() const {
+  return couette_ ? couette_->rotations() : 0.0;
+}
 std::uint64_t Simulation::total_steps() const {
+  if (couette_) return couette_->total_steps();
   return impl_->state.spec.total_steps();
 }
 std::uint64_t Simulation::samples_done() const {
+  if (couette_) return couette_->samples_done();
   return impl_->state.samples_done;
 }
 const ExperimentSpec& Simulation::spec() const {
+  if (couette_) return couette_->spec();
   return impl_->state.spec;
 }
 const ParticleSystem& Simulation::system() const {
+  if (couette_) return couette_->system();
   return impl_->state.system;
 }
 
+std::uint64_t Simulation::neighbor_builds() const {
+  return impl_->list.builds();
+}
+
 std::vector<std::uint8_t> Simulation::checkpoint() const {
+  if (couette_) return couette_->checkpoint();
   SimulationState copy = impl_->state;
+  copy.rng_state = impl_->rng.state();
   copy.x_ref = impl_->list.x_reference();
   copy.y_ref = impl_->list.y_reference();
   return encode_checkpoint(copy);

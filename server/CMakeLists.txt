@@ -13,8 +13,11 @@ add_library(shearflow_server STATIC
   aggregate_routes.cpp
   api_json.cpp
   configuration_route.cpp
+  group_commit.cpp
   http_api.cpp
   job_records.cpp
+  routes/couette_routes.cpp
+  routes/glass_routes.cpp
   routes/linearization_routes.cpp
   routes/points_route.cpp
   routes/profile_routes.cpp
@@ -26,9 +29,11 @@ add_library(shearflow_server STATIC
   lease_sweeper.cpp
   progress_meter.cpp
   projector.cpp
+  request_metrics.cpp
   schema_migrator.cpp
   sha256.cpp
   sqlite_db.cpp
+  sqlite_reader_pool.cpp
   status_report.cpp
   store.cpp
   sweep_expansion.cpp

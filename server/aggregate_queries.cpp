@@ -18,7 +18,7 @@ using nlohmann::json;
 // The spec keys a query may name, with their defaults.
 const json& default_point_values() {
   static const json defaults = [] {
-    json values = spec_to_json(ExperimentSpec{});
+    json values = spec_defaults_json();
     values.erase("seed");
     values.erase("t_end");
     return values;
@@ -42,6 +42,7 @@ std::string parse_word(const std::string& key, const std::string& text) {
     if (key == "vibrated_wall") return to_string(parse_vibrated_wall(text));
     if (key == "mode") return to_string(parse_drive_mode(text));
     if (key == "protocol") return to_string(parse_protocol(text));
+    if (key == "geometry") return to_string(parse_geometry(text));
   } catch (const std::invalid_argument& error) {
     throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
                                 "\": " + error.what());
@@ -56,10 +57,25 @@ std::string compared_value(const json& value) {
   return value.dump();
 }
 
-PointQuery parse_point_query(const QueryParams& params,
-                             const std::set<std::string>& route_options) {
+const json& couette_point_defaults() {
+  static const json defaults = [] {
+    ExperimentSpec spec;
+    spec.geometry = Geometry::Couette;
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+    json values = spec_to_json(spec);
+    values.erase("seed");
+    values.erase("t_end");
+    return values;
+  }();
+  return defaults;
+}
+
+PointQuery parse_point_query(const QueryParams& params, const std::set<std::string>& route_options,
+                             const json* defaults) {
+  const json& default_values = defaults ? *defaults : default_point_values();
   PointQuery query;
-  query.values = default_point_values();
+  query.values = default_values;
   for (const auto& [key, text] : params) {
     if (params.count(key) > 1) throw std::invalid_argument("query '" + key + "' is given twice");
     if (route_options.contains(key)) {
@@ -70,16 +86,16 @@ PointQuery parse_point_query(const QueryParams& params,
       throw std::invalid_argument("query '" + key +
                                   "' cannot select a parameter point (the seeds are averaged)");
     }
-    if (!default_point_values().contains(key)) {
+    if (!default_values.contains(key)) {
       std::string allowed;
-      for (const auto& item : default_point_values().items()) allowed += " " + item.key();
+      for (const auto& item : default_values.items()) allowed += " " + item.key();
       for (const auto& option : route_options) allowed += " " + option;
       throw std::invalid_argument("query '" + key +
                                   "' is not a spec key nor an option of this "
                                   "route; allowed:" +
                                   allowed);
     }
-    const json& default_value = default_point_values().at(key);
+    const json& default_value = default_values.at(key);
     const json value =
         default_value.is_string() ? json(parse_word(key, text)) : json(parse_number(key, text));
     query.given[key] = value;
@@ -95,7 +111,15 @@ bool point_matches(const json& point_spec, const json& wanted,
                    const std::set<std::string>& ignored) {
   for (const auto& item : wanted.items()) {
     if (ignored.contains(item.key())) continue;
-    if (!point_spec.contains(item.key())) return false;
+    if (!point_spec.contains(item.key())) {
+      // A key that spec_to_json leaves out at its default (b_t, bulk_temperature).
+      const json& defaults = default_point_values();
+      if (!defaults.contains(item.key()) ||
+          compared_value(defaults.at(item.key())) != compared_value(item.value())) {
+        return false;
+      }
+      continue;
+    }
     if (compared_value(point_spec.at(item.key())) != compared_value(item.value())) return false;
   }
   return true;
@@ -121,7 +145,10 @@ std::vector<PointSummary> read_points(SqliteDatabase& db, const std::optional<st
   while (rows.step()) {
     PointSummary point;
     point.key = rows.column_text(0);
-    point.spec = json::parse(rows.column_text(1));
+    // A point's stored spec leaves out the keys spec_to_json omits at 0: every key of
+    // the defaults, overwritten by the point's own.
+    point.spec = default_point_values();
+    point.spec.update(json::parse(rows.column_text(1)));
     point.jobs = rows.column_int(2);
     point.completed = rows.column_int(3);
     point.with_samples = rows.column_int(4);

@@ -11,10 +11,12 @@ namespace shearflow {
 
 namespace {
 
-// A route: the options its query may carry besides spec keys, and its answer.
+// A route: the options its query may carry besides spec keys, its answer, and the spec
+// keys its query may name with their defaults (null: the planar cell's).
 struct AggregateRoute {
   std::set<std::string> options;
   std::function<Answer(Store&, const PointQuery&)> answer;
+  const nlohmann::json* defaults = nullptr;
 };
 
 const std::map<std::string, AggregateRoute>& aggregate_routes() {
@@ -34,6 +36,12 @@ const std::map<std::string, AggregateRoute>& aggregate_routes() {
       {"tables/stress", {{"format", "vary"}, stress_route}},
       {"tables/delta_t", {{"format", "threshold", "excluded_bins"}, delta_t_route}},
       {"tables/ts", {{"format", "sweep"}, ts_route}},
+      {"tables/tg", {{"format", "sweep"}, tg_route}},
+      {"curves/couette", {kCouetteProfileOptions, couette_route, &couette_point_defaults()}},
+      {"tables/couette_band",
+       {with(kCouetteProfileOptions, {"vary"}), couette_band_route, &couette_point_defaults()}},
+      {"curves/couette_tracers",
+       {{"format", "rotations", "job"}, couette_tracers_route, &couette_point_defaults()}},
   };
   return routes;
 }
@@ -45,7 +53,7 @@ AggregateResponse answer_aggregate(Store& store, const std::string& route,
   const auto& routes = aggregate_routes();
   const auto it = routes.find(route);
   if (it == routes.end()) throw NotFoundError("no route GET /api/v1/" + route);
-  const PointQuery query = parse_point_query(params, it->second.options);
+  const PointQuery query = parse_point_query(params, it->second.options, it->second.defaults);
   const bool csv = wants_csv(query);
   const Answer answer = it->second.answer(store, query);
   if (csv) return {"text/csv", answer.table.csv()};

@@ -20,8 +20,13 @@ constexpr std::size_t kMaxNameLength = 200;
 const std::set<std::string>& grid_keys() {
   static const std::set<std::string> keys = [] {
     std::set<std::string> names;
-    const json defaults = spec_to_json(ExperimentSpec{});  // named: items() must not outlive it
+    const json defaults = spec_defaults_json();  // named: items() must not outlive it
     for (const auto& item : defaults.items()) names.insert(item.key());
+    // The Couette cell's keys too; spec_from_json refuses a key the point's geometry lacks.
+    ExperimentSpec couette;
+    couette.geometry = Geometry::Couette;
+    const json couette_keys = spec_to_json(couette);
+    for (const auto& item : couette_keys.items()) names.insert(item.key());
     names.erase("seed");
     return names;
   }();

@@ -39,10 +39,54 @@ std::uint64_t read_integer(const json& object, const std::string& key) {
                               " must be a non-negative integer");
 }
 
+std::vector<double> read_number_list(const json& object, const std::string& key) {
+  const json& list = object.at(key);
+  if (!list.is_array()) {
+    throw std::invalid_argument("spec: '" + key + "' = " + list.dump().substr(0, 200) +
+                                " must be a list of numbers");
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_number()) {
+      throw std::invalid_argument("spec: '" + key + "[" + std::to_string(i) +
+                                  "]' = " + list[i].dump() + " must be a number");
+    }
+    values.push_back(list[i].get<double>());
+  }
+  return values;
+}
+
 void require_key(const json& object, const std::string& key) {
   if (!object.contains(key)) {
     throw std::invalid_argument("spec: '" + key + "' is required");
   }
+}
+
+// The field's value in `spec` as spec JSON writes it.
+json field_value(const SpecField& field, const ExperimentSpec& spec) {
+  switch (field.kind) {
+    case FieldKind::Number:
+      return spec.*field.number;
+    case FieldKind::Integer:
+      return spec.*field.integer;
+    case FieldKind::Word:
+      return field.word(spec);
+    case FieldKind::NumberList:
+      return spec.*field.numbers;
+  }
+  return nullptr;
+}
+
+// The defaults of a spec of `geometry`: a Couette spec that leaves out R_1 and R_2 gets
+// kCouetteDefaultR1 and kCouetteDefaultR2.
+ExperimentSpec defaults_of(Geometry geometry) {
+  ExperimentSpec spec;
+  if (geometry == Geometry::Couette) {
+    spec.geometry = Geometry::Couette;
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+  }
+  return spec;
 }
 
 }  // namespace
@@ -73,10 +117,22 @@ ExperimentSpec spec_from_json(const json& object) {
                                   item.value().dump() + ")");
     }
   }
+  const Geometry geometry = object.contains("geometry")
+                                ? parse_geometry(read_string(object, "geometry"))
+                                : Geometry::Planar;
+  // A key of the other geometry's cell means nothing here, even at its default.
+  for (const auto& item : object.items()) {
+    const SpecField& field = *find_spec_field(item.key());
+    if (field.geometry && *field.geometry != geometry) {
+      throw std::invalid_argument("spec: '" + item.key() + "' = " + item.value().dump() +
+                                  " means nothing in geometry '" + to_string(geometry) +
+                                  "'; leave it out");
+    }
+  }
   for (const SpecField& field : spec_fields()) {
     if (field.required) require_key(object, field.key);
   }
-  ExperimentSpec spec;
+  ExperimentSpec spec = defaults_of(geometry);
   for (const SpecField& field : spec_fields()) {
     if (!object.contains(field.key)) continue;
     switch (field.kind) {
@@ -89,6 +145,9 @@ ExperimentSpec spec_from_json(const json& object) {
       case FieldKind::Word:
         field.set_word(spec, read_string(object, field.key));
         break;
+      case FieldKind::NumberList:
+        spec.*field.numbers = read_number_list(object, field.key);
+        break;
     }
   }
   spec.validate();
@@ -98,31 +157,34 @@ ExperimentSpec spec_from_json(const json& object) {
 json spec_to_json(const ExperimentSpec& spec) {
   json object = json::object();
   for (const SpecField& field : spec_fields()) {
-    switch (field.kind) {
-      case FieldKind::Number:
-        object[field.key] = spec.*field.number;
-        break;
-      case FieldKind::Integer:
-        object[field.key] = spec.*field.integer;
-        break;
-      case FieldKind::Word:
-        object[field.key] = field.word(spec);
-        break;
+    if (in_spec_json(field, spec)) object[field.key] = field_value(field, spec);
+  }
+  return object;
+}
+
+json spec_defaults_json() {
+  const ExperimentSpec defaults;
+  json object = spec_to_json(defaults);
+  for (const SpecField& field : spec_fields()) {
+    const bool planar = !field.geometry || *field.geometry == Geometry::Planar;
+    if (field.kind == FieldKind::Number && field.omitted_at_default && planar) {
+      object[field.key] = field_value(field, defaults);
     }
   }
   return object;
 }
 
 json spec_fields_to_json() {
-  const json defaults = spec_to_json(ExperimentSpec{});
   json fields = json::array();
   for (const SpecField& field : spec_fields()) {
-    static const char* const kinds[] = {"number", "integer", "word"};
+    static const char* const kinds[] = {"number", "integer", "word", "numbers"};
+    const ExperimentSpec defaults = defaults_of(field.geometry.value_or(Geometry::Planar));
     json row = {{"key", field.key},
                 {"kind", kinds[static_cast<int>(field.kind)]},
-                {"default", field.required ? json(nullptr) : defaults.at(field.key)},
+                {"default", field.required ? json(nullptr) : field_value(field, defaults)},
                 {"required", field.required},
-                {"trajectory", field.trajectory}};
+                {"trajectory", field.trajectory},
+                {"geometry", field.geometry ? json(to_string(*field.geometry)) : json(nullptr)}};
     if (field.kind == FieldKind::Word) row["words"] = field.words;
     fields.push_back(std::move(row));
   }
@@ -163,6 +225,27 @@ json sample_to_json(const Sample& s) {
          {"shear_modulus", s.shear_modulus}};
   // Samples of older engines have no dvy2_phase; they keep none.
   if (!s.dvy2_phase.empty()) o["dvy2_phase"] = s.dvy2_phase;
+  if (s.glass) {
+    const GlassSample& g = *s.glass;
+    o["glass"] = json{{"temperature", g.temperature},
+                      {"measured", g.measured},
+                      {"k_0", g.k_0},
+                      {"structure_factor", g.structure_factor},
+                      {"density_modes", g.density_modes},
+                      {"self_lags", g.self_lags},
+                      {"self_intermediate", g.self_intermediate},
+                      {"self_intermediate_plain", g.self_intermediate_plain}};
+  }
+  // Geometry couette only; planar samples carry none of these keys.
+  if (!s.v_theta.empty()) {
+    o["v_theta"] = s.v_theta;
+    o["v_r"] = s.v_r;
+    o["dv_theta2"] = s.dv_theta2;
+    o["torque_inner"] = s.torque_inner;
+    o["torque_outer"] = s.torque_outer;
+    o["rotations"] = s.rotations;
+  }
+  if (!s.tracers.empty()) o["tracers"] = s.tracers;
   return o;
 }
 
@@ -202,6 +285,28 @@ Sample sample_from_json(const json& o) {
       s.transverse_current = o.at("transverse_current").get<std::vector<double>>();
     }
     if (o.contains("shear_modulus")) s.shear_modulus = o.at("shear_modulus").get<double>();
+    if (o.contains("glass")) {
+      const json& g = o.at("glass");
+      GlassSample glass;
+      glass.temperature = g.at("temperature").get<double>();
+      glass.measured = g.at("measured").get<bool>();
+      glass.k_0 = g.at("k_0").get<double>();
+      glass.structure_factor = g.at("structure_factor").get<std::vector<double>>();
+      glass.density_modes = g.at("density_modes").get<std::vector<double>>();
+      glass.self_lags = g.at("self_lags").get<std::vector<double>>();
+      glass.self_intermediate = g.at("self_intermediate").get<std::vector<double>>();
+      glass.self_intermediate_plain = g.at("self_intermediate_plain").get<std::vector<double>>();
+      s.glass = std::move(glass);
+    }
+    if (o.contains("v_theta")) {
+      s.v_theta = o.at("v_theta").get<std::vector<double>>();
+      s.v_r = o.at("v_r").get<std::vector<double>>();
+      s.dv_theta2 = o.at("dv_theta2").get<std::vector<double>>();
+      s.torque_inner = o.at("torque_inner").get<double>();
+      s.torque_outer = o.at("torque_outer").get<double>();
+      s.rotations = o.at("rotations").get<double>();
+    }
+    if (o.contains("tracers")) s.tracers = o.at("tracers").get<std::vector<double>>();
     return s;
   } catch (const json::exception& error) {
     throw std::invalid_argument(std::string("sample: ") + error.what());

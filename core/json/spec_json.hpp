@@ -11,7 +11,11 @@ namespace shearflow {
 // Parses and validates a spec; unknown keys, wrong types and bad values throw
 // std::invalid_argument naming the key and the value.
 ExperimentSpec spec_from_json(const nlohmann::json& object);
+// Every key of the spec; b_t and bulk_temperature only when not 0 (so that the specs of
+// engines before them keep their canonical form and job id).
 nlohmann::json spec_to_json(const ExperimentSpec& spec);
+// Every spec key with its default value, those that spec_to_json omits at 0 included.
+nlohmann::json spec_defaults_json();
 
 // The text by which a float of a spec is compared and named: 12 significant digits, so
 // that 0.1 + 0.2 and 0.3 name one job.
@@ -29,8 +33,10 @@ std::string canonical_spec(const ExperimentSpec& spec);
 std::string canonical_trajectory(const ExperimentSpec& spec);
 
 // The spec's fields (spec_fields.hpp) as served by GET /api/v1/spec/fields:
-// {"fields": [{"key", "kind": number|integer|word, "default" (null when required),
-// "required", "trajectory", "words" (a word's)}]}, in the table's order.
+// {"fields": [{"key", "kind": number|integer|word|numbers, "default" (null when
+// required; a Couette key's in a Couette spec), "required", "trajectory", "geometry"
+// (planar or couette for a key of one cell only, else null), "words" (a word's)}]}, in
+// the table's order.
 nlohmann::json spec_fields_to_json();
 
 nlohmann::json sample_to_json(const Sample& sample);

@@ -35,17 +35,20 @@ std::set<std::string> with(std::set<std::string> options, std::initializer_list<
   return options;
 }
 
-double option_number(const PointQuery& query, const std::string& key, double fallback) {
-  const auto it = query.options.find(key);
-  if (it == query.options.end()) return fallback;
-  const char* begin = it->second.c_str();
+double parse_option_number(const std::string& key, const std::string& text) {
+  const char* begin = text.c_str();
   char* end = nullptr;
   const double value = std::strtod(begin, &end);
-  if (it->second.empty() || end != begin + it->second.size() || !std::isfinite(value)) {
-    throw std::invalid_argument("query '" + key + "' = \"" + it->second.substr(0, 60) +
+  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
                                 "\" must be a finite number");
   }
   return value;
+}
+
+double option_number(const PointQuery& query, const std::string& key, double fallback) {
+  const auto it = query.options.find(key);
+  return it == query.options.end() ? fallback : parse_option_number(key, it->second);
 }
 
 std::string option_word(const PointQuery& query, const std::string& key,

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "aggregate_queries.hpp"
@@ -40,5 +42,16 @@ std::optional<double> shear_wave_t_s(Store& store, const std::vector<PointSummar
 
 // temperature_routes.cpp: tables/delta_t
 Answer delta_t_route(Store& store, const PointQuery& query);
+
+// glass_routes.cpp: tables/tg (tau(T), the Vogel-Fulcher fit and T_g of glass points)
+Answer tg_route(Store& store, const PointQuery& query);
+
+// couette_routes.cpp: the Couette cell's routes, whose queries take the Couette point's
+// keys (couette_point_defaults): curves/couette (Fig. 14), tables/couette_band (with
+// `vary`) and curves/couette_tracers (Fig. 13), from the stored samples of a point's jobs.
+extern const std::set<std::string> kCouetteProfileOptions;
+Answer couette_route(Store& store, const PointQuery& query);
+Answer couette_band_route(Store& store, const PointQuery& query);
+Answer couette_tracers_route(Store& store, const PointQuery& query);
 
 }  // namespace shearflow

@@ -221,6 +221,23 @@ async function main() {
       }),
     });
     assert.equal(yieldSweep.status, 201, yieldSweep.text);
+    // Vibrated runs for Figs. 8, 9 (u = 0.5, either wall) and 12 (u = 0.3 and 0.5, top
+    // wall), two seeds each so that the bars have an error to show.
+    const vibrated = { phi: 0.9, L_y: 12, aspect: 1, t_end: 300, sample_interval: 10 };
+    const vibratedJobs = [];
+    for (const [name, base, grid] of [
+      ['web test vibrated', { ...vibrated, u: 0.5 }, { omega: [0.5, 2], vibrated_wall: ['top', 'bottom'] }],
+      ['web test bands', { ...vibrated, u: 0.3, vibrated_wall: 'top' }, { omega: [0.5, 2] }],
+    ]) {
+      const answer = await api('/api/v1/sweeps', {
+        method: 'POST',
+        headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+        body: JSON.stringify({ name, base, grid, seeds: 2 }),
+      });
+      assert.equal(answer.status, 201, answer.text);
+      vibratedJobs.push(answer.json().jobs);
+    }
+    const expectedJobs = 8 + vibratedJobs.reduce((a, b) => a + b, 0);
 
     const seen = { progress: [], etas: new Set(), running: false, workers: new Set() };
     const loadsAtSubmit = await page.evaluate(() => window.shearflowPlots.loads);
@@ -265,10 +282,13 @@ async function main() {
     const loadsWhileRunning = (await page.evaluate(() => window.shearflowPlots.loads)) - loadsAtSubmit;
     assert.ok(loadsWhileRunning >= 2, `the plots reloaded while the sweep ran (${loadsWhileRunning} times)`);
 
-    await waitFor('the yield runs to finish', async () => {
+    await waitFor('the yield and vibrated runs to finish', async () => {
       const status = (await api('/api/v1/status')).json();
-      return status.jobs_by_state.completed === 8;
-    }, 120000, 500);
+      return status.jobs_by_state.completed === expectedJobs;
+    }, 180000, 500);
+
+    // No more simulations: the Couette job below is uploaded by the test itself.
+    await stop(worker.child);
 
     // --- The plots of the point u = 0.5, with threshold 0.2 (a tiny cell is noisy).
     const points = (await api(`/api/v1/points?sweep=${sweepId}`)).json().points;
@@ -364,6 +384,57 @@ async function main() {
     assertClose(tlPhi.data[0], servedTlPhi.rows.map((r) => r.phi), 't_l(phi) x');
     assertClose(tlPhi.data[1], asPlotted(servedTlPhi.rows.map((r) => r.t_l)), 't_l(phi)');
 
+    // Figs. 8 and 9: the steady profiles of each vibrated wall, one curve per omega, with
+    // the served standard errors as bars.
+    const assertCurvesWithErrors = (plotted, curves, field, what) => {
+      assert.equal(plotted.data.length, curves.length + 1, `${what}: one series per omega`);
+      assert.equal(plotted.errors.length, curves.length, `${what}: one set of bars per omega`);
+      curves.forEach((curve, i) => {
+        const f = typeof field === 'function' ? field(curve) : field;
+        const at = curve.y_over_L_y.map((y) => plotted.data[0].indexOf(y));
+        assert.ok(at.every((j) => j >= 0), `${what}: every bin centre of omega=${curve.omega} is on the x axis`);
+        assertClose(at.map((j) => plotted.data[i + 1][j]), asPlotted(curve[f]), `${what} omega=${curve.omega}`);
+        assertClose(at.map((j) => plotted.errors[i][j]), asPlotted(curve[`${f}_error`]), `${what} errors omega=${curve.omega}`);
+      });
+    };
+    const chartWithErrors = (name) => page.evaluate((n) => {
+      const entry = window.shearflowCharts[n];
+      if (!entry) return null;
+      return { routes: entry.routes, labels: entry.chart.series.map((s) => s.label), data: entry.chart.data, errors: entry.errors };
+    }, name);
+    for (const wall of ['top', 'bottom']) {
+      const before = await page.evaluate(() => window.shearflowPlots.loads);
+      await page.selectOption('#steady-wall', wall);
+      await waitFor(`the ${wall}-wall steady profiles`, async () => {
+        const plotted = await chartWithErrors('steady_vx');
+        return plotted && plotted.routes[0].includes(`vibrated_wall=${wall}`);
+      }, 20000);
+      assert.ok((await page.evaluate(() => window.shearflowPlots.loads)) >= before);
+      const route = (await chartWithErrors('steady_vx')).routes[0];
+      const served = (await routeJson(route)).curves.filter((c) => c.omega > 0);
+      assert.equal(served.length, 2, `two omegas with the ${wall} wall vibrated`);
+      assert.ok(served.every((c) => c.seeds === 2 && c.v_x_over_u_error.some((e) => e > 0)), 'two seeds: nonzero errors');
+      const temperature = (c) => (c.phase_seeds > 0 ? 'dvy2_phase' : 'dvy2');
+      for (const [name, field] of [['steady_vx', 'v_x_over_u'], ['steady_phi', 'phi'], ['steady_dvy2', temperature]]) {
+        const plotted = await chartWithErrors(name);
+        assert.equal(plotted.routes[0], route, `${name} draws the route it links`);
+        assertCurvesWithErrors(plotted, served, field, `Fig. ${wall === 'top' ? 8 : 9} ${name}`);
+      }
+      await page.locator('#panel-steady-profiles').screenshot({ path: join(shotDir, `panel-steady-profiles-${wall}.png`) });
+    }
+    log('Figs. 8 and 9: the steady profiles of both vibrated walls drawn with their errors');
+
+    // Fig. 12: one chart per u with the top wall vibrated, curves per omega with bars.
+    for (const u of [0.5, 0.3]) {
+      const plotted = await chartWithErrors(`shear_band_${u}`);
+      assert.ok(plotted, `the Fig. 12 chart of u = ${u} exists`);
+      assert.match(plotted.routes[0], new RegExp(`u=${u}(&|$)`));
+      const served = (await routeJson(plotted.routes[0])).curves.filter((c) => c.omega > 0);
+      assert.ok(served.every((c) => c.point.vibrated_wall === 'top' && c.u === u), 'top wall vibrated, this u');
+      assertCurvesWithErrors(plotted, served, 'v_x_over_u', `Fig. 12 u=${u}`);
+    }
+    log('Fig. 12: v_x/u at u = 0.5 and 0.3 with their errors');
+
     // Every table behind a plot downloads as CSV with a header row.
     const links = await page.$$eval('a.csv-link', (as) => as.map((a) => a.href));
     assert.ok(links.length >= 8, `CSV links: ${links.length}`);
@@ -402,10 +473,108 @@ async function main() {
 
     // Screenshots for a person to look at.
     await page.locator('#configuration-section').screenshot({ path: join(shotDir, 'configuration.png') });
-    for (const id of ['profiles', 'nonlinearity', 'tl', 'tl-family', 'stress', 'strain']) {
+    for (const id of ['profiles', 'nonlinearity', 'tl', 'tl-family', 'stress', 'strain', 'shear-bands']) {
       await page.locator(`#panel-${id}`).screenshot({ path: join(shotDir, `panel-${id}.png`) });
     }
     await page.screenshot({ path: join(shotDir, 'dashboard.png'), fullPage: true });
+    // --- The Couette cell (Figs. 13, 14): a sweep of two seeds whose samples the test
+    // uploads as a worker would, with a known profile v_theta = Omega R_1 exp(-(r - R_1) / xi)
+    // from rotation 20 on (xi = 3 and 4), and two tracers turning slowly near the outer ring.
+    const couette = { geometry: 'couette', phi: 0.845, R_1: 10, R_2: 25, Omega: 0.01, bin_height: 1, dt: 0.01,
+      sample_interval: 100, t_end: 50400 };
+    const couetteSweep = await api('/api/v1/sweeps', {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify({ name: 'web test couette', base: couette, seeds: 2 }),
+    });
+    assert.equal(couetteSweep.status, 201, couetteSweep.text);
+    const couetteSweepId = couetteSweep.json().sweep_id;
+    const workerPost = (path, body) => api(path, {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${workerToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify(body),
+    });
+    const couetteSample = (seed, index) => {
+      const time = couette.sample_interval * (index + 1);
+      const rotations = couette.Omega * time / (2 * Math.PI);
+      const bins = Array.from({ length: 15 }, (_, b) => b + 0.5);
+      const xi = seed === 1 ? 3 : 4;
+      const ringSpeed = couette.Omega * couette.R_1;
+      return {
+        index, step: 10000 * (index + 1), time, bin_height: 1, v_x: [], v_y: [], dvy2: [],
+        phi: bins.map(() => 0.845),
+        v_theta: bins.map((d) => (rotations >= 20 ? ringSpeed * Math.exp(-d / xi) : ringSpeed)),
+        v_r: bins.map(() => 0), dv_theta2: bins.map((d) => 1e-4 * seed * Math.exp(-d / 5)),
+        torque_inner: 1e-3, torque_outer: -1e-3, rotations,
+        tracers: [23, 24].flatMap((r) => [r * Math.cos(0.2 * rotations), r * Math.sin(0.2 * rotations)]),
+        shear_stress: 0, shear_stress_kinetic: 0, shear_stress_conservative: 0, shear_stress_damping: 0,
+        wall_stress_top: 0, wall_stress_bottom: 0, top_wall_displacement: 0, strain: 0,
+        kinetic_energy: 1e-5, potential_energy: 1e-6, contact_number: 3,
+      };
+    };
+    for (;;) {
+      const lease = await workerPost('/api/v1/leases', { worker: 'web-test:couette' });
+      if (lease.status === 204) break;
+      assert.equal(lease.status, 200, lease.text);
+      const grant = lease.json();
+      const samples = Array.from({ length: 504 }, (_, i) => couetteSample(grant.spec.seed, i));
+      const stored = await workerPost(`/api/v1/jobs/${grant.job_id}/samples`, { attempt: grant.attempt, samples });
+      assert.equal(stored.status, 200, stored.text);
+      assert.equal((await workerPost(`/api/v1/jobs/${grant.job_id}/complete`, { attempt: grant.attempt })).status, 200);
+    }
+    const couettePoint = (await api(`/api/v1/points?sweep=${couetteSweepId}`)).json().points[0];
+    assert.equal(couettePoint.spec.geometry, 'couette');
+    await page.click(`#sweeps-table tr[data-sweep-id="${couetteSweepId}"]`);
+    await waitFor('the Couette panels', () => page.evaluate(() => {
+      const frames = window.shearflowCouetteFrames;
+      return !!window.shearflowCharts.couette_v_theta && frames && frames.frames.length === 3;
+    }), 30000);
+    assert.ok(await page.isHidden('#panel-profiles'), 'the planar panels stand aside for a Couette point');
+    assert.ok(await page.isVisible('#panel-couette-profiles'));
+
+    // Fig. 14: one curve per rotation window against r - R_1, with the served errors.
+    const v = await chartWithErrors('couette_v_theta');
+    const servedCouette = await routeJson(v.routes[0]);
+    assert.equal(servedCouette.windows.length, 2, 'the windows 20-80 and 60-80');
+    assert.ok(servedCouette.windows.every((w) => w.seeds === 2));
+    for (const [name, field] of [['couette_v_theta', 'v_theta_over_ring'], ['couette_dv_theta2', 'dv_theta2']]) {
+      const plotted = await chartWithErrors(name);
+      assert.equal(plotted.routes[0], v.routes[0]);
+      assertClose(plotted.data[0], servedCouette.distance, `${name} x`);
+      assert.equal(plotted.data.length, 3, `${name}: one series per window`);
+      servedCouette.windows.forEach((w, i) => {
+        assertClose(plotted.data[i + 1], asPlotted(w[field]), `${name} ${w.from_rotation}-${w.to_rotation}`);
+        assertClose(plotted.errors[i], asPlotted(w[`${field}_error`]), `${name} errors ${w.from_rotation}-${w.to_rotation}`);
+      });
+    }
+    // The band width of the known profile: xi ln 10 for xi = 3 and 4 (2 % for the
+    // interpolation between bin centres), printed in the panel's table.
+    const band = servedCouette.windows[0].band_width;
+    assert.ok(Math.abs(band - 3.5 * Math.log(10)) < 0.02 * 3.5 * Math.log(10), `band width ${band}`);
+    const couetteTable = await page.textContent('#panel-couette-profiles .table-slot');
+    assert.ok(couetteTable.includes(String(Number(band.toPrecision(4)))), `band width shown: ${couetteTable}`);
+
+    // Fig. 13: the tracers at 2, 6 and 19 rotations where the service puts them.
+    const frames = await page.evaluate(() => window.shearflowCouetteFrames);
+    const servedTracers = await routeJson(frames.route);
+    const series = servedTracers.series.find((s) => s.job_id === frames.job_id);
+    assert.ok(series, 'the pictured seed is served');
+    assert.deepEqual(frames.frames.map((f) => f.asked_rotations), [2, 6, 19]);
+    frames.frames.forEach((frame, i) => {
+      const snapshot = series.snapshots[i];
+      assert.equal(frame.rotations, snapshot.rotations);
+      assertClose(frame.tracers, snapshot.tracers, `tracers at ${snapshot.asked_rotations} rotations`);
+      assert.equal(frame.drawn, 2, 'both tracers drawn');
+      // Drawn at the served position: the pixel's radius from the centre over the canvas
+      // radius is r / (1.08 R_2) (the frame's scale).
+      const [x, y] = frame.pixels[1];
+      const radius = Math.hypot(x - 150, y - 150) / (150 - 8) * 1.08 * servedTracers.R_2;
+      assert.ok(Math.abs(radius - 24) < 1e-6, `tracer 1 drawn at radius ${radius}`);
+    });
+    await page.locator('#panel-couette-profiles').screenshot({ path: join(shotDir, 'panel-couette-profiles.png') });
+    await page.locator('#panel-couette-tracers').screenshot({ path: join(shotDir, 'panel-couette-tracers.png') });
+    log(`Couette: Fig. 14 with 2 windows (band width ${band.toFixed(3)}), Fig. 13 at 2, 6, 19 rotations`);
+
     assert.deepEqual(pageErrors, [], 'no script errors in the page');
     log(`passed; screenshots in ${shotDir}`);
   } finally {

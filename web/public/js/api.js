@@ -60,7 +60,8 @@ export async function loadSpecFields() {
 export function pointQuery(spec, dropped = [], extra = {}) {
   const params = new URLSearchParams();
   for (const { key, default: fallback } of SPEC_KEYS) {
-    if (key === 't_end' || dropped.includes(key) || !(key in spec)) continue;
+    // A list (protocol glass's temperatures) selects no point: a query names numbers and words.
+    if (key === 't_end' || dropped.includes(key) || !(key in spec) || Array.isArray(spec[key])) continue;
     if (fallback !== null && spec[key] === fallback) continue;
     params.set(key, String(spec[key]));
   }

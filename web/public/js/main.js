@@ -81,7 +81,7 @@ async function showSelectedPoint() {
 // The configuration picture offers the jobs of the selected point (else of the sweep).
 function offerJobs() {
   const point = selectedPoint();
-  const jobs = status.jobs.filter((job) => !point || POINT_KEYS.every((k) => job.spec?.[k] === point.spec[k]));
+  const jobs = status.jobs.filter((job) => !point || POINT_KEYS.every((k) => JSON.stringify(job.spec?.[k]) === JSON.stringify(point.spec[k])));
   configuration.setJobs(jobs.length ? jobs : status.jobs);
   if (!configuration.jobId || configuration.failed) {
     const withCheckpoint = jobs.find((j) => j.state === 'completed') || jobs.find((j) => j.state === 'running');

@@ -79,7 +79,8 @@ export class SubmitForm {
         input = document.createElement('input');
         input.type = 'text';
         input.inputMode = 'decimal';
-        input.placeholder = spec.default === null ? 'required' : `default ${spec.default}`;
+        input.placeholder = spec.default === null ? 'required'
+          : spec.kind === 'numbers' ? 'e.g. 0.004, 0.003 (protocol glass)' : `default ${spec.default}`;
       }
       input.id = `base-${spec.key}`;
       input.name = `base.${spec.key}`;
@@ -109,7 +110,9 @@ export class SubmitForm {
     const grid = {};
     for (const spec of SPEC_KEYS) {
       const baseText = document.getElementById(`base-${spec.key}`).value;
-      if (baseText.trim() !== '') base[spec.key] = typedValue(baseText, spec.kind);
+      if (baseText.trim() !== '') {
+        base[spec.key] = spec.kind === 'numbers' ? listValues(baseText, 'number') : typedValue(baseText, spec.kind);
+      }
       const gridText = document.getElementById(`grid-${spec.key}`).value;
       if (gridText.trim() !== '') grid[spec.key] = listValues(gridText, spec.kind);
     }
