@@ -1,11 +1,13 @@
 #include "checkpoint.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 
 #include "checkpoint_io.hpp"
+#include "spec_fields.hpp"
 
 namespace shearflow {
 namespace {
@@ -16,68 +18,64 @@ constexpr std::size_t kTrailerBytes = 8;
 
 }  // namespace
 
+// The spec's fields in the order of spec_fields(), those the format carries for this
+// spec (in_checkpoint): doubles, integers, a word as its position in the field's list
+// (one byte), a list as its length and doubles. A Couette spec is written in format
+// version 4 (couette_checkpoint.cpp), every other in version 3.
 void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
-  for (double value : {spec.phi, spec.u, spec.b_n}) out.put(value);
-  out.put(spec.seed);
-  out.put(spec.omega);
-  out.put(static_cast<std::uint8_t>(spec.vibrated_wall));
-  out.put(spec.amplitude);
-  out.put(static_cast<std::uint8_t>(spec.mode));
-  for (double value : {spec.stress, spec.L_y, spec.aspect, spec.dt, spec.t_end,
-                       spec.sample_interval, spec.bin_height}) {
-    out.put(value);
-  }
-  out.put(static_cast<std::uint8_t>(spec.protocol));
-  out.put(spec.b_t);  // version 3
-  out.put(spec.bulk_temperature);
-  if (spec.protocol == Protocol::Glass) {
-    out.put_vector(spec.temperatures);
-    out.put(spec.temperature_interval);
-    out.put(spec.equilibration_time);
-  }
-  if (spec.geometry == Geometry::Couette) {  // format version 4
-    out.put(static_cast<std::uint8_t>(spec.geometry));
-    for (double value : {spec.R_1, spec.R_2, spec.Omega}) out.put(value);
+  const std::uint32_t version = spec.geometry == Geometry::Couette ? kCouetteCheckpointFormatVersion
+                                                                   : kCheckpointFormatVersion;
+  for (const SpecField& field : spec_fields()) {
+    if (!in_checkpoint(field, spec, version)) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        out.put(spec.*field.number);
+        break;
+      case FieldKind::Integer:
+        out.put(spec.*field.integer);
+        break;
+      case FieldKind::Word: {
+        const auto position = std::find(field.words.begin(), field.words.end(), field.word(spec)) -
+                              field.words.begin();
+        out.put(static_cast<std::uint8_t>(position));
+        break;
+      }
+      case FieldKind::NumberList:
+        out.put_vector(spec.*field.numbers);
+        break;
+    }
   }
 }
 
+// Fields a version does not carry keep their defaults (b_t = bulk_temperature = 0 before
+// version 3, the planar geometry before version 4).
 ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   ExperimentSpec spec;
-  spec.phi = in.get<double>();
-  spec.u = in.get<double>();
-  spec.b_n = in.get<double>();
-  spec.seed = in.get<std::uint64_t>();
-  spec.omega = in.get<double>();
-  const auto wall = in.get<std::uint8_t>();
-  if (wall > 2) throw std::invalid_argument("checkpoint: bad vibrated_wall code");
-  spec.vibrated_wall = static_cast<VibratedWall>(wall);
-  spec.amplitude = in.get<double>();
-  const auto mode = in.get<std::uint8_t>();
-  if (mode > 1) throw std::invalid_argument("checkpoint: bad mode code");
-  spec.mode = static_cast<DriveMode>(mode);
-  for (double* field : {&spec.stress, &spec.L_y, &spec.aspect, &spec.dt, &spec.t_end,
-                        &spec.sample_interval, &spec.bin_height}) {
-    *field = in.get<double>();
-  }
-  const auto protocol = in.get<std::uint8_t>();
-  if (protocol > 2) throw std::invalid_argument("checkpoint: bad protocol code");
-  spec.protocol = static_cast<Protocol>(protocol);
-  if (version >= 3) {
-    spec.b_t = in.get<double>();
-    spec.bulk_temperature = in.get<double>();
-  }
-  if (spec.protocol == Protocol::Glass) {
-    spec.temperatures = in.get_vector<double>();
-    spec.temperature_interval = in.get<double>();
-    spec.equilibration_time = in.get<double>();
-  }
-  if (version >= kCouetteCheckpointFormatVersion) {
-    const auto geometry = in.get<std::uint8_t>();
-    if (geometry != static_cast<std::uint8_t>(Geometry::Couette)) {
-      throw std::invalid_argument("checkpoint: bad geometry code");
+  for (const SpecField& field : spec_fields()) {
+    if (!in_checkpoint(field, spec, version)) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        spec.*field.number = in.get<double>();
+        break;
+      case FieldKind::Integer:
+        spec.*field.integer = in.get<std::uint64_t>();
+        break;
+      case FieldKind::Word: {
+        const auto position = in.get<std::uint8_t>();
+        if (position >= field.words.size()) {
+          throw std::invalid_argument(std::string("checkpoint: bad ") + field.key + " code");
+        }
+        field.set_word(spec, field.words[position]);
+        break;
+      }
+      case FieldKind::NumberList:
+        spec.*field.numbers = in.get_vector<double>();
+        break;
     }
-    spec.geometry = Geometry::Couette;
-    for (double* field : {&spec.R_1, &spec.R_2, &spec.Omega}) *field = in.get<double>();
+  }
+  // Version 4 is the Couette cell's only.
+  if (version >= kCouetteCheckpointFormatVersion && spec.geometry != Geometry::Couette) {
+    throw std::invalid_argument("checkpoint: bad geometry code");
   }
   try {
     spec.validate();

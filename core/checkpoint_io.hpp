@@ -74,8 +74,9 @@ class ByteReader {
   std::size_t offset_ = 0;
 };
 
-// The spec in the layout of format version 2, plus (geometry couette, version 3) the
-// geometry code and R_1, R_2, Omega. get_spec validates what it read.
+// The spec, field by field in the order of spec_fields() (the fields each format version
+// carries: in_checkpoint; version 4, the Couette cell's, adds the geometry code and R_1,
+// R_2, Omega). get_spec validates what it read.
 void put_spec(ByteWriter& out, const ExperimentSpec& spec);
 ExperimentSpec get_spec(ByteReader& in, std::uint32_t version);
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "spec_fields.hpp"
+
 namespace shearflow {
 namespace {
 
@@ -291,14 +293,24 @@ int ExperimentSpec::bin_count() const {
 }
 
 bool same_trajectory(const ExperimentSpec& a, const ExperimentSpec& b) {
-  return a.phi == b.phi && a.u == b.u && a.b_n == b.b_n && a.seed == b.seed && a.omega == b.omega &&
-         a.vibrated_wall == b.vibrated_wall && a.amplitude == b.amplitude && a.mode == b.mode &&
-         a.stress == b.stress && a.L_y == b.L_y && a.aspect == b.aspect && a.dt == b.dt &&
-         a.sample_interval == b.sample_interval && a.bin_height == b.bin_height &&
-         a.protocol == b.protocol && a.b_t == b.b_t && a.bulk_temperature == b.bulk_temperature &&
-         a.temperatures == b.temperatures && a.temperature_interval == b.temperature_interval &&
-         a.equilibration_time == b.equilibration_time && a.geometry == b.geometry &&
-         a.R_1 == b.R_1 && a.R_2 == b.R_2 && a.Omega == b.Omega;
+  for (const SpecField& field : spec_fields()) {
+    if (!field.trajectory) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        if (a.*field.number != b.*field.number) return false;
+        break;
+      case FieldKind::Integer:
+        if (a.*field.integer != b.*field.integer) return false;
+        break;
+      case FieldKind::Word:
+        if (field.word(a) != field.word(b)) return false;
+        break;
+      case FieldKind::NumberList:
+        if (a.*field.numbers != b.*field.numbers) return false;
+        break;
+    }
+  }
+  return true;
 }
 
 }  // namespace shearflow

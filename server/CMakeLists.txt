@@ -11,18 +11,25 @@ add_library(shearflow_server STATIC
   aggregate_projection.cpp
   aggregate_queries.cpp
   aggregate_routes.cpp
-  glass_route.cpp
   api_json.cpp
   configuration_route.cpp
-  couette_routes.cpp
   group_commit.cpp
   http_api.cpp
   job_records.cpp
+  routes/couette_routes.cpp
+  routes/glass_routes.cpp
+  routes/linearization_routes.cpp
+  routes/points_route.cpp
+  routes/profile_routes.cpp
+  routes/route_support.cpp
+  routes/shear_wave_routes.cpp
+  routes/table.cpp
+  routes/temperature_routes.cpp
+  routes/yield_routes.cpp
   lease_sweeper.cpp
   progress_meter.cpp
   projector.cpp
   request_metrics.cpp
-  route_answer.cpp
   schema_migrator.cpp
   sha256.cpp
   sqlite_db.cpp
@@ -36,7 +43,7 @@ add_library(shearflow_server STATIC
 )
 target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
-  PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_schema nlohmann_json::nlohmann_json
+  PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_protocol shearflow_schema nlohmann_json::nlohmann_json
          Threads::Threads
   PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto)
 

@@ -35,6 +35,26 @@ Estimate mean_with_error(const std::vector<double>& values) {
   return running.estimate();
 }
 
+ProfileEstimate profile_mean_with_error(const std::vector<std::vector<double>>& profiles) {
+  ProfileEstimate estimate;
+  if (profiles.empty()) return estimate;
+  std::vector<RunningMean> bins(profiles.front().size());
+  for (const auto& profile : profiles) {
+    if (profile.size() != bins.size()) {
+      throw std::invalid_argument("profile_mean_with_error: a profile of " +
+                                  std::to_string(profile.size()) + " bins among profiles of " +
+                                  std::to_string(bins.size()));
+    }
+    for (std::size_t b = 0; b < bins.size(); ++b) bins[b].add(profile[b]);
+  }
+  for (const auto& bin : bins) {
+    estimate.mean.push_back(bin.mean());
+    estimate.standard_error.push_back(bin.standard_error());
+  }
+  estimate.count = profiles.size();
+  return estimate;
+}
+
 TimeWindow late_window(const std::vector<double>& times, double fraction) {
   if (times.empty()) throw std::invalid_argument("late_window: no sample times");
   if (!(fraction > 0.0 && fraction <= 1.0)) {

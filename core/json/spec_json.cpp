@@ -5,67 +5,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "../spec_fields.hpp"
 #include "../version.hpp"
 
 namespace shearflow {
 namespace {
 
 using nlohmann::json;
-
-// Keys added after the first engine: numbers that spec_to_json leaves out while they are 0
-// (their default, the model before them), so that every older spec keeps its canonical
-// form and job id.
-struct OmittedWhenZero {
-  const char* key;
-  double ExperimentSpec::*field;
-};
-constexpr OmittedWhenZero kOmittedWhenZero[] = {
-    {"b_t", &ExperimentSpec::b_t}, {"bulk_temperature", &ExperimentSpec::bulk_temperature}};
-
-const std::set<std::string>& known_keys() {
-  static const std::set<std::string> keys = [] {
-    std::set<std::string> names = {
-        "phi",        "u",        "b_n",      "seed",   "omega", "vibrated_wall", "amplitude",
-        "mode",       "stress",   "L_y",      "aspect", "dt",    "t_end",         "sample_interval",
-        "bin_height", "protocol", "geometry", "R_1",    "R_2",   "Omega"};
-    for (const auto& optional : kOmittedWhenZero) names.insert(optional.key);
-    return names;
-  }();
-  return keys;
-}
-
-// The schedule of protocol glass (spec.hpp).
-const std::set<std::string>& glass_keys() {
-  static const std::set<std::string> keys = {"temperatures", "temperature_interval",
-                                             "equilibration_time"};
-  return keys;
-}
-
-// Keys that name a property of one geometry only; the others are common to both.
-// Dynamic friction, the bulk thermostat and the glass schedule exist in the planar
-// engine only.
-const std::set<std::string>& planar_only_keys() {
-  static const std::set<std::string> keys = {"u",
-                                             "omega",
-                                             "vibrated_wall",
-                                             "amplitude",
-                                             "mode",
-                                             "stress",
-                                             "L_y",
-                                             "aspect",
-                                             "protocol",
-                                             "b_t",
-                                             "bulk_temperature",
-                                             "temperatures",
-                                             "temperature_interval",
-                                             "equilibration_time"};
-  return keys;
-}
-
-const std::set<std::string>& couette_only_keys() {
-  static const std::set<std::string> keys = {"R_1", "R_2", "Omega"};
-  return keys;
-}
 
 double read_number(const json& object, const std::string& key) {
   const json& value = object.at(key);
@@ -83,13 +29,31 @@ std::string read_string(const json& object, const std::string& key) {
   return value.get<std::string>();
 }
 
-std::uint64_t read_seed(const json& object) {
-  const json& value = object.at("seed");
+std::uint64_t read_integer(const json& object, const std::string& key) {
+  const json& value = object.at(key);
   if (value.is_number_unsigned()) return value.get<std::uint64_t>();
   if (value.is_number_integer() && value.get<std::int64_t>() >= 0) {
     return static_cast<std::uint64_t>(value.get<std::int64_t>());
   }
-  throw std::invalid_argument("spec: 'seed' = " + value.dump() + " must be a non-negative integer");
+  throw std::invalid_argument("spec: '" + key + "' = " + value.dump() +
+                              " must be a non-negative integer");
+}
+
+std::vector<double> read_number_list(const json& object, const std::string& key) {
+  const json& list = object.at(key);
+  if (!list.is_array()) {
+    throw std::invalid_argument("spec: '" + key + "' = " + list.dump().substr(0, 200) +
+                                " must be a list of numbers");
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_number()) {
+      throw std::invalid_argument("spec: '" + key + "[" + std::to_string(i) +
+                                  "]' = " + list[i].dump() + " must be a number");
+    }
+    values.push_back(list[i].get<double>());
+  }
+  return values;
 }
 
 void require_key(const json& object, const std::string& key) {
@@ -98,161 +62,143 @@ void require_key(const json& object, const std::string& key) {
   }
 }
 
-// Quantises a float to 12 significant digits so that 0.1 + 0.2 and 0.3 name one job.
+// The field's value in `spec` as spec JSON writes it.
+json field_value(const SpecField& field, const ExperimentSpec& spec) {
+  switch (field.kind) {
+    case FieldKind::Number:
+      return spec.*field.number;
+    case FieldKind::Integer:
+      return spec.*field.integer;
+    case FieldKind::Word:
+      return field.word(spec);
+    case FieldKind::NumberList:
+      return spec.*field.numbers;
+  }
+  return nullptr;
+}
+
+// The defaults of a spec of `geometry`: a Couette spec that leaves out R_1 and R_2 gets
+// kCouetteDefaultR1 and kCouetteDefaultR2.
+ExperimentSpec defaults_of(Geometry geometry) {
+  ExperimentSpec spec;
+  if (geometry == Geometry::Couette) {
+    spec.geometry = Geometry::Couette;
+    spec.R_1 = kCouetteDefaultR1;
+    spec.R_2 = kCouetteDefaultR2;
+  }
+  return spec;
+}
+
+}  // namespace
+
 std::string quantised(double value) {
   char buffer[40];
   std::snprintf(buffer, sizeof buffer, "%.12g", value);
   return buffer;
 }
 
-}  // namespace
+std::string canonical_values(const json& values) {
+  json canonical = json::object();
+  for (const auto& item : values.items()) {
+    canonical[item.key()] =
+        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  }
+  canonical["engine"] = kEngineVersion;
+  return canonical.dump();  // nlohmann::json objects keep keys sorted
+}
 
 ExperimentSpec spec_from_json(const json& object) {
   if (!object.is_object()) {
     throw std::invalid_argument("spec: must be a JSON object, got " + object.dump());
   }
   for (const auto& item : object.items()) {
-    if (!known_keys().count(item.key()) && !glass_keys().count(item.key())) {
+    if (!find_spec_field(item.key())) {
       throw std::invalid_argument("spec: unknown key '" + item.key() + "' (value " +
                                   item.value().dump() + ")");
     }
   }
-  require_key(object, "phi");
-  require_key(object, "seed");
-  require_key(object, "t_end");
-  ExperimentSpec spec;
-  if (object.contains("geometry")) spec.geometry = parse_geometry(read_string(object, "geometry"));
-  const auto& foreign =
-      spec.geometry == Geometry::Couette ? planar_only_keys() : couette_only_keys();
+  const Geometry geometry = object.contains("geometry")
+                                ? parse_geometry(read_string(object, "geometry"))
+                                : Geometry::Planar;
+  // A key of the other geometry's cell means nothing here, even at its default.
   for (const auto& item : object.items()) {
-    if (foreign.count(item.key())) {
+    const SpecField& field = *find_spec_field(item.key());
+    if (field.geometry && *field.geometry != geometry) {
       throw std::invalid_argument("spec: '" + item.key() + "' = " + item.value().dump() +
-                                  " means nothing in geometry '" + to_string(spec.geometry) +
+                                  " means nothing in geometry '" + to_string(geometry) +
                                   "'; leave it out");
     }
   }
-  if (spec.geometry == Geometry::Couette) {
-    spec.R_1 = kCouetteDefaultR1;
-    spec.R_2 = kCouetteDefaultR2;
+  for (const SpecField& field : spec_fields()) {
+    if (field.required) require_key(object, field.key);
   }
-  spec.phi = read_number(object, "phi");
-  spec.seed = read_seed(object);
-  spec.t_end = read_number(object, "t_end");
-  auto optional_number = [&](const char* key, double& field) {
-    if (object.contains(key)) field = read_number(object, key);
-  };
-  optional_number("u", spec.u);
-  optional_number("b_n", spec.b_n);
-  optional_number("omega", spec.omega);
-  optional_number("amplitude", spec.amplitude);
-  optional_number("stress", spec.stress);
-  optional_number("L_y", spec.L_y);
-  optional_number("aspect", spec.aspect);
-  optional_number("dt", spec.dt);
-  optional_number("sample_interval", spec.sample_interval);
-  optional_number("bin_height", spec.bin_height);
-  for (const auto& optional : kOmittedWhenZero) optional_number(optional.key, spec.*optional.field);
-  optional_number("R_1", spec.R_1);
-  optional_number("R_2", spec.R_2);
-  optional_number("Omega", spec.Omega);
-  if (object.contains("vibrated_wall")) {
-    spec.vibrated_wall = parse_vibrated_wall(read_string(object, "vibrated_wall"));
-  }
-  if (object.contains("mode")) spec.mode = parse_drive_mode(read_string(object, "mode"));
-  if (object.contains("protocol")) spec.protocol = parse_protocol(read_string(object, "protocol"));
-  if (object.contains("temperatures")) {
-    const json& list = object.at("temperatures");
-    if (!list.is_array()) {
-      throw std::invalid_argument("spec: 'temperatures' = " + list.dump().substr(0, 200) +
-                                  " must be a list of numbers");
-    }
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      if (!list[i].is_number()) {
-        throw std::invalid_argument("spec: 'temperatures[" + std::to_string(i) +
-                                    "]' = " + list[i].dump() + " must be a number");
-      }
-      spec.temperatures.push_back(list[i].get<double>());
+  ExperimentSpec spec = defaults_of(geometry);
+  for (const SpecField& field : spec_fields()) {
+    if (!object.contains(field.key)) continue;
+    switch (field.kind) {
+      case FieldKind::Number:
+        spec.*field.number = read_number(object, field.key);
+        break;
+      case FieldKind::Integer:
+        spec.*field.integer = read_integer(object, field.key);
+        break;
+      case FieldKind::Word:
+        field.set_word(spec, read_string(object, field.key));
+        break;
+      case FieldKind::NumberList:
+        spec.*field.numbers = read_number_list(object, field.key);
+        break;
     }
   }
-  optional_number("temperature_interval", spec.temperature_interval);
-  optional_number("equilibration_time", spec.equilibration_time);
   spec.validate();
   return spec;
 }
 
 json spec_to_json(const ExperimentSpec& spec) {
-  // A Couette spec has its own keys and none of the planar cell's; a planar spec keeps the
-  // keys it always had, so its canonical form and job id do not change.
-  if (spec.geometry == Geometry::Couette) {
-    return json{{"geometry", to_string(spec.geometry)},
-                {"phi", spec.phi},
-                {"b_n", spec.b_n},
-                {"seed", spec.seed},
-                {"R_1", spec.R_1},
-                {"R_2", spec.R_2},
-                {"Omega", spec.Omega},
-                {"dt", spec.dt},
-                {"t_end", spec.t_end},
-                {"sample_interval", spec.sample_interval},
-                {"bin_height", spec.bin_height}};
-  }
-  json object{{"phi", spec.phi},
-              {"u", spec.u},
-              {"b_n", spec.b_n},
-              {"seed", spec.seed},
-              {"omega", spec.omega},
-              {"vibrated_wall", to_string(spec.vibrated_wall)},
-              {"amplitude", spec.amplitude},
-              {"mode", to_string(spec.mode)},
-              {"stress", spec.stress},
-              {"L_y", spec.L_y},
-              {"aspect", spec.aspect},
-              {"dt", spec.dt},
-              {"t_end", spec.t_end},
-              {"sample_interval", spec.sample_interval},
-              {"bin_height", spec.bin_height},
-              {"protocol", to_string(spec.protocol)}};
-  for (const auto& optional : kOmittedWhenZero) {
-    if (spec.*optional.field != 0.0) object[optional.key] = spec.*optional.field;
-  }
-  // Only protocol glass has a schedule, so that every other job keeps its identity.
-  if (spec.protocol == Protocol::Glass) {
-    object["temperatures"] = spec.temperatures;
-    object["temperature_interval"] = spec.temperature_interval;
-    object["equilibration_time"] = spec.equilibration_time;
+  json object = json::object();
+  for (const SpecField& field : spec_fields()) {
+    if (in_spec_json(field, spec)) object[field.key] = field_value(field, spec);
   }
   return object;
 }
 
 json spec_defaults_json() {
-  json defaults = spec_to_json(ExperimentSpec{});
-  for (const auto& optional : kOmittedWhenZero) defaults[optional.key] = 0.0;
-  return defaults;
-}
-
-namespace {
-
-json canonical_fields(const ExperimentSpec& spec) {
-  json canonical = json::object();
-  const json fields = spec_to_json(spec);
-  for (const auto& item : fields.items()) {
-    canonical[item.key()] =
-        item.value().is_number_float() ? json(quantised(item.value().get<double>())) : item.value();
+  const ExperimentSpec defaults;
+  json object = spec_to_json(defaults);
+  for (const SpecField& field : spec_fields()) {
+    const bool planar = !field.geometry || *field.geometry == Geometry::Planar;
+    if (field.kind == FieldKind::Number && field.omitted_at_default && planar) {
+      object[field.key] = field_value(field, defaults);
+    }
   }
-  canonical["engine"] = kEngineVersion;
-  return canonical;  // nlohmann::json objects keep keys sorted
+  return object;
 }
 
-}  // namespace
+json spec_fields_to_json() {
+  json fields = json::array();
+  for (const SpecField& field : spec_fields()) {
+    static const char* const kinds[] = {"number", "integer", "word", "numbers"};
+    const ExperimentSpec defaults = defaults_of(field.geometry.value_or(Geometry::Planar));
+    json row = {{"key", field.key},
+                {"kind", kinds[static_cast<int>(field.kind)]},
+                {"default", field.required ? json(nullptr) : field_value(field, defaults)},
+                {"required", field.required},
+                {"trajectory", field.trajectory},
+                {"geometry", field.geometry ? json(to_string(*field.geometry)) : json(nullptr)}};
+    if (field.kind == FieldKind::Word) row["words"] = field.words;
+    fields.push_back(std::move(row));
+  }
+  return {{"fields", fields}};
+}
 
 std::string canonical_spec(const ExperimentSpec& spec) {
-  return canonical_fields(spec).dump();
+  return canonical_values(spec_to_json(spec));
 }
 
 std::string canonical_trajectory(const ExperimentSpec& spec) {
-  json canonical = canonical_fields(spec);
-  canonical.erase("t_end");
-  return canonical.dump();
+  json values = spec_to_json(spec);
+  values.erase("t_end");
+  return canonical_values(values);
 }
 
 json sample_to_json(const Sample& s) {

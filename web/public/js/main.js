@@ -1,6 +1,6 @@
 // The dashboard: wires the status tables, the submit form, the plots and the
 // configuration picture, and polls the server every POLL_MS.
-import { POINT_KEYS, getJson } from './api.js';
+import { POINT_KEYS, getJson, loadSpecFields } from './api.js';
 import { ConfigurationView } from './configuration.js';
 import { Plots } from './plots.js';
 import { StatusView } from './status.js';
@@ -81,7 +81,7 @@ async function showSelectedPoint() {
 // The configuration picture offers the jobs of the selected point (else of the sweep).
 function offerJobs() {
   const point = selectedPoint();
-  const jobs = status.jobs.filter((job) => !point || POINT_KEYS.every((k) => job.spec?.[k] === point.spec[k]));
+  const jobs = status.jobs.filter((job) => !point || POINT_KEYS.every((k) => JSON.stringify(job.spec?.[k]) === JSON.stringify(point.spec[k])));
   configuration.setJobs(jobs.length ? jobs : status.jobs);
   if (!configuration.jobId || configuration.failed) {
     const withCheckpoint = jobs.find((j) => j.state === 'completed') || jobs.find((j) => j.state === 'running');
@@ -100,6 +100,15 @@ const status = new StatusView({
     document.getElementById('configuration-section').scrollIntoView({ behavior: 'smooth' });
   },
 });
+
+try {
+  await loadSpecFields();
+} catch (error) {
+  const banner = document.createElement('p');
+  banner.className = 'banner';
+  banner.textContent = `The spec fields could not be read from the server (GET /api/v1/spec/fields): ${error.message}`;
+  document.querySelector('main').prepend(banner);
+}
 
 // eslint-disable-next-line no-new
 new SubmitForm({

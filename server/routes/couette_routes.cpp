@@ -1,5 +1,3 @@
-#include "couette_routes.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -10,7 +8,7 @@
 #include <vector>
 
 #include "analysis/couette_profiles.hpp"
-#include "route_answer.hpp"
+#include "routes/routes.hpp"
 #include "sqlite_db.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -20,37 +18,6 @@ namespace {
 
 using nlohmann::json;
 namespace an = analysis;
-
-json number(double value) {
-  return std::isfinite(value) ? json(value) : json(nullptr);
-}
-
-// ---------------------------------------------------------------------------------
-// Query options
-
-double parse_option_number(const std::string& key, const std::string& text) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double value = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
-                                "\" must be a finite number");
-  }
-  return value;
-}
-
-double option_number(const PointQuery& query, const std::string& key, double fallback) {
-  const auto it = query.options.find(key);
-  return it == query.options.end() ? fallback : parse_option_number(key, it->second);
-}
-
-bool wants_csv(const PointQuery& query) {
-  const auto it = query.options.find("format");
-  if (it == query.options.end() || it->second == "json") return false;
-  if (it->second == "csv") return true;
-  throw std::invalid_argument("query 'format' = \"" + it->second.substr(0, 60) +
-                              "\" must be one of csv|json");
-}
 
 // The comma-separated numbers of option `key` (e.g. rotations=2,6,19).
 std::vector<double> option_list(const PointQuery& query, const std::string& key,
@@ -291,15 +258,15 @@ json window_json(const an::CouetteWindowProfiles& w, std::size_t bins) {
               {"decay_seeds", w.decay_length.count}};
 }
 
-const std::set<std::string> kProfileOptions = {"format",      "windows",       "from_rotation",
-                                               "to_rotation", "band_fraction", "fit_floor"};
-
 // ---------------------------------------------------------------------------------
 // Routes
 
-Answer couette_route(Store& store, const QueryParams& params, bool& csv) {
-  const PointQuery query = parse_point_query(params, kProfileOptions, &couette_point_defaults());
-  csv = wants_csv(query);
+}  // namespace
+
+const std::set<std::string> kCouetteProfileOptions = {
+    "format", "windows", "from_rotation", "to_rotation", "band_fraction", "fit_floor"};
+
+Answer couette_route(Store& store, const PointQuery& query) {
   require_keys(query, "");
   const auto windows = rotation_windows(query);
   const an::BandOptions options = band_options(query);
@@ -326,38 +293,21 @@ Answer couette_route(Store& store, const QueryParams& params, bool& csv) {
                  {"r", c.radius},
                  {"distance", c.distance},
                  {"windows", json::array()}};
-  answer.header = {"from_rotation",
-                   "to_rotation",
-                   "seeds",
-                   "r",
-                   "distance",
-                   "v_theta_over_ring",
-                   "v_theta_over_ring_error",
-                   "dv_theta2",
-                   "dv_theta2_error",
-                   "phi",
-                   "phi_error"};
+  answer.table =
+      Table({"from_rotation", "to_rotation", "seeds", "r", "distance", "v_theta_over_ring",
+             "v_theta_over_ring_error", "dv_theta2", "dv_theta2_error", "phi", "phi_error"});
   for (const auto& w : c.windows) {
     json entry = window_json(w, c.radius.size());
-    for (std::size_t b = 0; b < c.radius.size(); ++b) {
-      std::vector<json> row = {w.window.from_rotation, w.window.to_rotation, w.seeds, c.radius[b],
-                               c.distance[b]};
-      for (const char* name : {"v_theta_over_ring", "v_theta_over_ring_error", "dv_theta2",
-                               "dv_theta2_error", "phi", "phi_error"}) {
-        row.push_back(entry[name][b]);
-      }
-      answer.rows.push_back(std::move(row));
-    }
+    json rows = entry;
+    rows["r"] = c.radius;
+    rows["distance"] = c.distance;
+    answer.table.add_rows(rows, c.radius.size());
     answer.body["windows"].push_back(std::move(entry));
   }
   return answer;
 }
 
-Answer couette_band_route(Store& store, const QueryParams& params, bool& csv) {
-  std::set<std::string> options = kProfileOptions;
-  options.insert("vary");
-  const PointQuery query = parse_point_query(params, options, &couette_point_defaults());
-  csv = wants_csv(query);
+Answer couette_band_route(Store& store, const PointQuery& query) {
   const auto windows = rotation_windows(query);
   const an::BandOptions band = band_options(query);
   const auto vary_it = query.options.find("vary");
@@ -374,11 +324,9 @@ Answer couette_band_route(Store& store, const QueryParams& params, bool& csv) {
                  {"band_fraction", band.fraction},
                  {"fit_floor", band.fit_floor},
                  {"rows", json::array()}};
-  answer.header = {vary,          "from_rotation", "to_rotation",
-                   "seeds",       "band_width",    "band_width_error",
-                   "band_seeds",  "decay_length",  "decay_length_error",
-                   "decay_seeds", "ring_speed",    "rotations_reached",
-                   "in_progress"};
+  answer.table = Table({vary, "from_rotation", "to_rotation", "seeds", "band_width",
+                        "band_width_error", "band_seeds", "decay_length", "decay_length_error",
+                        "decay_seeds", "ring_speed", "rotations_reached", "in_progress"});
   std::size_t fewest = std::numeric_limits<std::size_t>::max();
   bool in_progress = false;
   for (const auto& point : points) {
@@ -399,9 +347,7 @@ Answer couette_band_route(Store& store, const QueryParams& params, bool& csv) {
                        {"ring_speed", c.ring_speed},
                        {"rotations_reached", c.seeds ? number(c.rotations_reached) : json(nullptr)},
                        {"in_progress", point.in_progress}};
-      std::vector<json> row;
-      for (const auto& column : answer.header) row.push_back(row_json.at(column));
-      answer.rows.push_back(std::move(row));
+      answer.table.add_row(row_json);
       answer.body["rows"].push_back(std::move(row_json));
       fewest = std::min(fewest, w.seeds);
     }
@@ -411,6 +357,8 @@ Answer couette_band_route(Store& store, const QueryParams& params, bool& csv) {
   answer.body["in_progress"] = in_progress;
   return answer;
 }
+
+namespace {
 
 // The sample of `samples` whose rotations are nearest `rotations`.
 const CouetteSample& nearest(const std::vector<CouetteSample>& samples, double rotations) {
@@ -422,10 +370,9 @@ const CouetteSample& nearest(const std::vector<CouetteSample>& samples, double r
 // The tracers' paths: at most this many points each (every k-th sample, the last kept).
 constexpr std::size_t kPathPoints = 2000;
 
-Answer couette_tracers_route(Store& store, const QueryParams& params, bool& csv) {
-  const PointQuery query =
-      parse_point_query(params, {"format", "rotations", "job"}, &couette_point_defaults());
-  csv = wants_csv(query);
+}  // namespace
+
+Answer couette_tracers_route(Store& store, const PointQuery& query) {
   require_keys(query, "");
   const std::vector<double> asked = option_list(query, "rotations", {2.0, 6.0, 19.0});
   auto points = couette_points(store, query, {}, "");
@@ -451,7 +398,8 @@ Answer couette_tracers_route(Store& store, const QueryParams& params, bool& csv)
                  {"Omega", point.spec.at("Omega")},
                  {"rotations", asked},
                  {"series", json::array()}};
-  answer.header = {"kind", "seed", "job_id", "tracer", "asked_rotations", "rotations", "x", "y"};
+  answer.table =
+      Table({"kind", "seed", "job_id", "tracer", "asked_rotations", "rotations", "x", "y"});
   for (const auto& seed : seeds) {
     const std::size_t tracers = seed.samples.back().tracers.size() / 2;
     json series = {
@@ -466,8 +414,14 @@ Answer couette_tracers_route(Store& store, const QueryParams& params, bool& csv)
                                      {"rotations", s.profiles.rotations},
                                      {"tracers", s.tracers}});
       for (std::size_t k = 0; 2 * k + 1 < s.tracers.size(); ++k) {
-        answer.rows.push_back({"snapshot", seed.seed, seed.job_id, k, rotations,
-                               s.profiles.rotations, s.tracers[2 * k], s.tracers[2 * k + 1]});
+        answer.table.add_row({{"kind", "snapshot"},
+                              {"seed", seed.seed},
+                              {"job_id", seed.job_id},
+                              {"tracer", k},
+                              {"asked_rotations", rotations},
+                              {"rotations", s.profiles.rotations},
+                              {"x", s.tracers[2 * k]},
+                              {"y", s.tracers[2 * k + 1]}});
       }
     }
     const std::size_t stride =
@@ -481,32 +435,20 @@ Answer couette_tracers_route(Store& store, const QueryParams& params, bool& csv)
         rotations.push_back(s.profiles.rotations);
         x.push_back(s.tracers[2 * k]);
         y.push_back(s.tracers[2 * k + 1]);
-        answer.rows.push_back({"path", seed.seed, seed.job_id, k, nullptr, s.profiles.rotations,
-                               s.tracers[2 * k], s.tracers[2 * k + 1]});
+        answer.table.add_row({{"kind", "path"},
+                              {"seed", seed.seed},
+                              {"job_id", seed.job_id},
+                              {"tracer", k},
+                              {"asked_rotations", nullptr},
+                              {"rotations", s.profiles.rotations},
+                              {"x", s.tracers[2 * k]},
+                              {"y", s.tracers[2 * k + 1]}});
       }
       series["paths"].push_back({{"tracer", k}, {"rotations", rotations}, {"x", x}, {"y", y}});
     }
     answer.body["series"].push_back(std::move(series));
   }
   return answer;
-}
-
-}  // namespace
-
-std::optional<AggregateResponse> answer_couette(Store& store, const std::string& route,
-                                                const QueryParams& params) {
-  using Route = Answer (*)(Store&, const QueryParams&, bool&);
-  static const std::map<std::string, Route> routes = {
-      {"curves/couette", couette_route},
-      {"tables/couette_band", couette_band_route},
-      {"curves/couette_tracers", couette_tracers_route},
-  };
-  const auto it = routes.find(route);
-  if (it == routes.end()) return std::nullopt;
-  bool csv = false;
-  const Answer answer = it->second(store, params, csv);
-  if (csv) return AggregateResponse{"text/csv", csv_text(answer)};
-  return AggregateResponse{"application/json", answer.body.dump()};
 }
 
 }  // namespace shearflow

@@ -1,5 +1,3 @@
-#include "glass_route.hpp"
-
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -11,6 +9,7 @@
 
 #include "analysis/glass_table.hpp"
 #include "json/spec_json.hpp"
+#include "routes/routes.hpp"
 #include "sqlite_db.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -20,17 +19,6 @@ namespace {
 
 using nlohmann::json;
 namespace an = analysis;
-
-json number(double value) {
-  return std::isfinite(value) ? json(value) : json(nullptr);
-}
-
-std::string csv_cell(const json& value) {
-  if (value.is_null()) return "";
-  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
-  if (value.is_string()) return value.get<std::string>();  // point keys: hex, no commas
-  return value.dump();
-}
 
 // A job's glass samples as parsed, kept while its stored sample count is unchanged:
 // parsing is most of a request's cost (about 5 kB of JSON per sample), and a completed
@@ -84,14 +72,8 @@ std::vector<an::GlassRun> runs_of(Store& store, const std::string& point_key,
 
 }  // namespace
 
-AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
-  const PointQuery query = parse_point_query(params, {"format", "sweep"});
-  const auto format = query.options.find("format");
-  if (format != query.options.end() && format->second != "json" && format->second != "csv") {
-    throw std::invalid_argument("query 'format' = \"" + format->second.substr(0, 60) +
-                                "\" must be one of csv|json");
-  }
-  const bool csv = format != query.options.end() && format->second == "csv";
+// tau(T) of the glass points matching the query, each with its Vogel-Fulcher fit and T_g.
+Answer tg_route(Store& store, const PointQuery& query) {
   std::optional<std::string> sweep;
   if (query.options.contains("sweep")) sweep = query.options.at("sweep");
   json wanted = query.given;
@@ -105,39 +87,35 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
                         "; GET /api/v1/points lists the points");
   }
 
-  const std::vector<std::string> header = {"T",
-                                           "tau",
-                                           "tau_error",
-                                           "seeds",
-                                           "samples",
-                                           "k_0",
-                                           "S_k0",
-                                           "k_shell",
-                                           "tau_self",
-                                           "tau_self_error",
-                                           "tau_self_plain",
-                                           "equilibrated",
-                                           "tau_0",
-                                           "tau_0_error",
-                                           "A",
-                                           "A_error",
-                                           "T_0",
-                                           "T_0_error",
-                                           "T_g",
-                                           "T_g_error",
-                                           "phi",
-                                           "key"};
-  json body = {{"rows", json::array()},
-               {"fits", json::array()},
-               {"T_g_convention",
-                "T_g: the T where the Vogel-Fulcher fit of tau(T) reaches 100 tau of the "
-                "hottest equilibrated temperature"}};
-  std::string text;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (i) text += ',';
-    text += header[i];
-  }
-  text += '\n';
+  Answer answer;
+  answer.table = Table({"T",
+                        "tau",
+                        "tau_error",
+                        "seeds",
+                        "samples",
+                        "k_0",
+                        "S_k0",
+                        "k_shell",
+                        "tau_self",
+                        "tau_self_error",
+                        "tau_self_plain",
+                        "equilibrated",
+                        "tau_0",
+                        "tau_0_error",
+                        "A",
+                        "A_error",
+                        "T_0",
+                        "T_0_error",
+                        "T_g",
+                        "T_g_error",
+                        "phi",
+                        "key"});
+  json& body = answer.body;
+  body = {{"rows", json::array()},
+          {"fits", json::array()},
+          {"T_g_convention",
+           "T_g: the T where the Vogel-Fulcher fit of tau(T) reaches 100 tau of the "
+           "hottest equilibrated temperature"}};
   std::size_t fewest_seeds = SIZE_MAX;
   bool in_progress = false;
   for (const auto& point : points) {
@@ -191,11 +169,7 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
                     {"T_g_error", fit_json.at("T_g_error")},
                     {"phi", point.spec.at("phi")},
                     {"key", point.key}};
-      for (std::size_t i = 0; i < header.size(); ++i) {
-        if (i) text += ',';
-        text += csv_cell(entry.at(header[i]));
-      }
-      text += '\n';
+      answer.table.add_row(entry);
       entry["lag_time"] = sample_interval;
       entry["C"] = std::move(correlation);
       body["rows"].push_back(std::move(entry));
@@ -205,8 +179,7 @@ AggregateResponse answer_glass_table(Store& store, const QueryParams& params) {
   body["in_progress"] = in_progress;
   body["T_g"] = body["fits"][0].at("T_g");
   body["T_g_error"] = body["fits"][0].at("T_g_error");
-  if (csv) return {"text/csv", text};
-  return {"application/json", body.dump()};
+  return answer;
 }
 
 }  // namespace shearflow
