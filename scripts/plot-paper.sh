@@ -37,7 +37,8 @@ col() {  # col CSV NAME: the 1-based index of the column called NAME in CSV's he
 
 plot() {  # plot FILE GNUPLOT_COMMANDS
   gnuplot -e "set terminal pngcairo size 900,650 font ',12'; set output '$OUT/$1'; set datafile separator ','; set key inside top left opaque box; $2" \
-    && echo "plot-paper: wrote $OUT/$1"
+    && echo "plot-paper: wrote $OUT/$1" \
+    || { rm -f "$OUT/$1"; echo "plot-paper: $1 not drawn (gnuplot failed: no valid points in its data?)" >&2; }
 }
 
 series_plot() {  # series_plot PATTERN USING TITLE_PREFIX: 'plot' clause over split files
@@ -68,7 +69,14 @@ if fetch tl "/api/v1/tables/tl?phi=0.9&$POINT"; then
   read -r A beta u_l t_s <<< "$fit"
   if [ -n "${beta:-}" ] && [ -n "${t_s:-}" ] && [ "$t_s" != "" ]; then
     r=$(col "$OUT/data/tl.csv" resolved)
-    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; g(x) = f(x) * (x / x0)**(0.5 - $beta); x0 = 0.3; plot '$OUT/data/tl.csv' using (\$1 - $u_l):(strcol($r) eq 'true' ? (\$4 - \$6) / \$6 : NaN):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 7 ps 1.5 title 't_l(u), in the fit', '' using (\$1 - $u_l):(strcol($r) eq 'true' ? NaN : (\$4 - \$6) / \$6):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 6 ps 1.5 title 'unresolved (left out)', f(x) with lines title sprintf('fit, slope %.2f', $beta), g(x) with lines dt 2 lc 'black' title 'slope 0.5 (paper)'"
+    # The axes span the points with a t_l (and their error bars), so that they fill the plot.
+    range=$(awk -F, -v ul="$u_l" 'NR > 1 && $4 != "" && $4 + 0 > $6 + 0 && $1 - ul > 0 {
+        x = $1 - ul; y = ($4 - $6) / $6; e = ($5 == "" ? 0 : $5 / $6)
+        lo = (y - e > 0.2 * y ? y - e : 0.2 * y); hi = y + e
+        if (!n++) { x0 = x1 = x; y0 = lo; y1 = hi }
+        if (x < x0) x0 = x; if (x > x1) x1 = x; if (lo < y0) y0 = lo; if (hi > y1) y1 = hi }
+      END { if (n) printf "set xrange [%g:%g]; set yrange [%g:%g];", x0 / 1.4, x1 * 1.4, y0 / 1.3, y1 * 1.3 }' "$OUT/data/tl.csv")
+    plot fig4-tl-u.png "set xlabel 'u - u_l'; set ylabel '(t_l - t_s) / t_s'; set logscale xy; set ytics (1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100, 200); $range set title sprintf('Fig. 4: beta = %.3f, u_l = %.4f', $beta, $u_l); f(x) = $A * x**$beta / $t_s; g(x) = f(x) * (x / x0)**(0.5 - $beta); x0 = 0.3; plot '$OUT/data/tl.csv' using (\$1 - $u_l):(strcol($r) eq 'true' ? (\$4 - \$6) / \$6 : NaN):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 7 ps 1.5 title 't_l(u), in the fit', '' using (\$1 - $u_l):(strcol($r) eq 'true' ? NaN : (\$4 - \$6) / \$6):(valid(5) ? \$5 / \$6 : 0) with yerrorbars pt 6 ps 1.5 title 'unresolved (left out)', f(x) with lines title sprintf('fit, slope %.2f', $beta), g(x) with lines dt 2 lc 'black' title 'slope 0.5 (paper)'"
   fi
 fi
 
@@ -114,7 +122,8 @@ profile_panels() {  # profile_panels PNG CSV TITLE
     set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; set key bottom right; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = '), 1e-3 with lines dt 2 lc 'black' title '{/Symbol D}T_0 = 10^{-3}';
     unset logscale y; set key bottom center; set ylabel '<{/Symbol f}>_t'; set title '(b)'; plot $(series_plot "$csv.*" "$y:$p" '{/Symbol w} = ');
     set key top left; set ylabel '<v_x>_t / u'; set title '(c)'; plot $(series_plot "$csv.*" "$y:$v" '{/Symbol w} = '); unset multiplot" \
-    && echo "plot-paper: wrote $OUT/$1"
+    && echo "plot-paper: wrote $OUT/$1" \
+    || { rm -f "$OUT/$1"; echo "plot-paper: $1 not drawn (gnuplot failed: no valid points in its data?)" >&2; }
 }
 for wall in top bottom; do
   figure=$([ "$wall" = top ] && echo 8 || echo 9)
