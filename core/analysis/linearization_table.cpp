@@ -147,6 +147,14 @@ std::optional<PowerLawFit> fit_with_jackknife(const std::vector<double>& u,
   fit->A_error = jackknife_error(A);
   fit->u_l_error = jackknife_error(u_l);
   fit->beta_error = jackknife_error(beta);
+  std::vector<double> u_used, t_used, error_used;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!usable[i] || !rows[i].t_l) continue;
+    u_used.push_back(u[i]);
+    t_used.push_back(*rows[i].t_l);
+    error_used.push_back(rows[i].t_l_error);
+  }
+  fit->u_l_upper = u_l_upper_limit(u_used, t_used, error_used, t_s);
   return fit;
 }
 

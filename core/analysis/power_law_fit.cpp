@@ -104,8 +104,45 @@ PowerLawFit fit_linearization_power_law(const std::vector<double>& u,
   fit.A = std::exp(line.intercept);
   fit.residual_sum_of_squares = line.residual_sum_of_squares;
   fit.points = data.u.size();
-  fit.A_error = fit.u_l_error = fit.beta_error = kNaN;
+  fit.A_error = fit.u_l_error = fit.beta_error = fit.u_l_upper = kNaN;
   return fit;
+}
+
+double u_l_upper_limit(const std::vector<double>& u, const std::vector<double>& t_l,
+                       const std::vector<double>& t_l_error, double t_s, double u_l_min) {
+  if (u.size() != t_l.size() || u.size() != t_l_error.size()) {
+    throw std::invalid_argument("u_l_upper_limit: u, t_l and t_l_error differ in length");
+  }
+  LogData data;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    if (!(t_l[i] > t_s) || !std::isfinite(t_l[i]) || !std::isfinite(u[i])) continue;
+    if (!(t_l_error[i] > 0.0) || !std::isfinite(t_l_error[i])) return kNaN;
+    const double relative = t_l_error[i] / (t_l[i] - t_s);  // sigma of log(t_l - t_s)
+    data.u.push_back(u[i]);
+    data.y.push_back(std::log(t_l[i] - t_s));
+    data.w.push_back(1.0 / (relative * relative));
+  }
+  if (data.u.size() < 3) return kNaN;
+  data.u_min = *std::min_element(data.u.begin(), data.u.end());
+  if (!(u_l_min < data.u_min)) return kNaN;
+  // chi^2 on a grid linear in u_l (the limit is read off it; a grid step is 1/4000 of the
+  // range), from u_l_min up to kClosestApproach short of the smallest u.
+  constexpr std::size_t kSteps = 4000;
+  const double span = (data.u_min - u_l_min) * (1.0 - kClosestApproach);
+  std::vector<double> chi2(kSteps + 1);
+  for (std::size_t i = 0; i <= kSteps; ++i) {
+    const double u_l = u_l_min + span * static_cast<double>(i) / kSteps;
+    chi2[i] = line_at(data, u_l).residual_sum_of_squares;
+  }
+  const auto best = std::min_element(chi2.begin(), chi2.end());
+  const double dof = static_cast<double>(data.u.size()) - 3.0;
+  const double scale = dof > 0.0 ? std::max(1.0, *best / dof) : 1.0;
+  for (auto it = best; it != chi2.end(); ++it) {
+    if (*it > *best + scale) {
+      return u_l_min + span * static_cast<double>(it - chi2.begin()) / kSteps;
+    }
+  }
+  return data.u_min;
 }
 
 LinearFit log_log_slope(const std::vector<double>& x, const std::vector<double>& y,

@@ -29,6 +29,11 @@ struct PowerLawFit {
   double A_error = 0.0;
   double u_l_error = 0.0;
   double beta_error = 0.0;
+  // The largest u_l the data allow at one standard deviation (u_l_upper_limit); NaN
+  // until fit_with_jackknife fills it. When the best u_l sits at u_l_min (the paper's
+  // u_l below the smallest u), every jackknife replicate may sit there too, so that
+  // u_l_error is 0: this limit is then the measure of how well u_l is known.
+  double u_l_upper = 0.0;
   double residual_sum_of_squares = 0.0;  // in log space, at the optimum
   std::size_t points = 0;                // points used (t_l > t_s)
   std::size_t resamples = 0;             // jackknife replicates that gave a fit
@@ -43,6 +48,16 @@ struct PowerLawFit {
 PowerLawFit fit_linearization_power_law(const std::vector<double>& u,
                                         const std::vector<double>& t_l, double t_s,
                                         const PowerLawFitOptions& options = {});
+
+// The upper end of u_l's one-standard-deviation interval: the weighted chi^2 of Eq. (6)
+// in log space, chi^2(u_l) = sum_i w_i [log(t_l,i - t_s) - log A - beta log(u_i - u_l)]^2
+// with w_i = ((t_l,i - t_s) / sigma_i)^2 and (A, beta) refit at each u_l, scanned from
+// its minimum upward; the limit is where chi^2 first exceeds its minimum by 1 (by
+// chi^2_min / dof when that is above 1, so that scatter beyond the errors widens it), or
+// the smallest u when it never does. Points as in fit_linearization_power_law; NaN with
+// fewer than 3 usable points or an error that is not positive and finite.
+double u_l_upper_limit(const std::vector<double>& u, const std::vector<double>& t_l,
+                       const std::vector<double>& t_l_error, double t_s, double u_l_min = 0.0);
 
 // Slope of log y against log x (Fig. 5b: x = 1/b_n, y = t_l; the paper finds 0.14) with
 // its standard error from the residual scatter; with y_error given, points are weighted

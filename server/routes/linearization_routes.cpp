@@ -146,16 +146,21 @@ Answer tl_route(Store& store, const PointQuery& query) {
   answer.body["rows"] = json::array();
   json fit_json = nullptr;
   if (fit) {
-    fit_json = {{"A", number(fit->A)},       {"A_error", number(fit->A_error)},
-                {"beta", number(fit->beta)}, {"beta_error", number(fit->beta_error)},
-                {"u_l", number(fit->u_l)},   {"u_l_error", number(fit->u_l_error)},
-                {"points", fit->points},     {"t_s", t_s_fit},
+    fit_json = {{"A", number(fit->A)},
+                {"A_error", number(fit->A_error)},
+                {"beta", number(fit->beta)},
+                {"beta_error", number(fit->beta_error)},
+                {"u_l", number(fit->u_l)},
+                {"u_l_error", number(fit->u_l_error)},
+                {"u_l_upper", number(fit->u_l_upper)},
+                {"points", fit->points},
+                {"t_s", t_s_fit},
                 {"t_s_source", t_s_source}};
   }
   answer.body["fit"] = fit_json;
   answer.table = Table({"u", "seeds", "in_progress", "t_l", "t_l_error", "t_s", "reached_fraction",
                         "A", "beta", "beta_error", "u_l", "u_l_error", "noise_floor", "resolved",
-                        "reference_drift", "unresolved_reason", "t_end_needed"});
+                        "reference_drift", "unresolved_reason", "t_end_needed", "u_l_upper"});
   Summary summary;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     json entry = estimate_json(table.rows[i]);
@@ -164,7 +169,7 @@ Answer tl_route(Store& store, const PointQuery& query) {
     entry["t_s"] = number(t_s);
     // The CSV repeats the fit on every row (its columns are the fit's JSON keys).
     json row = entry;
-    for (const char* key : {"A", "beta", "beta_error", "u_l", "u_l_error"}) {
+    for (const char* key : {"A", "beta", "beta_error", "u_l", "u_l_error", "u_l_upper"}) {
       row[key] = fit ? fit_json.at(key) : json(nullptr);
     }
     answer.table.add_row(row);

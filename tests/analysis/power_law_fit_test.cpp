@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace shearflow::analysis {
 namespace {
@@ -51,6 +52,50 @@ TEST(PowerLawFit, RejectsTooFewPointsAndABadBound) {
   std::vector<double> t_l;
   for (double u : kU) t_l.push_back(eq6(u));
   EXPECT_THROW(fit_linearization_power_law(kU, t_l, kTs, options), std::invalid_argument);
+}
+
+// The paper's four u >= 0.0727 with t_l errors of 5 % of t_l - t_s, as at 30-50 seeds.
+const std::vector<double> kLargeU = {0.0727, 0.145, 0.364, 0.727};
+
+TEST(UlUpperLimit, BoundsAThresholdAtZeroAndNarrowsWithSmallerErrors) {
+  std::vector<double> t_l, error, half_error;
+  for (double u : kLargeU) {
+    t_l.push_back(kTs + kA * std::pow(u, kBeta));
+    error.push_back(0.05 * kA * std::pow(u, kBeta));
+    half_error.push_back(0.025 * kA * std::pow(u, kBeta));
+  }
+  const double limit = u_l_upper_limit(kLargeU, t_l, error, kTs);
+  EXPECT_GT(limit, 0.0);
+  EXPECT_LT(limit, kLargeU.front());
+  EXPECT_LT(u_l_upper_limit(kLargeU, t_l, half_error, kTs), limit);
+  EXPECT_TRUE(std::isnan(u_l_upper_limit({0.1, 0.2}, {900.0, 1000.0}, {10.0, 10.0}, kTs)));
+  EXPECT_TRUE(std::isnan(u_l_upper_limit(kLargeU, t_l, {1.0, 0.0, 1.0, 1.0}, kTs)));
+}
+
+TEST(UlUpperLimit, CoversTheTrueThresholdAsOftenAsAOneSigmaLimitShould) {
+  // 400 noisy ensembles of a known u_l = 0.02: a one-sided limit at chi^2_min + 1 lies
+  // above the true u_l in about 84 % of them (a Gaussian's one-sided 1 sigma); the
+  // chi^2/dof scale factor (one degree of freedom here) makes it more conservative (0.92).
+  constexpr double kTrueUl = 0.02;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  int covered = 0, trials = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<double> t_l, error;
+    for (double u : kLargeU) {
+      const double rise = kA * std::pow(u - kTrueUl, kBeta);
+      t_l.push_back(kTs + rise * std::exp(0.05 * gauss(rng)));
+      error.push_back(0.05 * rise);
+    }
+    const double limit = u_l_upper_limit(kLargeU, t_l, error, kTs);
+    ASSERT_TRUE(std::isfinite(limit));
+    covered += limit >= kTrueUl ? 1 : 0;
+    ++trials;
+  }
+  const double coverage = static_cast<double>(covered) / trials;
+  RecordProperty("coverage", std::to_string(coverage));
+  EXPECT_GT(coverage, 0.75);
+  EXPECT_LT(coverage, 0.99);
 }
 
 TEST(LogLogSlope, RecoversFig5bSlope) {

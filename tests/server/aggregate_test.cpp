@@ -594,7 +594,7 @@ TEST_F(AggregateTest, CsvHasAHeaderRowAndOneRowPerTableRow) {
   EXPECT_EQ(
       csv.body.substr(0, csv.body.find('\n')),
       "u,seeds,in_progress,t_l,t_l_error,t_s,reached_fraction,A,beta,beta_error,u_l,u_l_error,"
-      "noise_floor,resolved,reference_drift,unresolved_reason,t_end_needed");
+      "noise_floor,resolved,reference_drift,unresolved_reason,t_end_needed,u_l_upper");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);
   // The nonlinearity curves: every CSV column is a key of the JSON series, same word.
   const QueryParams curves = {{"phi", "0.85"},

@@ -150,7 +150,7 @@ class LinearizationPanel extends Panel {
       xLog: true, yLog: true, routes: [route],
     });
     const fitText = fit
-      ? `\u03b2 = ${withError(fit.beta, fit.beta_error)}, u\u2097 = ${withError(fit.u_l, fit.u_l_error)}, ` +
+      ? `\u03b2 = ${withError(fit.beta, fit.beta_error)}, u\u2097 = ${withError(fit.u_l, fit.u_l_error)} (\u2264 ${formatNumber(fit.u_l_upper, 3)} at 1\u03c3), ` +
         `A = ${withError(fit.A, fit.A_error)}, t\u209b = ${formatNumber(fit.t_s, 4)} (${fit.t_s_source}), ${fit.points} points`
       : 'fit: needs 3 values of u whose t\u2097 exceeds t\u209b';
     this.caption.replaceChildren(element('strong', 'fit-text', fitText), element('span', 'muted', ` \u00b7 ${seedsNote(answer)}`));
