@@ -42,6 +42,8 @@ const std::map<std::string, AggregateRoute>& aggregate_routes() {
        {with(kCouetteProfileOptions, {"vary"}), couette_band_route, &couette_point_defaults()}},
       {"curves/couette_tracers",
        {{"format", "rotations", "job"}, couette_tracers_route, &couette_point_defaults()}},
+      {"tables/couette_configuration",
+       {{"format", "job"}, couette_configuration_route, &couette_point_defaults()}},
   };
   return routes;
 }

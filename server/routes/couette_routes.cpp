@@ -3,11 +3,16 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
+#include <span>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/couette_profiles.hpp"
+#include "configuration_route.hpp"
 #include "routes/routes.hpp"
 #include "sqlite_db.hpp"
 #include "store.hpp"
@@ -146,10 +151,10 @@ struct CouetteSeed {
   std::vector<CouetteSample> samples;
 };
 
-// Every seed of the point, by seed. Reads and decodes every stored sample of the point's
-// jobs: O(samples x bins) per request.
-std::vector<CouetteSeed> couette_seeds(Store& store, const PointSummary& point) {
-  const auto job_ids = store.read([&](SqliteDatabase& db) {
+// The job of each seed of the point (its longest), by seed.
+std::vector<std::pair<std::string, std::int64_t>> couette_seed_jobs(Store& store,
+                                                                    const PointSummary& point) {
+  return store.read([&](SqliteDatabase& db) {
     auto rows = db.prepare(
         "SELECT pj.job_id, j.seed, j.samples_stored FROM point_jobs pj "
         "JOIN jobs j ON j.job_id = pj.job_id WHERE pj.point_key = ? "
@@ -163,8 +168,13 @@ std::vector<CouetteSeed> couette_seeds(Store& store, const PointSummary& point) 
     }
     return ids;
   });
+}
+
+// Every seed of the point, by seed. Reads and decodes every stored sample of the point's
+// jobs: O(samples x bins) per request.
+std::vector<CouetteSeed> couette_seeds(Store& store, const PointSummary& point) {
   std::vector<CouetteSeed> seeds;
-  for (const auto& [job_id, seed] : job_ids) {
+  for (const auto& [job_id, seed] : couette_seed_jobs(store, point)) {
     CouetteSeed entry{job_id, seed, {}};
     for (const auto& text :
          store.job_samples(job_id, 0, std::numeric_limits<std::uint64_t>::max())) {
@@ -448,6 +458,66 @@ Answer couette_tracers_route(Store& store, const PointQuery& query) {
     }
     answer.body["series"].push_back(std::move(series));
   }
+  return answer;
+}
+
+Answer couette_configuration_route(Store& store, const PointQuery& query) {
+  require_keys(query, "");
+  auto points = couette_points(store, query, {}, "");
+  std::stable_sort(points.begin(), points.end(),
+                   [](const auto& a, const auto& b) { return a.with_samples > b.with_samples; });
+  const PointSummary& point = points.front();
+  const auto jobs = couette_seed_jobs(store, point);
+  const auto job_it = query.options.find("job");
+  // The asked job, else the first seed's job with a checkpoint.
+  std::optional<std::vector<std::uint8_t>> bytes;
+  std::string job_id;
+  std::int64_t seed = 0;
+  for (const auto& [id, id_seed] : jobs) {
+    if (job_it != query.options.end() && id != job_it->second) continue;
+    bytes = store.latest_checkpoint(id);
+    job_id = id;
+    seed = id_seed;
+    if (bytes) break;
+  }
+  if (job_it != query.options.end() && job_id.empty()) {
+    throw NotFoundError("job '" + job_it->second.substr(0, 40) + "' is no seed of Couette point " +
+                        point.spec.dump());
+  }
+  if (!bytes && job_it != query.options.end()) {
+    throw NotFoundError("job '" + job_id + "' of Couette point " + point.spec.dump() +
+                        " has no checkpoint yet");
+  }
+  if (!bytes) {
+    throw NotFoundError("no job of Couette point " + point.spec.dump() + " has a checkpoint yet");
+  }
+  const json configuration = configuration_json(job_id, std::span<const std::uint8_t>(*bytes));
+
+  Answer answer;
+  answer.body = {{"point", point.spec},
+                 {"key", point.key},
+                 {"seeds", jobs.size()},
+                 {"in_progress", point.in_progress},
+                 {"seed", seed}};
+  answer.body.update(configuration);
+  const json& particles = configuration.at("particles");
+  const std::size_t count = particles.at("x").size();
+  // Each particle's tracer number (its place in `tracers`), null if it is none.
+  std::vector<json> tracer(count, nullptr), id(count);
+  for (std::size_t i = 0; i < count; ++i) id[i] = i;
+  const auto tracer_ids = configuration.at("tracers").get<std::vector<std::int64_t>>();
+  for (std::size_t k = 0; k < tracer_ids.size(); ++k)
+    tracer.at(static_cast<std::size_t>(tracer_ids[k])) = k;
+  json rows = particles;
+  rows["id"] = id;
+  rows["tracer"] = tracer;
+  rows["job_id"] = job_id;
+  rows["seed"] = seed;
+  rows["step"] = configuration.at("step");
+  rows["rotations"] = configuration.at("rotations");
+  answer.table = Table(
+      {"job_id", "seed", "step", "rotations", "id", "role", "tracer", "x", "y", "d", "v_x", "v_y"});
+  answer.table.add_rows(rows, count);
   return answer;
 }
 

@@ -48,10 +48,12 @@ Answer tg_route(Store& store, const PointQuery& query);
 
 // couette_routes.cpp: the Couette cell's routes, whose queries take the Couette point's
 // keys (couette_point_defaults): curves/couette (Fig. 14), tables/couette_band (with
-// `vary`) and curves/couette_tracers (Fig. 13), from the stored samples of a point's jobs.
+// `vary`) and curves/couette_tracers (Fig. 13), from the stored samples of a point's jobs;
+// tables/couette_configuration (Fig. 13's disks): the latest checkpoint of a seed's job.
 extern const std::set<std::string> kCouetteProfileOptions;
 Answer couette_route(Store& store, const PointQuery& query);
 Answer couette_band_route(Store& store, const PointQuery& query);
 Answer couette_tracers_route(Store& store, const PointQuery& query);
+Answer couette_configuration_route(Store& store, const PointQuery& query);
 
 }  // namespace shearflow

@@ -48,6 +48,7 @@ TEST_F(ConfigurationRoute, GivesEveryParticleOfTheLatestCheckpoint) {
 
   const json answer = configuration_json(*store, lease->job_id);
   EXPECT_EQ(answer.at("job_id"), lease->job_id);
+  EXPECT_EQ(answer.at("geometry"), "planar");
   EXPECT_EQ(answer.at("step").get<std::uint64_t>(), 50u);
   EXPECT_DOUBLE_EQ(answer.at("time").get<double>(), 50 * state.spec.dt);
   EXPECT_DOUBLE_EQ(answer.at("box_x").get<double>(), state.system.box_x);
