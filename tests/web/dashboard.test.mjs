@@ -8,7 +8,7 @@
 import assert from 'node:assert/strict';
 import { execFileSync, spawn } from 'node:child_process';
 import { randomBytes } from 'node:crypto';
-import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
@@ -512,6 +512,7 @@ async function main() {
         kinetic_energy: 1e-5, potential_energy: 1e-6, contact_number: 3,
       };
     };
+    let couetteCheckpointed = null;
     for (;;) {
       const lease = await workerPost('/api/v1/leases', { worker: 'web-test:couette' });
       if (lease.status === 204) break;
@@ -520,8 +521,25 @@ async function main() {
       const samples = Array.from({ length: 504 }, (_, i) => couetteSample(grant.spec.seed, i));
       const stored = await workerPost(`/api/v1/jobs/${grant.job_id}/samples`, { attempt: grant.attempt, samples });
       assert.equal(stored.status, 200, stored.text);
+      if (grant.spec.seed === 1) {
+        // Seed 1's job gets a real checkpoint of its trajectory: the core's first sample
+        // interval (`shearflow run`, t_end = one sample interval), uploaded as a worker would.
+        const runDir = join(scratch, 'couette-run');
+        const specFile = join(scratch, 'couette-spec.json');
+        writeFileSync(specFile, JSON.stringify({ ...grant.spec, t_end: couette.sample_interval }));
+        execFileSync(join(binDir, 'shearflow'), ['run', '--spec', specFile, '--out', runDir], { stdio: 'ignore' });
+        const checkpoint = await api(`/api/v1/jobs/${grant.job_id}/checkpoint?attempt=${grant.attempt}`, {
+          method: 'PUT',
+          headers: { Authorization: `Bearer ${workerToken}`, 'Content-Type': 'application/octet-stream' },
+          body: readFileSync(join(runDir, 'checkpoint.bin')),
+        });
+        assert.equal(checkpoint.status, 200, checkpoint.text);
+        assert.equal(checkpoint.json().stored, true);
+        couetteCheckpointed = grant.job_id;
+      }
       assert.equal((await workerPost(`/api/v1/jobs/${grant.job_id}/complete`, { attempt: grant.attempt })).status, 200);
     }
+    assert.ok(couetteCheckpointed, 'seed 1 of the Couette sweep has a checkpoint');
     const couettePoint = (await api(`/api/v1/points?sweep=${couetteSweepId}`)).json().points[0];
     assert.equal(couettePoint.spec.geometry, 'couette');
     await page.click(`#sweeps-table tr[data-sweep-id="${couetteSweepId}"]`);
@@ -568,12 +586,50 @@ async function main() {
       // Drawn at the served position: the pixel's radius from the centre over the canvas
       // radius is r / (1.08 R_2) (the frame's scale).
       const [x, y] = frame.pixels[1];
-      const radius = Math.hypot(x - 150, y - 150) / (150 - 8) * 1.08 * servedTracers.R_2;
+      const radius = Math.hypot(x - frame.size / 2, y - frame.size / 2) / frame.scale;
       assert.ok(Math.abs(radius - 24) < 1e-6, `tracer 1 drawn at radius ${radius}`);
     });
+    // Fig. 13's disks: seed 1's latest configuration in every picture, every served disk
+    // drawn, the rings told from the bulk, the tracers' disks circled, and the inner ring
+    // turned from the checkpoint's rotations to the picture's.
+    assert.equal(frames.job_id, couetteCheckpointed, 'the pictured seed is the checkpointed one');
+    const servedConfiguration = await routeJson(frames.configuration_route);
+    assert.equal(servedConfiguration.job_id, couetteCheckpointed);
+    assert.equal(servedConfiguration.geometry, 'couette');
+    const jobConfiguration = (await api(`/api/v1/jobs/${couetteCheckpointed}/configuration`)).json();
+    assert.deepEqual(jobConfiguration.particles, servedConfiguration.particles, 'the job route serves the same disks');
+    const servedRoles = servedConfiguration.particles.role;
+    const roleCount = (role) => servedRoles.filter((r) => r === role).length;
+    assert.ok(roleCount('inner_ring') > 0 && roleCount('outer_ring') > 0 && roleCount('bulk') > 0);
+    assert.ok(servedConfiguration.tracers.length >= 2, 'the served configuration names its tracers');
+    frames.frames.forEach((frame) => {
+      const drawnDisks = frame.configuration;
+      assert.ok(drawnDisks, `disks drawn at ${frame.asked_rotations} rotations`);
+      assert.equal(drawnDisks.drawn, servedRoles.length, 'every served disk drawn');
+      assert.equal(drawnDisks.inner_ring, roleCount('inner_ring'));
+      assert.equal(drawnDisks.outer_ring, roleCount('outer_ring'));
+      assert.equal(drawnDisks.bulk, roleCount('bulk'));
+      assert.equal(drawnDisks.tracer_disks, servedConfiguration.tracers.length);
+      assert.ok(Math.abs(drawnDisks.turn - 2 * Math.PI * (frame.rotations - servedConfiguration.rotations)) < 1e-9,
+        `inner ring turned by ${drawnDisks.turn}`);
+    });
+    const couetteCsv = (await api(`${frames.configuration_route}&format=csv`)).text.trim().split('\n');
+    assert.equal(couetteCsv[0], 'job_id,seed,step,rotations,id,role,tracer,x,y,d,v_x,v_y');
+    assert.equal(couetteCsv.length, servedRoles.length + 1, 'one CSV row per disk');
+
+    // The job's own configuration picture (jobs table) draws the annulus too.
+    await page.evaluate((id) => window.shearflowDashboard.configuration.show(id), couetteCheckpointed);
+    await waitFor('the Couette configuration picture', () => page.evaluate(
+      (id) => window.shearflowConfiguration && window.shearflowConfiguration.job_id === id, couetteCheckpointed), 10000);
+    const annulus = await page.evaluate(() => window.shearflowConfiguration);
+    assert.ok(annulus.annulus, 'drawn as an annulus');
+    assert.equal(annulus.drawn, servedRoles.length);
+    assert.equal(annulus.walls, roleCount('inner_ring') + roleCount('outer_ring'));
+    assert.equal(annulus.tracers, servedConfiguration.tracers.length);
+    await page.locator('#configuration-section').screenshot({ path: join(shotDir, 'configuration-couette.png') });
     await page.locator('#panel-couette-profiles').screenshot({ path: join(shotDir, 'panel-couette-profiles.png') });
     await page.locator('#panel-couette-tracers').screenshot({ path: join(shotDir, 'panel-couette-tracers.png') });
-    log(`Couette: Fig. 14 with 2 windows (band width ${band.toFixed(3)}), Fig. 13 at 2, 6, 19 rotations`);
+    log(`Couette: Fig. 14 with 2 windows (band width ${band.toFixed(3)}), Fig. 13 at 2, 6, 19 rotations over ${servedRoles.length} disks`);
 
     assert.deepEqual(pageErrors, [], 'no script errors in the page');
     log(`passed; screenshots in ${shotDir}`);

@@ -35,7 +35,8 @@ export class ConfigurationView {
     const same = ids.length === this.select.options.length && ids.every((id, i) => this.select.options[i].value === id);
     if (!same) {
       this.select.replaceChildren(...jobs.map((job) => {
-        const label = `${job.id} · seed ${job.seed} · u=${job.spec?.u} · ${job.state}`;
+        const drive = job.spec?.geometry === 'couette' ? `\u03a9=${job.spec.Omega}` : `u=${job.spec?.u}`;
+        const label = `${job.id} · seed ${job.seed} · ${drive} · ${job.state}`;
         return new Option(label, job.id);
       }));
       if (ids.includes(current)) this.select.value = current;
@@ -166,16 +167,14 @@ export class ConfigurationView {
     };
   }
 
-  // A Couette configuration: disks to scale about the centre of the rings, the rings
-  // dark, the bulk coloured by its angular velocity component v_theta where the
-  // configuration has v_y (else one colour).
+  // A Couette configuration: disks to scale about the centre of the rings (the served
+  // positions' origin), the rings dark, the bulk coloured by its angular velocity
+  // component v_theta, the tracers' disks circled.
   drawAnnulus(config) {
     const p = config.particles;
     const n = p.x.length;
-    const rings = [];
-    for (let i = 0; i < n; ++i) if (p.role[i] !== 'bulk') rings.push(i);
-    const cx = rings.reduce((a, i) => a + p.x[i], 0) / Math.max(1, rings.length);
-    const cy = rings.reduce((a, i) => a + p.y[i], 0) / Math.max(1, rings.length);
+    const cx = 0;
+    const cy = 0;
     let reach = 0;
     for (let i = 0; i < n; ++i) reach = Math.max(reach, Math.hypot(p.x[i] - cx, p.y[i] - cy) + p.d[i] / 2);
     const side = 560;
@@ -200,7 +199,8 @@ export class ConfigurationView {
     for (let i = 0; i < n; ++i) {
       const wall = p.role[i] !== 'bulk';
       if (wall) walls += 1;
-      c.fillStyle = wall ? (p.role[i] === 'inner_ring' ? '#4a6fa5' : '#555') : p.v_y ? colour((vTheta(i) - vMin) / (vMax - vMin)) : '#cfd8e3';
+      // The rings in colours the v_theta map does not use: inner green, outer grey.
+      c.fillStyle = wall ? (p.role[i] === 'inner_ring' ? '#2e7d32' : '#555') : p.v_y ? colour((vTheta(i) - vMin) / (vMax - vMin)) : '#cfd8e3';
       c.strokeStyle = wall ? '#111' : 'rgba(0, 0, 0, 0.45)';
       c.lineWidth = wall ? 1 : 0.5;
       c.beginPath();
@@ -208,10 +208,21 @@ export class ConfigurationView {
       c.fill();
       c.stroke();
     }
+    const tracers = config.tracers || [];
+    c.strokeStyle = '#111';
+    c.lineWidth = 2.5;
+    for (const id of tracers) {
+      c.beginPath();
+      c.arc(px(p.x[id]), py(p.y[id]), (p.d[id] / 2) * scale + 2, 0, 2 * Math.PI);
+      c.stroke();
+    }
     if (p.v_y) this.drawColorbar(vMin, vMax, 'v\u03b8');
-    this.summary.textContent = `job ${config.job_id} at t = ${formatNumber(config.time, 5)} (step ${config.step}): ` +
-      `${n} disks, ${walls} in the rings (inner: blue, outer: grey)`;
-    window.shearflowConfiguration = { job_id: config.job_id, time: config.time, particles: n, drawn: n, walls, outside: 0, annulus: true };
+    this.summary.textContent = `job ${config.job_id} at t = ${formatNumber(config.time, 5)} (step ${config.step}, ` +
+      `${formatNumber(config.rotations, 4)} rotations): ${n} disks, ${walls} in the rings (inner: green, outer: grey), ` +
+      `${tracers.length} tracers circled; R\u2081 = ${config.R_1}, R\u2082 = ${config.R_2}`;
+    window.shearflowConfiguration = {
+      job_id: config.job_id, time: config.time, particles: n, drawn: n, walls, outside: 0, annulus: true, tracers: tracers.length,
+    };
   }
 
   drawColorbar(vMin, vMax, name = 'v\u2093') {

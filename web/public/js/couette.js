@@ -1,7 +1,7 @@
 // The Couette cell's panels: the time-averaged profiles over rotation windows (Fig. 14,
 // /api/v1/curves/couette) and the tracers in the annulus at chosen rotations (Fig. 13,
 // /api/v1/curves/couette_tracers). Shown when the selected point's geometry is couette.
-import { getJson, pointQuery } from './api.js';
+import { ApiError, getJson, pointQuery } from './api.js';
 import { joinSeriesWithErrors, lineStyle, PALETTE, renderChart } from './charts.js';
 import { Panel, element, fetchOrExplain, seedsNote, withError } from './panel.js';
 import { formatNumber } from './status.js';
@@ -69,13 +69,16 @@ export class CouetteProfilesPanel extends Panel {
   }
 }
 
-// Fig. 13: the annulus (inner ring r < R_1 and outer ring r > R_2 shaded) with the
-// tracers' paths up to each chosen rotation and their positions then, one picture per
-// rotation, for one seed. The tracer positions are the served ones; the particles are not
-// drawn (the service keeps only a job's latest configuration, not those at 2, 6, 19).
+// Fig. 13: the annulus at chosen rotations (2, 6, 19 by default), one picture each, for
+// one seed: the disks of its job's latest configuration (tables/couette_configuration),
+// the rings distinguished from the bulk, and the tracers marked where the samples put
+// them then (curves/couette_tracers), with their paths. The service keeps only a job's
+// latest checkpoint, so only the rings are drawn as they were at the chosen rotation (the
+// inner ring turns rigidly, the outer ring stands still: both exact); the bulk disks are
+// those of the latest checkpoint, with the tracers' disks there circled.
 export class CouetteTracersPanel extends Panel {
   constructor(parent) {
-    super(parent, 'couette-tracers', 'Couette cell: tracers (Fig. 13)');
+    super(parent, 'couette-tracers', 'Couette cell: configuration and tracers (Fig. 13)');
     const rotationsLabel = element('label', '', 'rotations ');
     this.rotations = element('input');
     this.rotations.type = 'text';
@@ -102,9 +105,9 @@ export class CouetteTracersPanel extends Panel {
   async load(spec) {
     const rotations = this.rotations.value.replace(/\s+/g, '');
     const route = `/api/v1/curves/couette_tracers?${pointQuery(spec, [], { Omega: spec.Omega, rotations })}`;
-    this.setDownloads([{ label: 'tracer positions and paths', route }]);
     const answer = await fetchOrExplain(this, route, []);
     if (!answer) {
+      this.setDownloads([{ label: 'tracer positions and paths', route }]);
       this.frames.replaceChildren();
       window.shearflowCouetteFrames = { route, frames: [] };
       return false;
@@ -114,33 +117,56 @@ export class CouetteTracersPanel extends Panel {
     this.seed.replaceChildren(...series.map((s) => new Option(`${s.seed} (job ${s.job_id})`, s.job_id)));
     if (series.some((s) => s.job_id === current)) this.seed.value = current;
     const chosen = series.find((s) => s.job_id === this.seed.value) || series[0];
+    const downloads = [{ label: 'tracer positions and paths', route }];
+    // The chosen seed's latest configuration, if its job has stored a checkpoint yet.
+    let configuration = null;
+    let configurationRoute = null;
+    let noConfiguration = '';
+    if (chosen) {
+      configurationRoute = `/api/v1/tables/couette_configuration?${pointQuery(spec, [], { Omega: spec.Omega, job: chosen.job_id })}`;
+      downloads.push({ label: 'configuration (latest checkpoint)', route: configurationRoute });
+      try {
+        configuration = await getJson(configurationRoute);
+      } catch (error) {
+        noConfiguration = error instanceof ApiError ? error.message : `cannot reach the server: ${error.message}`;
+      }
+    }
+    this.setDownloads(downloads);
     this.frames.replaceChildren();
     const frames = [];
     if (chosen) {
       for (const snapshot of chosen.snapshots) {
-        frames.push(this.drawFrame(answer, chosen, snapshot));
+        frames.push(this.drawFrame(answer, chosen, snapshot, configuration));
       }
     }
     const missing = (answer.rotations || []).filter((r) => !chosen || !chosen.snapshots.some((s) => s.asked_rotations === r));
+    const disks = configuration
+      ? `; disks: the latest checkpoint (${formatNumber(configuration.rotations, 3)} rotations, ${configuration.particles.x.length} disks; ` +
+        'inner ring blue, turned to each picture\u2019s rotations; outer ring grey; the tracers\u2019 disks circled)'
+      : noConfiguration ? `; no disks: ${noConfiguration}` : '';
     this.caption.textContent = `${seedsNote(answer)}; R\u2081 = ${answer.R_1}, R\u2082 = ${answer.R_2}, \u03a9 = ${answer.Omega}` +
-      (chosen ? `; seed ${chosen.seed}: ${chosen.tracers} tracers, ${formatNumber(chosen.rotations_reached, 3)} rotations run` : '') +
-      (missing.length ? `; not reached yet: ${missing.join(', ')} rotations` : '');
-    window.shearflowCouetteFrames = { route, job_id: chosen ? chosen.job_id : null, frames };
+      (chosen ? `; seed ${chosen.seed}: ${chosen.tracers} tracers (dots: where the samples put them), ${formatNumber(chosen.rotations_reached, 3)} rotations run` : '') +
+      disks + (missing.length ? `; not reached yet: ${missing.join(', ')} rotations` : '');
+    window.shearflowCouetteFrames = { route, configuration_route: configurationRoute, job_id: chosen ? chosen.job_id : null, frames };
     return !!answer.in_progress;
   }
 
-  // One picture: rings, the tracers' paths up to the snapshot, their positions then.
-  drawFrame(answer, series, snapshot) {
+  // One picture: rings, the configuration's disks, the tracers' paths up to the snapshot
+  // and their positions then.
+  drawFrame(answer, series, snapshot, configuration) {
     const figure = element('figure', 'couette-frame');
     const canvas = element('canvas');
-    const size = 300;
+    const size = 340;
     canvas.width = size;
     canvas.height = size;
     const caption = element('figcaption', 'muted', `${formatNumber(snapshot.rotations, 3)} rotations (asked ${snapshot.asked_rotations})`);
     figure.append(canvas, caption);
     this.frames.append(figure);
     const c = canvas.getContext('2d');
-    const outer = answer.R_2 * 1.08;
+    const p = configuration ? configuration.particles : null;
+    let reach = 0;
+    if (p) for (let i = 0; i < p.x.length; ++i) reach = Math.max(reach, Math.hypot(p.x[i], p.y[i]) + p.d[i] / 2);
+    const outer = Math.max(answer.R_2 * 1.08, reach * 1.02);
     const scale = (size / 2 - 8) / outer;
     const px = (x) => size / 2 + x * scale;
     const py = (y) => size / 2 - y * scale;
@@ -154,6 +180,8 @@ export class CouetteTracersPanel extends Panel {
     c.beginPath();
     c.arc(px(0), py(0), answer.R_1 * scale, 0, 2 * Math.PI);
     c.fill();
+    let drawnConfiguration = null;
+    if (p) drawnConfiguration = this.drawDisks(c, configuration, snapshot, px, py, scale);
     c.strokeStyle = '#222';
     c.lineWidth = 1;
     for (const r of [answer.R_1, answer.R_2]) {
@@ -188,6 +216,7 @@ export class CouetteTracersPanel extends Panel {
     for (let k = 0; 2 * k + 1 < positions.length; ++k) {
       c.fillStyle = PALETTE[k % PALETTE.length];
       c.strokeStyle = '#111';
+      c.lineWidth = 1;
       c.beginPath();
       c.arc(px(positions[2 * k]), py(positions[2 * k + 1]), 4, 0, 2 * Math.PI);
       c.fill();
@@ -199,8 +228,60 @@ export class CouetteTracersPanel extends Panel {
       rotations: snapshot.rotations,
       tracers: positions.slice(),
       drawn,
-      // Where each tracer was drawn, in canvas pixels, for a reader (or the test).
+      // Where each tracer was drawn, in canvas pixels (centre size / 2, `scale` pixels per
+      // small diameter), for a reader (or the test).
+      size,
+      scale,
       pixels: Array.from({ length: drawn }, (_, k) => [px(positions[2 * k]), py(positions[2 * k + 1])]),
+      configuration: drawnConfiguration,
+    };
+  }
+
+  // The configuration's disks to scale: the bulk light, the inner ring blue (turned by
+  // 2 pi (snapshot rotations - configuration rotations) about the centre, as it turns
+  // rigidly), the outer ring grey; the tracers' disks circled in their colours.
+  drawDisks(c, configuration, snapshot, px, py, scale) {
+    const p = configuration.particles;
+    const turn = 2 * Math.PI * (snapshot.rotations - configuration.rotations);
+    const cos = Math.cos(turn);
+    const sin = Math.sin(turn);
+    const counts = { bulk: 0, inner_ring: 0, outer_ring: 0 };
+    const style = {
+      bulk: ['#f4f6f9', 'rgba(0, 0, 0, 0.35)'],
+      inner_ring: ['#4a6fa5', '#1d2f4d'],
+      outer_ring: ['#777', '#333'],
+    };
+    let drawn = 0;
+    for (let i = 0; i < p.x.length; ++i) {
+      const role = p.role[i];
+      let x = p.x[i];
+      let y = p.y[i];
+      if (role === 'inner_ring') [x, y] = [cos * x - sin * y, sin * x + cos * y];
+      const [fill, stroke] = style[role] || style.bulk;
+      c.fillStyle = fill;
+      c.strokeStyle = stroke;
+      c.lineWidth = 0.5;
+      c.beginPath();
+      c.arc(px(x), py(y), (p.d[i] / 2) * scale, 0, 2 * Math.PI);
+      c.fill();
+      c.stroke();
+      counts[role] = (counts[role] || 0) + 1;
+      drawn += 1;
+    }
+    configuration.tracers.forEach((id, k) => {
+      c.strokeStyle = PALETTE[k % PALETTE.length];
+      c.lineWidth = 2;
+      c.beginPath();
+      c.arc(px(p.x[id]), py(p.y[id]), (p.d[id] / 2) * scale + 1, 0, 2 * Math.PI);
+      c.stroke();
+    });
+    return {
+      job_id: configuration.job_id,
+      rotations: configuration.rotations,
+      drawn,
+      ...counts,
+      tracer_disks: configuration.tracers.length,
+      turn,
     };
   }
 }
