@@ -237,7 +237,22 @@ async function main() {
       assert.equal(answer.status, 201, answer.text);
       vibratedJobs.push(answer.json().jobs);
     }
-    const expectedJobs = 8 + vibratedJobs.reduce((a, b) => a + b, 0);
+    // Glass-protocol runs for tau(T) and T_g at the same phi (a tiny box, hot enough that
+    // tau stays well under a third of the equilibration time): two seeds, five
+    // temperatures, so that tables/tg has its Vogel-Fulcher fit and T_g.
+    const glassSweep = await api('/api/v1/sweeps', {
+      method: 'POST',
+      headers: { Authorization: `Bearer ${adminToken}`, 'Content-Type': 'application/json' },
+      body: JSON.stringify({
+        name: 'web test glass',
+        base: { protocol: 'glass', phi: 0.9, L_y: 10, aspect: 1, dt: 0.04, sample_interval: 2,
+          temperatures: [0.02, 0.014, 0.01, 0.007, 0.005], temperature_interval: 400, equilibration_time: 100,
+          t_end: 2000 },
+        seeds: 2,
+      }),
+    });
+    assert.equal(glassSweep.status, 201, glassSweep.text);
+    const expectedJobs = 8 + vibratedJobs.reduce((a, b) => a + b, 0) + glassSweep.json().jobs;
 
     const seen = { progress: [], etas: new Set(), running: false, workers: new Set() };
     const loadsAtSubmit = await page.evaluate(() => window.shearflowPlots.loads);
@@ -387,8 +402,10 @@ async function main() {
     // Figs. 8 and 9: the steady profiles of each vibrated wall, one curve per omega, with
     // the served standard errors as bars.
     const assertCurvesWithErrors = (plotted, curves, field, what) => {
-      assert.equal(plotted.data.length, curves.length + 1, `${what}: one series per omega`);
-      assert.equal(plotted.errors.length, curves.length, `${what}: one set of bars per omega`);
+      // Fig. 8(a) and 9(a) end with T_g's dotted line (no bars) once tables/tg has it.
+      const extra = plotted.labels.at(-1).startsWith('T_g = ') ? 1 : 0;
+      assert.equal(plotted.data.length, curves.length + 1 + extra, `${what}: one series per omega`);
+      assert.equal(plotted.errors.length, curves.length + extra, `${what}: one set of bars per omega`);
       curves.forEach((curve, i) => {
         const f = typeof field === 'function' ? field(curve) : field;
         const at = curve.y_over_L_y.map((y) => plotted.data[0].indexOf(y));
@@ -434,6 +451,52 @@ async function main() {
       assertCurvesWithErrors(plotted, served, 'v_x_over_u', `Fig. 12 u=${u}`);
     }
     log('Fig. 12: v_x/u at u = 0.5 and 0.3 with their errors');
+
+    // tau(T) of the quiescent packing at this phi with its Vogel-Fulcher fit, and T_g.
+    const tauChart = await chart('tau_t');
+    assert.ok(tauChart, 'the tau(T) chart exists');
+    assert.equal(tauChart.routes[0], '/api/v1/tables/tg?phi=0.9');
+    const servedTg = await routeJson(tauChart.routes[0]);
+    const fit = servedTg.fits[0];
+    assert.ok(fit && fit.points >= 4 && Number.isFinite(servedTg.T_g), `a fit and T_g are served: ${JSON.stringify(fit)}`);
+    const tauRows = servedTg.rows.filter((r) => r.tau !== null);
+    assert.equal(tauRows.length, 5, 'five temperatures');
+    assert.equal(tauChart.data.length, 5, 'x, tau equilibrated, tau not equilibrated, tau_self, the fit');
+    assertClose(tauChart.data[0], tauRows.map((r) => r.T), 'tau(T) x');
+    assertClose(tauChart.data[1], asPlotted(tauRows.map((r) => (r.equilibrated ? r.tau : null))), 'tau equilibrated');
+    assertClose(tauChart.data[2], asPlotted(tauRows.map((r) => (r.equilibrated ? null : r.tau))), 'tau not equilibrated');
+    assertClose(tauChart.data[3], asPlotted(tauRows.map((r) => r.tau_self)), 'tau_self');
+    assertClose(tauChart.data[4], tauRows.map((r) => fit.tau_0 * Math.exp(fit.A / (r.T - fit.T_0))),
+      'the Vogel-Fulcher curve tau_0 exp[A / (T - T_0)] of the served fit');
+    assert.match(tauChart.labels.at(-1), /Vogel-Fulcher/);
+    const shown = (x) => (Math.abs(x) < 1e-3 ? x.toExponential(2) : String(Number(x.toPrecision(3))));
+    const glassCaption = await page.textContent('#panel-glass .caption');
+    assert.ok(glassCaption.includes(`T_g = ${shown(servedTg.T_g)}`), `T_g printed: ${glassCaption}`);
+
+    // T_g as the dotted line of the Delta T plot, beside Delta T_0 in its caption, and of
+    // Fig. 8(a) over the <dv_y^2> profiles.
+    const deltaT = await chart('delta_t');
+    assert.ok(deltaT.routes.includes('/api/v1/tables/tg?phi=0.9'), `the Delta T plot draws tables/tg: ${deltaT.routes}`);
+    assert.match(deltaT.labels.at(-1), /^T_g = /);
+    assert.ok(deltaT.data.at(-1).every((v) => v === servedTg.T_g), 'the Delta T plot draws T_g as a constant line');
+    const servedDeltaT = await routeJson(deltaT.routes[0]);
+    const deltaCaption = await page.textContent('#panel-delta-t .caption');
+    assert.ok(deltaCaption.includes(`T_g = ${shown(servedTg.T_g)}`), `T_g in the Delta T caption: ${deltaCaption}`);
+    if (servedDeltaT.delta_T_0?.dvy2_phase ?? servedDeltaT.delta_T_0?.dvy2) {
+      assert.match(deltaCaption, /\u0394T\u2080 in \(.*\]; T_g = /, `T_g beside Delta T_0: ${deltaCaption}`);
+    }
+    await page.selectOption('#steady-wall', 'top');
+    const fig8a = await waitFor('Fig. 8(a) with the top wall', async () => {
+      const plotted = await chartWithErrors('steady_dvy2');
+      return plotted && plotted.routes[0].includes('vibrated_wall=top') ? plotted : null;
+    }, 20000);
+    assert.equal(fig8a.routes[1], '/api/v1/tables/tg?phi=0.9');
+    assert.match(fig8a.labels.at(-1), /^T_g = /);
+    assert.ok(fig8a.data.at(-1).every((v) => v === servedTg.T_g), 'Fig. 8(a) draws T_g as a constant line');
+    assert.equal(fig8a.errors.at(-1), null, 'the T_g line has no bars');
+    await page.locator('#panel-glass').screenshot({ path: join(shotDir, 'panel-glass.png') });
+    await page.locator('#panel-delta-t').screenshot({ path: join(shotDir, 'panel-delta-t.png') });
+    log(`tau(T): 5 temperatures, Vogel-Fulcher T_0 = ${fit.T_0}, T_g = ${servedTg.T_g} drawn in the Delta T plot and Fig. 8(a)`);
 
     // Every table behind a plot downloads as CSV with a header row.
     const links = await page.$$eval('a.csv-link', (as) => as.map((a) => a.href));

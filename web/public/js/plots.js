@@ -303,6 +303,19 @@ class StrainPanel extends Panel {
   }
 }
 
+// T_g of the quiescent packing at the point's phi (tables/tg), or null while none is
+// served: the dotted line of Fig. 8(a) and of the Delta T plot.
+async function glassTransition(spec) {
+  const route = `/api/v1/tables/tg?phi=${encodeURIComponent(spec.phi)}`;
+  const answer = await getJson(route).catch(() => null);
+  if (!answer || !Number.isFinite(answer.T_g)) return null;
+  return { T_g: answer.T_g, T_g_error: answer.T_g_error, route };
+}
+
+function glassTransitionStyle(glass) {
+  return { label: `T_g = ${formatNumber(glass.T_g, 3)} (quiescent, same \u03c6)`, ...referenceStyle() };
+}
+
 // Delta T across the cell against omega (Figs. 8, 9).
 class TemperaturePanel extends Panel {
   constructor(parent) {
@@ -321,23 +334,20 @@ class TemperaturePanel extends Panel {
     });
     const joined = joinSeries(pairs);
     const series = walls.map((wall, i) => ({ label: `vibrated wall: ${wall}`, ...pointStyle(i), paths: undefined, width: 1.5 }));
-    // Fig. 8(a)'s dotted line: T_g of the quiescent packing at the same phi (tables/tg).
-    const tgRoute = `/api/v1/tables/tg?phi=${encodeURIComponent(spec.phi)}`;
-    const glass = await getJson(tgRoute).catch(() => null);
-    const tg = glass && Number.isFinite(glass.T_g) ? glass.T_g : null;
+    const glass = await glassTransition(spec);
     const routes = [route];
-    if (tg !== null) {
-      joined.push(joined[0].map(() => tg));
-      series.push({ label: `T_g = ${formatNumber(tg, 3)} (quiescent, same \u03c6)`, ...referenceStyle() });
-      routes.push(tgRoute);
+    if (glass) {
+      joined.push(joined[0].map(() => glass.T_g));
+      series.push(glassTransitionStyle(glass));
+      routes.push(glass.route);
     }
     renderChart('delta_t', this.slot('delta_t'), joined, series,
       { title: '\u0394T against \u03c9', xLabel: LABEL.omega, yLabel: LABEL.deltaT, routes });
     const computed = (answer.rows || []).filter((r) => r.delta_T !== null).length;
     const bracket = answer.delta_T_0?.dvy2_phase ?? answer.delta_T_0?.dvy2 ?? null;
     const delta0 = bracket ? `; \u0394T\u2080 in (${formatNumber(bracket.largest_linear, 3)}, ${formatNumber(bracket.smallest_nonlinear, 3)}]` : '';
-    const tgNote = tg !== null
-      ? `; T_g = ${formatNumber(tg, 3)} \u00b1 ${formatNumber(glass.T_g_error, 2)} (dotted)`
+    const tgNote = glass
+      ? `; T_g = ${formatNumber(glass.T_g, 3)} \u00b1 ${formatNumber(glass.T_g_error, 2)} (dotted)`
       : '; no T_g at this \u03c6 yet (tables/tg)';
     this.caption.textContent = `${seedsNote(answer)}; ` + (computed
       ? `\u0394T at ${computed} of ${answer.rows.length} points`
@@ -418,21 +428,32 @@ class SteadyProfilesPanel extends Panel {
       return !!answer.in_progress;
     }
     const series = curves.map((c, i) => ({ label: `\u03c9 = ${c.omega} (${c.seeds} seeds)`, ...lineStyle(i, curves.length) }));
-    const draw = (name, field, title, yLabel, yLog) => {
+    // glass: T_g, drawn as Fig. 8(a)'s dotted line over the <dv_y^2> profiles.
+    const draw = (name, field, title, yLabel, yLog, glass = null) => {
       const { data, errors } = joinSeriesWithErrors(curves.map((c) => {
         const f = typeof field === 'function' ? field(c) : field;
         return [c.y_over_L_y, c[f], c[`${f}_error`]];
       }));
-      renderChart(name, this.slot(name), data, series,
-        { title, xLabel: LABEL.yOverLy, yLabel, yLog, errors, routes: [route] });
+      const routes = [route];
+      let drawn = series;
+      if (glass) {
+        data.push(data[0].map(() => glass.T_g));
+        drawn = [...series, glassTransitionStyle(glass)];
+        routes.push(glass.route);
+      }
+      renderChart(name, this.slot(name), data, drawn,
+        { title, xLabel: LABEL.yOverLy, yLabel, yLog, errors, routes });
     };
     const wanted = this.temperature.value;
     const shown = temperatureOf(curves[0], wanted);
-    draw('steady_dvy2', (c) => temperatureOf(c, wanted), `Fig. ${figure}a: granular temperature (${shown})`, LABEL.dvy2t, true);
+    const glass = await glassTransition(spec);
+    draw('steady_dvy2', (c) => temperatureOf(c, wanted), `Fig. ${figure}a: granular temperature (${shown})`, LABEL.dvy2t, true,
+      glass);
     draw('steady_phi', 'phi', `Fig. ${figure}b: packing fraction`, LABEL.phit, false);
     draw('steady_vx', 'v_x_over_u', `Fig. ${figure}c: velocity profile`, LABEL.vxOverUt, false);
     this.caption.textContent = `${seedsNote(answer)}; u = ${curves[0].u}, ${wall} wall vibrated; ` +
-      'each seed averaged over t \u2265 t_end / 2, then over seeds; bars: standard error over seeds';
+      'each seed averaged over t \u2265 t_end / 2, then over seeds; bars: standard error over seeds' +
+      (glass ? `; dotted in (a): T_g = ${formatNumber(glass.T_g, 3)} \u00b1 ${formatNumber(glass.T_g_error, 2)} of the quiescent packing` : '');
     return !!answer.in_progress;
   }
 }
