@@ -104,14 +104,37 @@ if fetch nonlinearity_omega "/api/v1/curves/nonlinearity?phi=0.9&u=0.0727&vary=o
   plot fig7-nonlinearity-omega.png "set xlabel 't'; set ylabel '<{/Symbol D}(t)>_y'; set logscale x; set yrange [0:2]; set title 'Fig. 7: u = 0.0727, top wall vibrated, against the linear profile'; plot $(series_plot "$csv.*" "$(col "$csv" time):$(col "$csv" smoothed_delta)" '{/Symbol w} = '), 0.05 with lines dt 2 lc 'black' title '0.05'"
 fi
 
+# T_g of the quiescent packing at phi = 0.90 (protocol glass, tables/tg: any box): tau(T)
+# with its Vogel-Fulcher fit, and T_g for Fig. 8(a)'s dotted line.
+tg_line=", 1e-3 with lines dt 3 lw 2 lc 'black' title 'the paper: T_g ≈ {/Symbol D}T_0 ≈ 10^{-3}'"
+if fetch tg "/api/v1/tables/tg?phi=0.9"; then
+  csv=$OUT/data/tg.csv
+  read -r tau_0 A T_0 T_g T_g_error < <(awk -F, -v a="$(col "$csv" tau_0)" -v b="$(col "$csv" A)" \
+    -v c="$(col "$csv" T_0)" -v d="$(col "$csv" T_g)" -v e="$(col "$csv" T_g_error)" 'NR == 2 { print $a, $b, $c, $d, $e }' "$csv")
+  if [ -n "$T_g" ]; then
+    tg_label=$(printf 'T_g = %.3g ± %.1e (quiescent, tables/tg)' "$T_g" "$T_g_error")
+    tg_line=", $T_g with lines dt 3 lw 2 lc 'black' title '$tg_label'"
+    T=$(col "$csv" T); t=$(col "$csv" tau); te=$(col "$csv" tau_error); eq=$(col "$csv" equilibrated)
+    plot fig8a-tg-tau.png "set xlabel 'T = <{/Symbol d}v_y^2>'; set ylabel '{/Symbol t}'; set logscale y; set key top right;
+      set title 'T_g: {/Symbol t}(T) of the quiescent packing, phi = 0.90, Vogel-Fulcher fit';
+      set arrow from $T_g, graph 0 to $T_g, graph 1 nohead dt 3 lw 2 lc 'black'; set label '$tg_label' at $T_g, graph 0.05 offset 0.5, 0;
+      vf(x) = x > $T_0 ? $tau_0 * exp($A / (x - $T_0)) : 1/0; set samples 400; set xrange [0.8 * $(awk -F, -v c="$T" 'NR > 1 { m = (NR == 2 || $c < m) ? $c : m } END { print m }' "$csv"):*]; set yrange [*:1e4];
+      plot '$csv' using $T:(strcol($eq) eq 'true' ? column($t) : 1/0):$te with yerrorbars pt 7 lc 1 title '{/Symbol t}: C(k_0, {/Symbol t}) = 1/e, equilibrated (fitted)',
+           '$csv' using $T:(strcol($eq) eq 'true' ? 1/0 : column($t)):$te with yerrorbars pt 6 lc 2 title 'not equilibrated (left out)',
+           vf(x) with lines lw 2 lc 'black' title sprintf('{/Symbol t}_0 exp[A / (T - T_0)]: {/Symbol t}_0 = %.3g, A = %.3g, T_0 = %.2g', $tau_0, $A, $T_0),
+           100 * $(awk -F, -v c="$t" 'NR == 2 { print $c }' "$csv") with lines dt 2 lc 'gray' title '100 {/Symbol t} of the liquid (T_g convention)'"
+  fi
+fi
+
 # Figs. 8 and 9: time-averaged <dv_y^2>, phi and v_x/u profiles, u = 0.0727, one curve
-# per omega, with the top (Fig. 8) or the bottom (Fig. 9) wall vibrated.
-profile_panels() {  # profile_panels PNG CSV TITLE
+# per omega, with the top (Fig. 8) or the bottom (Fig. 9) wall vibrated; in (a) the
+# dotted line is T_g as served (the paper's ~1e-3 while tables/tg has none).
+profile_panels() {  # profile_panels PNG CSV TITLE [LINE_IN_A]: LINE_IN_A a plot clause added to (a)
   local csv=$2 y v p d
   y=$(col "$csv" y_over_L_y); v=$(col "$csv" v_x_over_u); p=$(col "$csv" phi); d=$(col "$csv" dvy2)
   gnuplot -e "set terminal pngcairo size 1500,520 font ',11'; set output '$OUT/$1'; set datafile separator ',';
     set multiplot layout 1,3 title '$3'; set key top left; set xlabel 'y / L_y';
-    set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; set key bottom right; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = '), 1e-3 with lines dt 2 lc 'black' title '{/Symbol D}T_0 = 10^{-3}';
+    set ylabel '<{/Symbol d}v_y^2>_t'; set logscale y; set title '(a)'; set key bottom right; plot $(series_plot "$csv.*" "$y:$d" '{/Symbol w} = ')${4:-};
     unset logscale y; set key bottom center; set ylabel '<{/Symbol f}>_t'; set title '(b)'; plot $(series_plot "$csv.*" "$y:$p" '{/Symbol w} = ');
     set key top left; set ylabel '<v_x>_t / u'; set title '(c)'; plot $(series_plot "$csv.*" "$y:$v" '{/Symbol w} = '); unset multiplot" \
     && echo "plot-paper: wrote $OUT/$1"
@@ -121,7 +144,8 @@ for wall in top bottom; do
   if fetch "steady_profiles_$wall" "/api/v1/curves/steady_profiles?phi=0.9&u=0.0727&vibrated_wall=$wall&$POINT"; then
     split_by "$OUT/data/steady_profiles_$wall.csv" 1
     profile_panels "fig$figure-profiles-$wall.png" "$OUT/data/steady_profiles_$wall.csv" \
-      "Fig. $figure: u = 0.0727, $wall wall vibrated, time averages over t >= t_end / 2"
+      "Fig. $figure: u = 0.0727, $wall wall vibrated, time averages over t >= t_end / 2" \
+      "$([ "$figure" = 8 ] && echo "$tg_line")"
   fi
 done
 
