@@ -1,7 +1,8 @@
 #!/bin/bash
 # The served CSVs behind docs/REPRODUCTION.md's "Dynamic friction (b_t)" and "A sheared
 # system held at a uniform temperature" (examples/paper/friction.json,
-# uniform-temperature.json), written as served into OUT_DIR.
+# uniform-temperature*.json), written as served into OUT_DIR (a point without data is
+# reported and skipped).
 # Usage: scripts/friction-tables.sh URL OUT_DIR
 set -euo pipefail
 URL=${1:?usage: friction-tables.sh URL OUT_DIR}
@@ -17,9 +18,14 @@ for b in 0 0.00452 0.0452; do
   get "friction_tl_bt$b.csv" "/api/v1/tables/tl?$P"
   get "friction_nonlinearity_bt$b.csv" "/api/v1/curves/nonlinearity?$P"
 done
-for T in 0.003 0.001 0; do
-  P="phi=0.9&b_n=0.0375&bulk_temperature=$T&$CELL"
-  get "uniform_tl_T$T.csv" "/api/v1/tables/tl?$P"
-  get "uniform_steady_profiles_T$T.csv" "/api/v1/curves/steady_profiles?$P&vary=u"
-  get "uniform_nonlinearity_linear_T$T.csv" "/api/v1/curves/nonlinearity?$P&reference=linear"
+# The half-height cell over u (uniform-temperature.json, -below-tg.json), then the standard
+# cell at u = 0.0727 (uniform-temperature-standard-cell.json, files uniform_L72.7_*).
+for cell in "36.35:" "72.7:_L72.7"; do
+  L=${cell%%:*} tag=${cell#*:}
+  for T in 0.003 0.001 0.0005 0; do
+    P="phi=0.9&b_n=0.0375&bulk_temperature=$T&L_y=$L&aspect=0.25&dt=0.04&sample_interval=20"
+    get "uniform${tag}_tl_T$T.csv" "/api/v1/tables/tl?$P"
+    get "uniform${tag}_steady_profiles_T$T.csv" "/api/v1/curves/steady_profiles?$P&vary=u"
+    get "uniform${tag}_nonlinearity_linear_T$T.csv" "/api/v1/curves/nonlinearity?$P&reference=linear"
+  done
 done
