@@ -4,7 +4,8 @@
 # against the linear profile (jackknife errors, noise floor, reference drift, whether
 # resolved, t_end_needed), and read off the served smoothed <Delta(t)>_y against the linear
 # profile: the first time it is below the threshold, and its largest value after that
-# (how far the ensemble profile wanders back). Usage: friction-table.py DATA_DIR
+# (how far the ensemble profile wanders back); then the levels 0.2, 0.1, 0.05 of the
+# smoothed curve (late reference) crossed by b_t = 0 and b_t = b_n. Usage: friction-table.py DATA_DIR
 import csv, os, sys
 
 D = sys.argv[1]
@@ -52,3 +53,16 @@ for b in ("0", "0.00452", "0.0452"):
     print(f"| {b} | {float(b) / 0.00452:.0f} | {r['seeds']}{' (in progress)' if r['in_progress'] == 'true' else ''} | "
           f"{fmt(t[-1] + (t[1] - t[0]) / 2 if len(t) > 1 else None)} | {tl_cell(r)} | {checks(r)} | {tl_cell(rl)} | {checks(rl)} | "
           f"{fmt(t[first]) if first is not None else 'not yet'} | {f'{after:.3f}' if after is not None else '-'} |")
+
+# The level crossings of the served smoothed <Delta(t)>_y (late reference) of b_t = 0 and
+# b_t = b_n: the first time below each level, and their ratio.
+curves = {}
+for b in ("0", "0.00452"):
+    c = rows(f"friction_nonlinearity_bt{b}.csv")
+    curves[b] = ([float(r["time"]) for r in c], [float(r["smoothed_delta"]) for r in c])
+if all(curves[b][0] for b in curves):
+    print("\n| <Delta>_y falls below | b_t = 0 | b_t = b_n | ratio |\n|---|---|---|---|")
+    for level in (0.2, 0.1, 0.05):
+        first = {b: next((t for t, x in zip(*curves[b]) if x < level), None) for b in curves}
+        ratio = f"{first['0.00452'] / first['0']:.2f}" if first["0"] and first["0.00452"] else "-"
+        print(f"| {level} | {fmt(first['0'])} | {fmt(first['0.00452'])} | {ratio} |")
