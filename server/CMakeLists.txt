@@ -16,6 +16,7 @@ add_library(shearflow_server STATIC
   group_commit.cpp
   http_api.cpp
   job_records.cpp
+  keep_alive_server.cpp
   routes/couette_routes.cpp
   routes/glass_routes.cpp
   routes/linearization_routes.cpp

@@ -7,27 +7,28 @@ namespace shearflow {
 void GroupCommit::submit(Item& item) {
   std::unique_lock lock(mutex_);
   queued_.push_back(&item);
-  while (!item.done) {
-    if (batch_running_) {
-      finished_.wait(lock);
-      continue;
-    }
-    // This thread runs the next batch: its own command and every one queued with it.
-    std::vector<Item*> batch;
-    batch.swap(queued_);
-    batch_running_ = true;
-    lock.unlock();
-    run_batch(batch);
-    lock.lock();
-    for (Item* done : batch) done->done = true;
-    batch_running_ = false;
-    ++stats_.batches;
-    stats_.commands += batch.size();
-    for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
-      if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
-    }
-    finished_.notify_all();
+  // Wait for a batch to carry this item, or to lead the next one: the thread ending a
+  // batch wakes the first item queued meanwhile, whose thread then takes the queue.
+  item.wake.wait(lock, [&] { return item.done || !batch_running_; });
+  if (item.done) return;
+  std::vector<Item*> batch;
+  batch.swap(queued_);
+  batch_running_ = true;
+  lock.unlock();
+  run_batch(batch);
+  lock.lock();
+  batch_running_ = false;
+  ++stats_.batches;
+  stats_.commands += batch.size();
+  for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
+    if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
   }
+  // Under the lock: a waiting thread may return (and its Item end) once it sees `done`.
+  for (Item* done : batch) {
+    done->done = true;
+    if (done != &item) done->wake.notify_one();
+  }
+  if (!queued_.empty()) queued_.front()->wake.notify_one();
 }
 
 void GroupCommit::run_batch(const std::vector<Item*>& batch) {

@@ -64,6 +64,10 @@ class GroupCommit {
     std::function<void()> command;
     std::exception_ptr error;
     bool done = false;
+    // Notified (under mutex_) when the item's batch is committed, or when it is first
+    // in the queue and no batch runs, so that it leads the next one: each waiting
+    // thread wakes once for its answer, not at every batch's end.
+    std::condition_variable wake;
   };
   void submit(Item& item);
   void run_batch(const std::vector<Item*>& batch);
@@ -74,7 +78,6 @@ class GroupCommit {
 
   SqliteDatabase& db_;
   std::mutex mutex_;
-  std::condition_variable finished_;
   std::vector<Item*> queued_;
   bool batch_running_ = false;
   GroupCommitStats stats_;

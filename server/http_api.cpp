@@ -21,6 +21,7 @@
 #include "api_json.hpp"
 #include "configuration_route.hpp"
 #include "json/spec_json.hpp"
+#include "keep_alive_server.hpp"
 #include "progress_meter.hpp"
 #include "request_metrics.hpp"
 #include "status_report.hpp"
@@ -225,11 +226,12 @@ struct HttpApi::Impl {
         auth(std::move(auth_in)),
         options(std::move(options_in)),
         owned_server(make_server(options.tls)),
-        server(*owned_server) {}
+        server(*owned_server),
+        plain_server(dynamic_cast<KeepAliveServer*>(owned_server.get())) {}
 
   // An HTTPS server (TLS 1.2 or later) when `tls` is given, else plain HTTP.
   static std::unique_ptr<httplib::Server> make_server(const std::optional<TlsFiles>& tls) {
-    if (!tls) return std::make_unique<httplib::Server>();
+    if (!tls) return std::make_unique<KeepAliveServer>();
     auto secure = std::make_unique<httplib::SSLServer>(tls->certificate_file.c_str(),
                                                        tls->private_key_file.c_str());
     if (!secure->is_valid()) {
@@ -245,7 +247,8 @@ struct HttpApi::Impl {
   TokenAuth auth;
   HttpApiOptions options;
   std::unique_ptr<httplib::Server> owned_server;
-  httplib::Server& server;  // owned_server, an httplib::SSLServer under TLS
+  httplib::Server& server;        // owned_server, an httplib::SSLServer under TLS
+  KeepAliveServer* plain_server;  // owned_server without TLS, else null
   std::atomic<bool> serving{false};
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> serve_returned{false};
@@ -610,6 +613,9 @@ struct HttpApi::Impl {
     server.set_payload_max_length(options.limits.max_body_bytes);
     server.new_task_queue = [] { return new GrowingThreadPool(kMaxConnectionThreads); };
     server.set_keep_alive_max_count(kKeepAliveMaxRequests);
+    // Under TLS a response goes out as two writes (headers, body; KeepAliveServer sends
+    // one): without TCP_NODELAY the body would wait for the client's delayed ACK.
+    server.set_tcp_nodelay(true);
     server.set_socket_options([this](socket_t socket) {
       httplib::default_socket_options(socket);
       listening_socket = socket;
@@ -657,6 +663,7 @@ void HttpApi::stop() {
   if (!impl_) return;
   impl_->stop_requested = true;
   if (!impl_->serving) return;  // serve() will see stop_requested and return at once
+  if (impl_->plain_server) impl_->plain_server->close_idle_connections();
   // httplib's stop() does nothing before its accept loop runs: repeat until serve() ends.
   while (!impl_->serve_returned) {
     impl_->server.stop();
