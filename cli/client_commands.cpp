@@ -12,15 +12,15 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 #include "progress_reporter.hpp"
 
 namespace shearflow::cli {
 namespace {
 
+using net::HttpClient;
+using net::HttpResponse;
 using nlohmann::json;
-using worker::HttpClient;
-using worker::HttpResponse;
 
 struct ClientOptions {
   std::string server_url;
@@ -88,7 +88,7 @@ ClientOptions parse_client_options(int argc, char** argv, const std::string& pos
 json expect_json(const HttpResponse& response, const std::string& what) {
   if (!response.ok()) {
     throw std::runtime_error(what + ": server answered " + std::to_string(response.status) + ": " +
-                             worker::error_message(response));
+                             net::error_message(response));
   }
   auto parsed = json::parse(response.body, nullptr, false);
   if (parsed.is_discarded()) throw std::runtime_error(what + ": answer is not JSON");

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 
 extern char** environ;
 
@@ -94,8 +94,8 @@ SlurmOptions parse_slurm_options(int argc, char** argv) {
 // Jobs that want a worker now: queued ones and running ones (a running job's task
 // may leave at its limit and the job then needs another).
 long long jobs_wanting_workers(const SlurmOptions& options) {
-  worker::HttpClient client(options.server_url, "", options.ca_cert_file);
-  const worker::HttpResponse response = client.get("/api/v1/status");
+  net::HttpClient client(options.server_url, "", options.ca_cert_file);
+  const net::HttpResponse response = client.get("/api/v1/status");
   if (!response.ok()) {
     throw std::runtime_error("status: server answered " + std::to_string(response.status));
   }

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 
 namespace shearflow::cli {
 namespace {
@@ -148,13 +148,13 @@ int table_command(int argc, char** argv) {
   if (server_url.empty())
     throw std::invalid_argument("--server URL is required (or set SHEARFLOW_SERVER)");
 
-  worker::HttpClient client(server_url, "", ca_cert_file);
+  net::HttpClient client(server_url, "", ca_cert_file);
   const std::string path =
       "/api/v1/" + kTables.at(kind) + "?" + query + (query.empty() ? "" : "&") + "format=csv";
-  const worker::HttpResponse response = client.get(path);
+  const net::HttpResponse response = client.get(path);
   if (!response.ok()) {
     std::fprintf(stderr, "shearflow table %s: HTTP %d: %s\n", kind.c_str(), response.status,
-                 worker::error_message(response).c_str());
+                 net::error_message(response).c_str());
     return 1;
   }
   if (csv) {

@@ -2,8 +2,12 @@
 
 namespace shearflow::protocol {
 
+std::string job_record_path(const std::string& job_id) {
+  return "/api/v1/jobs/" + job_id;
+}
+
 std::string job_path(const std::string& job_id, const std::string& action) {
-  return "/api/v1/jobs/" + job_id + "/" + action;
+  return job_record_path(job_id) + "/" + action;
 }
 
 std::string checkpoint_url(const std::string& job_id) {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 #include "protocol/lease.hpp"
 #include "spec.hpp"
 
@@ -15,6 +15,11 @@ namespace shearflow::worker {
 
 // A job leased to this worker under one attempt (the fencing token of every write).
 using Lease = protocol::Lease;
+// The HTTP client (net/) this interface speaks through, and its answers and errors.
+using net::error_message;
+using net::HttpClient;
+using net::HttpResponse;
+using net::HttpTransportError;
 
 // How the server answered a write.
 enum class WriteOutcome {

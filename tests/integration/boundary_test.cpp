@@ -29,7 +29,7 @@ TEST(Boundary, ANonLoopbackAddressNeedsAllowRemote) {
   ChildProcess remote({binary("shearflow-server"), "--db", (cluster.work() / "b.db").string(),
                        "--listen", "0.0.0.0:" + std::to_string(port), "--allow-remote"},
                       tokens, cluster.work() / "remote.log");
-  worker::HttpClient client("http://127.0.0.1:" + std::to_string(port));
+  net::HttpClient client("http://127.0.0.1:" + std::to_string(port));
   client.set_timeouts(0.5, 2.0);
   EXPECT_TRUE(wait_until([&] { return client.get("/healthz").status == 200; }, 20.0))
       << remote.log();
@@ -49,11 +49,11 @@ TEST(Boundary, TokensNeverReachTheLogs) {
   std::ofstream(reader_file) << "read-token-7e1f\n";
   cluster.start_server({"--read-token-file", reader_file.string()});
   const std::string guess = "guessed-token-5a5a";
-  worker::HttpClient guesser(cluster.url(), guess);
+  net::HttpClient guesser(cluster.url(), guess);
   EXPECT_EQ(guesser.post_json("/api/v1/sweeps", "{}").status, 401);
   EXPECT_EQ(guesser.get("/api/v1/status").status, 401);
   EXPECT_EQ(cluster.anonymous().get("/api/v1/jobs").status, 401);
-  EXPECT_EQ(worker::HttpClient(cluster.url(), "read-token-7e1f").get("/api/v1/jobs").status, 200);
+  EXPECT_EQ(net::HttpClient(cluster.url(), "read-token-7e1f").get("/api/v1/jobs").status, 200);
   EXPECT_EQ(cluster.worker_client().post_json("/api/v1/sweeps", "{}").status, 403);
   EXPECT_EQ(cluster.admin().post_json("/api/v1/sweeps", "{not json").status, 400);
   // A failing worker logs its refusals too.

@@ -24,7 +24,7 @@ bool wait_until(const std::function<bool()>& condition, double timeout_seconds) 
   while (std::chrono::steady_clock::now() < deadline) {
     try {
       if (condition()) return true;
-    } catch (const worker::HttpTransportError&) {
+    } catch (const net::HttpTransportError&) {
       // The server may be restarting; ask again.
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

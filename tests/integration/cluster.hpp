@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "child_process.hpp"
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 
 namespace shearflow::testing {
 
@@ -54,12 +54,12 @@ class Cluster {
   const std::filesystem::path& work() const { return work_; }
   std::filesystem::path db() const { return work_ / "shearflow.db"; }
 
-  worker::HttpClient admin() const { return client_with(kAdminToken); }
-  worker::HttpClient worker_client() const { return client_with(kWorkerToken); }
-  worker::HttpClient anonymous() const { return client_with(""); }
+  net::HttpClient admin() const { return client_with(kAdminToken); }
+  net::HttpClient worker_client() const { return client_with(kWorkerToken); }
+  net::HttpClient anonymous() const { return client_with(""); }
   // A client of this cluster's server sending `token` (trusting its CA under TLS).
-  worker::HttpClient client_with(const std::string& token) const {
-    return worker::HttpClient(url_, token, tls_.certificate.string());
+  net::HttpClient client_with(const std::string& token) const {
+    return net::HttpClient(url_, token, tls_.certificate.string());
   }
 
   // GET that must answer 200 with JSON.

@@ -134,14 +134,14 @@ class AcknowledgedUploader {
                             json{{"attempt", attempt_}, {"step", 0}, {"time", 0.0}}.dump());
           last_heartbeat = std::chrono::steady_clock::now();
         }
-      } catch (const worker::HttpTransportError&) {
+      } catch (const net::HttpTransportError&) {
         ++transport_errors_;
         sleep_seconds(0.02);
       }
     }
   }
 
-  worker::HttpClient client_;
+  net::HttpClient client_;
   std::string job_id_;
   std::uint64_t attempt_;
   ExperimentSpec spec_;

@@ -63,7 +63,7 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
   auto done = [&] {
     try {
       return all_jobs_completed(cluster);
-    } catch (const worker::HttpTransportError&) {
+    } catch (const net::HttpTransportError&) {
       return false;
     }
   };

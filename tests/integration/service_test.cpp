@@ -297,7 +297,7 @@ TEST(Service, StaleAttemptGets409AndMissingTokenGets401) {
 
   // Without a token, with a wrong one, with the wrong scope.
   EXPECT_EQ(cluster.anonymous().post_json("/api/v1/leases", lease_request.dump()).status, 401);
-  EXPECT_EQ(worker::HttpClient(cluster.url(), "wrong")
+  EXPECT_EQ(net::HttpClient(cluster.url(), "wrong")
                 .post_json("/api/v1/leases", lease_request.dump())
                 .status,
             401);

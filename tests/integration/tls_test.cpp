@@ -24,7 +24,7 @@ template <class Request>
 std::string transport_failure(Request request) {
   try {
     request();
-  } catch (const worker::HttpTransportError& error) {
+  } catch (const net::HttpTransportError& error) {
     return error.what();
   }
   return "";
@@ -95,11 +95,11 @@ TEST(Tls, AClientThatDoesNotTrustTheCertificateIsRefusedAndPlainHttpGetsNoAnswer
   cluster.start_server();
   const CertificateFiles other = make_self_signed_certificate(cluster.work(), "other");
 
-  worker::HttpClient wrong_ca(cluster.url(), Cluster::kAdminToken, other.certificate.string());
+  net::HttpClient wrong_ca(cluster.url(), Cluster::kAdminToken, other.certificate.string());
   const std::string refused = transport_failure([&] { wrong_ca.get("/api/v1/status"); });
   EXPECT_NE(refused.find("TLS certificate was not accepted"), std::string::npos) << refused;
   // The system's trust store does not hold the test's certificate either.
-  worker::HttpClient system_store(cluster.url(), Cluster::kAdminToken);
+  net::HttpClient system_store(cluster.url(), Cluster::kAdminToken);
   EXPECT_NE(transport_failure([&] { system_store.get("/healthz"); }), "");
 
   const auto [cli_status, cli_log] =
@@ -110,7 +110,7 @@ TEST(Tls, AClientThatDoesNotTrustTheCertificateIsRefusedAndPlainHttpGetsNoAnswer
 
   // Plain HTTP on the TLS port: the handshake fails, no HTTP answer comes back.
   const std::string port = cluster.url().substr(cluster.url().rfind(':') + 1);
-  worker::HttpClient plain("http://127.0.0.1:" + port, Cluster::kAdminToken);
+  net::HttpClient plain("http://127.0.0.1:" + port, Cluster::kAdminToken);
   plain.set_timeouts(2.0, 5.0);
   EXPECT_NE(transport_failure([&] { plain.get("/healthz"); }), "");
   EXPECT_NE(transport_failure([&] { plain.post_json("/api/v1/sweeps", "{}"); }), "");
@@ -128,8 +128,8 @@ TEST(Tls, AClientThatDoesNotTrustTheCertificateIsRefusedAndPlainHttpGetsNoAnswer
       [&] { return elsewhere_server.log().find("listening on https://") != std::string::npos; },
       20.0))
       << elsewhere_server.log();
-  worker::HttpClient misnamed("https://127.0.0.1:" + std::to_string(elsewhere_port), "",
-                              elsewhere.certificate.string());
+  net::HttpClient misnamed("https://127.0.0.1:" + std::to_string(elsewhere_port), "",
+                           elsewhere.certificate.string());
   const std::string misnamed_refusal = transport_failure([&] { misnamed.get("/healthz"); });
   EXPECT_NE(misnamed_refusal.find("not accepted (it does not name this host)"), std::string::npos)
       << misnamed_refusal;
@@ -218,11 +218,11 @@ TEST(Tls, ACertificateSignedByAPrivateCaIsTrustedThroughTheCa) {
   ASSERT_TRUE(wait_until(
       [&] { return server.log().find("listening on https://") != std::string::npos; }, 20.0))
       << server.log();
-  worker::HttpClient through_ca("https://127.0.0.1:" + std::to_string(port), "",
-                                ca.certificate.string());
+  net::HttpClient through_ca("https://127.0.0.1:" + std::to_string(port), "",
+                             ca.certificate.string());
   EXPECT_EQ(through_ca.get("/healthz").status, 200);
   // Trusting the node's certificate alone is not enough: the chain must end in a trusted root.
-  worker::HttpClient leaf_only("https://127.0.0.1:" + std::to_string(port), "", dir + "node.crt");
+  net::HttpClient leaf_only("https://127.0.0.1:" + std::to_string(port), "", dir + "node.crt");
   const std::string refused = transport_failure([&] { leaf_only.get("/healthz"); });
   EXPECT_NE(refused.find("not accepted"), std::string::npos) << refused;
 }
@@ -248,7 +248,7 @@ TEST(Tls, AnExpiredCertificateStartsWithAWarningAndClientsRefuseIt) {
                               "' has expired"),
             std::string::npos)
       << server.log();
-  worker::HttpClient client("https://127.0.0.1:" + std::to_string(port), "", expired.string());
+  net::HttpClient client("https://127.0.0.1:" + std::to_string(port), "", expired.string());
   const std::string refused = transport_failure([&] { client.get("/healthz"); });
   EXPECT_NE(refused.find("not accepted (certificate has expired)"), std::string::npos) << refused;
 }
@@ -278,8 +278,8 @@ TEST(Tls, AllowRemoteWithoutTlsWarnsThatTokensCrossInClearText) {
       [&] { return secure.log().find("listening on https://") != std::string::npos; }, 20.0))
       << secure.log();
   EXPECT_EQ(secure.log().find("WARNING"), std::string::npos) << secure.log();
-  worker::HttpClient client("https://127.0.0.1:" + std::to_string(port), "",
-                            files.certificate.string());
+  net::HttpClient client("https://127.0.0.1:" + std::to_string(port), "",
+                         files.certificate.string());
   EXPECT_EQ(client.get("/healthz").status, 200);
 }
 

@@ -4,25 +4,31 @@
 // leased to two workers at once and that every acknowledged sample is stored, and
 // reports request latency (p50, p99, max) per route and the throughput.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "child_process.hpp"
-#include "http_client.hpp"
 #include "json/spec_json.hpp"
+#include "net/http_client.hpp"
+#include "protocol/lease.hpp"
+#include "protocol/paths.hpp"
 #include "sample.hpp"
 
 namespace {
@@ -30,9 +36,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-using shearflow::worker::HttpClient;
-using shearflow::worker::HttpResponse;
-using shearflow::worker::HttpTransportError;
+using shearflow::net::HttpClient;
+using shearflow::net::HttpResponse;
+using shearflow::net::HttpTransportError;
 
 constexpr const char* kAdminToken = "load-admin-token";
 constexpr const char* kWorkerToken = "load-worker-token";
@@ -41,7 +47,7 @@ struct Options {
   std::string server_binary;
   int workers = 200;
   double seconds = 20.0;
-  int points = 100;  // grid points; jobs = points x seeds
+  int points = 0;  // grid points; jobs = points x seeds; 0: enough for the run (below)
   int seeds = 20;
   int samples_per_job = 20;
   int batch = 5;  // samples per upload
@@ -54,9 +60,21 @@ struct Options {
                "usage: shearflow-load [--workers N] [--seconds S] [--points P] [--seeds N]\n"
                "                      [--samples-per-job K] [--batch B] [--server-binary PATH]\n"
                "Starts shearflow-server on a free loopback port with a fresh database, submits\n"
-               "P x N jobs of K samples, and runs N simulated workers for S seconds.\n",
+               "P x N jobs of K samples, and runs N simulated workers for S seconds. Without\n"
+               "--points, P is chosen so that the queue cannot run dry at 10000 requests/s.\n",
                message.c_str());
   std::exit(2);
+}
+
+// Grid points whose jobs outlast the run at 10,000 requests/s (twice the goal): a job
+// takes 2 + 2 K/B requests, and a worker that finds the queue empty sleeps 200 ms per
+// lease, which would measure the sleep rather than the server. At least 100 (main's
+// default before: 2000 jobs, which 500 workers finish in about 4 s at 5000 requests/s).
+int enough_points(const Options& options) {
+  const double requests_per_job =
+      2.0 + 2.0 * std::ceil(static_cast<double>(options.samples_per_job) / options.batch);
+  const double jobs = 10000.0 * options.seconds / requests_per_job + options.workers;
+  return std::max(100, static_cast<int>(std::ceil(jobs / options.seeds)));
 }
 
 Options parse(int argc, char** argv) {
@@ -88,6 +106,7 @@ Options parse(int argc, char** argv) {
       usage(flag + " = '" + value + "' is not a number");
     }
   }
+  if (options.points == 0) options.points = enough_points(options);
   if (options.workers < 1 || options.seconds <= 0 || options.points < 1 || options.seeds < 1 ||
       options.samples_per_job < 1 || options.batch < 1) {
     usage("every count must be positive");
@@ -121,6 +140,36 @@ struct Ledger {
   std::string first_transport_error;
 };
 
+// CPU seconds (user + system) that process `pid` has used so far, from /proc; -1 if
+// unreadable.
+double process_cpu_seconds(pid_t pid) {
+  std::FILE* file = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!file) return -1.0;
+  char text[2048] = {};
+  const std::size_t length = std::fread(text, 1, sizeof(text) - 1, file);
+  std::fclose(file);
+  // Fields after the command name (which may hold spaces) in parentheses: state is the
+  // 3rd field, utime and stime the 14th and 15th.
+  const char* after_name = std::strrchr(text, ')');
+  if (!after_name || length == 0) return -1.0;
+  unsigned long long utime = 0, stime = 0;
+  if (std::sscanf(after_name + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &utime,
+                  &stime) != 2) {
+    return -1.0;
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+// CPU seconds this process has used so far.
+double own_cpu_seconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+// The sample a simulated worker uploads as index `index` of a job of `spec` (the same
+// for every job of the load sweep, whose jobs differ only in u and seed).
 json made_up_sample(const shearflow::ExperimentSpec& spec, std::uint64_t index) {
   shearflow::Sample sample;
   sample.index = index;
@@ -152,7 +201,7 @@ class SimulatedWorker {
   void run() {
     while (Clock::now() < deadline_) {
       const auto reply = timed("lease", [&] {
-        return client_.post_json("/api/v1/leases",
+        return client_.post_json(shearflow::protocol::kLeasesPath,
                                  json{{"worker", "load:" + std::to_string(id_)}}.dump());
       });
       if (!reply) continue;
@@ -164,9 +213,10 @@ class SimulatedWorker {
         unexpected("lease", *reply);
         continue;
       }
-      const json lease = json::parse(reply->body);
-      work_on(lease.at("job_id"), lease.at("attempt"), shearflow::spec_from_json(lease.at("spec")),
-              lease.at("samples_stored"));
+      const shearflow::protocol::Lease lease =
+          shearflow::protocol::lease_from_json(json::parse(reply->body));
+      work_on(lease.job_id, static_cast<std::uint64_t>(lease.attempt),
+              shearflow::spec_from_json(lease.spec), lease.samples_stored);
     }
   }
 
@@ -217,7 +267,7 @@ class SimulatedWorker {
       std::lock_guard lock(ledger_.mutex);
       if (!ledger_.holder.emplace(job_id, id_).second) ++ledger_.double_leases;
     }
-    const std::string path = "/api/v1/jobs/" + job_id;
+    using shearflow::protocol::job_path;
     const std::uint64_t expected = spec.total_steps() / spec.steps_per_sample();
     std::uint64_t next = stored;
     bool released = false;
@@ -229,7 +279,7 @@ class SimulatedWorker {
           ledger_.holder.erase(job_id);
         }
         timed("release", [&] {
-          return client_.post_json(path + "/release", json{{"attempt", attempt}}.dump());
+          return client_.post_json(job_path(job_id, "release"), json{{"attempt", attempt}}.dump());
         });
         released = true;
         break;
@@ -237,16 +287,14 @@ class SimulatedWorker {
       const std::uint64_t step = next * spec.steps_per_sample();
       timed("heartbeat", [&] {
         return client_.post_json(
-            path + "/heartbeat",
+            job_path(job_id, "heartbeat"),
             json{{"attempt", attempt}, {"step", step}, {"time", step * spec.dt}}.dump());
       });
-      json samples = json::array();
       const std::uint64_t end = std::min<std::uint64_t>(expected, next + options_.batch);
-      for (std::uint64_t index = next; index < end; ++index)
-        samples.push_back(made_up_sample(spec, index));
-      const std::string body = json{{"attempt", attempt}, {"samples", samples}}.dump();
+      const std::string body = "{\"attempt\":" + std::to_string(attempt) +
+                               ",\"samples\":" + samples_text(spec, next, end) + "}";
       const auto reply =
-          timed("samples", [&] { return client_.post_json(path + "/samples", body); });
+          timed("samples", [&] { return client_.post_json(job_path(job_id, "samples"), body); });
       if (!reply) continue;  // retried: the upload is idempotent
       if (reply->status != 200) {
         unexpected("samples", *reply);
@@ -259,7 +307,7 @@ class SimulatedWorker {
     if (!released && next >= expected) {
       for (int tries = 0; tries < 5; ++tries) {
         const auto reply = timed("complete", [&] {
-          return client_.post_json(path + "/complete", json{{"attempt", attempt}}.dump());
+          return client_.post_json(job_path(job_id, "complete"), json{{"attempt", attempt}}.dump());
         });
         if (!reply) continue;
         if (reply->status != 200) unexpected("complete", *reply);
@@ -271,8 +319,25 @@ class SimulatedWorker {
     ledger_.holder.erase(job_id);
   }
 
+  // The JSON array of samples [from, to) of a job of `spec`, made once per batch and
+  // kept: building it anew for each upload took a third of the load generator's CPU,
+  // which shares the two cores with the server it measures.
+  const std::string& samples_text(const shearflow::ExperimentSpec& spec, std::uint64_t from,
+                                  std::uint64_t to) {
+    const BatchKey key{spec.bin_count(), spec.steps_per_sample(), spec.dt, spec.L_y, from, to};
+    auto found = batch_texts_.find(key);
+    if (found != batch_texts_.end()) return found->second;
+    json samples = json::array();
+    for (std::uint64_t index = from; index < to; ++index)
+      samples.push_back(made_up_sample(spec, index));
+    return batch_texts_.emplace(key, samples.dump()).first->second;
+  }
+
   int id_;
   HttpClient client_;
+  // What a batch's samples depend on: bins, sampling, and the indices.
+  using BatchKey = std::tuple<int, std::uint64_t, double, double, std::uint64_t, std::uint64_t>;
+  std::map<BatchKey, std::string> batch_texts_;
   const Options& options_;
   Ledger& ledger_;
   Clock::time_point deadline_;
@@ -310,7 +375,8 @@ int main(int argc, char** argv) {
   }
 
   json grid_u = json::array();
-  for (int p = 0; p < options.points; ++p) grid_u.push_back(0.001 * (p + 1));
+  // u in (0, 0.1]: with the former 100 points, 0.001 to 0.1 as before.
+  for (int p = 0; p < options.points; ++p) grid_u.push_back(0.1 * (p + 1) / options.points);
   const json sweep = {{"name", "load"},
                       {"base",
                        {{"phi", 0.9},
@@ -329,6 +395,8 @@ int main(int argc, char** argv) {
   const std::size_t jobs = json::parse(submitted.body).at("jobs").get<std::size_t>();
 
   Ledger ledger;
+  const double server_cpu_before = process_cpu_seconds(server.pid());
+  const double own_cpu_before = own_cpu_seconds();
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(options.seconds));
@@ -340,13 +408,15 @@ int main(int argc, char** argv) {
   for (auto& worker : workers) threads.emplace_back([&worker] { worker->run(); });
   for (auto& thread : threads) thread.join();
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  const double server_cpu = process_cpu_seconds(server.pid()) - server_cpu_before;
+  const double own_cpu = own_cpu_seconds() - own_cpu_before;
 
   // Every acknowledged sample is stored: the server's count per job equals ours.
   std::uint64_t acknowledged = 0, lost = 0, jobs_touched = 0;
   for (const auto& [job_id, count] : ledger.acknowledged) {
     acknowledged += count;
     ++jobs_touched;
-    const auto reply = admin.get("/api/v1/jobs/" + job_id);
+    const auto reply = admin.get(shearflow::protocol::job_record_path(job_id));
     const std::uint64_t stored =
         reply.status == 200 ? json::parse(reply.body).at("samples_stored").get<std::uint64_t>() : 0;
     if (stored < count) lost += count - stored;
@@ -384,6 +454,13 @@ int main(int argc, char** argv) {
   std::printf("throughput: %.0f requests/s, %.0f samples/s acknowledged, %llu jobs completed\n",
               static_cast<double>(requests) / elapsed, static_cast<double>(acknowledged) / elapsed,
               static_cast<unsigned long long>(completed));
+  // CPU per request: what the throughput would be on cores of our own, as the machine
+  // is shared (docs/RELIABILITY.md).
+  std::printf(
+      "cpu during the run: server %.1f s, load generator %.1f s; %.0f us per request (server "
+      "%.0f us)\n",
+      server_cpu, own_cpu, 1e6 * (server_cpu + own_cpu) / static_cast<double>(requests),
+      1e6 * server_cpu / static_cast<double>(requests));
   std::printf(
       "checks: jobs leased twice at once = %llu, acknowledged samples lost = %llu of %llu "
       "(%llu jobs), unexpected 4xx = %llu\n",

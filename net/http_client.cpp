@@ -1,4 +1,4 @@
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 
 #include <httplib.h>
 #include <openssl/err.h>
@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-namespace shearflow::worker {
+namespace shearflow::net {
 namespace {
 
 struct ParsedUrl {
@@ -134,6 +134,9 @@ HttpClient::HttpClient(const std::string& base_url, std::string bearer_token,
   // One connection for every request (until the server closes it): no TCP (and TLS)
   // handshake per heartbeat or upload.
   impl_->client.set_keep_alive(true);
+  // A request goes out as two writes (headers, body): without TCP_NODELAY the body
+  // waits for the server's delayed ACK of the headers (Nagle).
+  impl_->client.set_tcp_nodelay(true);
   set_timeouts(3.0, 60.0);
 }
 
@@ -185,4 +188,4 @@ std::string error_message(const HttpResponse& response) {
   return text;
 }
 
-}  // namespace shearflow::worker
+}  // namespace shearflow::net

@@ -1,4 +1,4 @@
-#include "http_client.hpp"
+#include "net/http_client.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace shearflow::worker {
+namespace shearflow::net {
 namespace {
 
 namespace fs = std::filesystem;
@@ -63,4 +63,4 @@ TEST_F(HttpClientCaCertTest, AnHttpsUrlWithoutACaFileUsesTheSystemStore) {
 }
 
 }  // namespace
-}  // namespace shearflow::worker
+}  // namespace shearflow::net

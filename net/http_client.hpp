@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace shearflow::worker {
+namespace shearflow::net {
 
 // The answer to one HTTP request, whatever its status.
 struct HttpResponse {
@@ -59,4 +59,4 @@ class HttpClient {
 // body itself (shortened) when it has another shape.
 std::string error_message(const HttpResponse& response);
 
-}  // namespace shearflow::worker
+}  // namespace shearflow::net
