@@ -617,7 +617,11 @@ struct HttpApi::Impl {
     // one): without TCP_NODELAY the body would wait for the client's delayed ACK.
     server.set_tcp_nodelay(true);
     server.set_socket_options([this](socket_t socket) {
-      httplib::default_socket_options(socket);
+      // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, with which a second
+      // server on the same port starts without an error and takes part of the
+      // connections (seen: four servers answering on one port).
+      const int yes = 1;
+      ::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
       listening_socket = socket;
     });
   }

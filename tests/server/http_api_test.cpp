@@ -64,6 +64,18 @@ void expect_error_shape(const HttpReply& reply, int status, const std::string& c
   EXPECT_FALSE(body["error"]["message"].get<std::string>().empty());
 }
 
+TEST_F(HttpApiTest, ASecondServerOnTheSamePortIsRefused) {
+  HttpApi second(*store, meter, TokenAuth("admin-secret", "worker-secret"));
+  try {
+    second.bind("127.0.0.1", port);
+    FAIL() << "a second server bound port " << port;
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find(std::to_string(port)), std::string::npos)
+        << error.what();
+  }
+  EXPECT_EQ(http(port, "GET", "/healthz").status, 200);
+}
+
 TEST_F(HttpApiTest, HealthAndMetricsAreOpen) {
   const HttpReply health = http(port, "GET", "/healthz");
   EXPECT_EQ(health.status, 200);
