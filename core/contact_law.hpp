@@ -38,9 +38,10 @@ struct HarmonicDampedContact {
   SHEARFLOW_ALWAYS_INLINE static Real spring_force(Real r, Real s, Real stiffness) {
     return (s - r) * stiffness;
   }
-  SHEARFLOW_ALWAYS_INLINE static double energy(double r, double s) {
-    const double overlap = 1.0 - r / s;
-    return 0.5 * overlap * overlap;
+  template <class Real>
+  SHEARFLOW_ALWAYS_INLINE static Real energy(Real r, Real s) {
+    const Real overlap = Real(1.0) - r / s;
+    return Real(0.5) * overlap * overlap;
   }
   // Damping force along n for normal relative velocity v_n = (v_i - v_j) . n.
   template <class Real>

@@ -17,6 +17,7 @@ class VelocityVerlet {
 
   void first_half(ParticleSystem& system, std::size_t bulk) const {
     const double half_dt = 0.5 * dt_;
+    const double dt = dt_;  // a local, so that the stores below cannot change it (vectorised)
     double* __restrict x = system.x.data();
     double* __restrict y = system.y.data();
     double* __restrict vx = system.vx.data();
@@ -26,8 +27,8 @@ class VelocityVerlet {
     for (std::size_t i = 0; i < bulk; ++i) {
       vx[i] += half_dt * fx[i];
       vy[i] += half_dt * fy[i];
-      x[i] += dt_ * vx[i];
-      y[i] += dt_ * vy[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
     }
   }
 

@@ -212,31 +212,58 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   is_wall_.resize(n);
   for (std::size_t i = 0; i < n; ++i) is_wall_[i] = system.is_wall(i);
   const double* diameter = system.diameter.data();
+  // The inside pairs are written at `listed` without a branch on the distance (each
+  // candidate is stored, and kept by advancing `listed` when it is near): the same
+  // pairs in the same order as appending the near ones, without the mispredictions.
+  std::size_t listed = 0;
   auto list_cell_pair = [&](int c, int o, double sx, double sy) {
     const bool shifted = sx != 0.0 || sy != 0.0;
-    for (int a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
-      const int i = cell_particles_[a];
-      const double xi = x_ref_[i] + sx;
-      const double yi = y_ref_[i] + sy;
+    const int c_end = cell_start_[c + 1];
+    const int o_begin = cell_start_[o];
+    const int o_end = cell_start_[o + 1];
+    if (!shifted) {
+      const std::size_t candidates = static_cast<std::size_t>(c_end - cell_start_[c]) *
+                                     static_cast<std::size_t>(o_end - o_begin);
+      if (listed + candidates > first.size()) {
+        const std::size_t size = std::max(2 * first.size(), listed + candidates);
+        first.resize(size);
+        second.resize(size);
+        sigma.resize(size);
+      }
+    }
+    std::int32_t* __restrict first_out = first.data();
+    std::int32_t* __restrict second_out = second.data();
+    double* __restrict sigma_out = sigma.data();
+    const std::int32_t* particles = cell_particles_.data();
+    const double* __restrict x_ref = x_ref_.data();
+    const double* __restrict y_ref = y_ref_.data();
+    const std::uint8_t* __restrict wall = is_wall_.data();
+    const double skin = skin_;
+    std::size_t count = listed;
+    for (int a = cell_start_[c]; a < c_end; ++a) {
+      const int i = particles[a];
+      const double xi = x_ref[i] + sx;
+      const double yi = y_ref[i] + sy;
       const double di = diameter[i];
-      const bool wall_i = is_wall_[i];
-      for (int b = o == c ? a + 1 : cell_start_[o]; b < cell_start_[o + 1]; ++b) {
-        const int j = cell_particles_[b];
-        if (wall_i && is_wall_[j]) continue;
-        const double dx = xi - x_ref_[j];
-        const double dy = yi - y_ref_[j];
+      const bool wall_i = wall[i];
+      for (int b = o == c ? a + 1 : o_begin; b < o_end; ++b) {
+        const int j = particles[b];
+        const double dx = xi - x_ref[j];
+        const double dy = yi - y_ref[j];
         const double sij = 0.5 * (di + diameter[j]);
-        const double cutoff = sij + skin_;
-        if (dx * dx + dy * dy >= cutoff * cutoff) continue;
+        const double cutoff = sij + skin;
+        const bool near = !(wall_i && wall[j]) && dx * dx + dy * dy < cutoff * cutoff;
         if (shifted) {
-          wrapped_.push_back({i, j, sx, sy, sij});
+          if (near) wrapped_.push_back({i, j, sx, sy, sij});
         } else {
-          first.push_back(i);
-          second.push_back(j);
-          sigma.push_back(sij);
+          first_out[count] = i;
+          second_out[count] = j;
+          sigma_out[count] = sij;
+          count += near;
         }
       }
     }
+    listed = count;
   };
   constexpr int kStencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
   for (int cy = 0; cy < ny; ++cy) {
@@ -265,6 +292,9 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
       }
     }
   }
+  first.resize(listed);
+  second.resize(listed);
+  sigma.resize(listed);
   finish_list();
 }
 

@@ -54,9 +54,18 @@ double SampleSums::phase_resolved_variance(int bin, int phase_bins) const {
   return std::max(0.0, variance);
 }
 
+namespace {
+const double kAsinMinusOne = std::asin(-1.0);
+const double kAsinOne = std::asin(1.0);
+}  // namespace
+
 double disk_area_below(double yc, double radius, double h) {
   const double t = std::clamp((h - yc) / radius, -1.0, 1.0);
-  return radius * radius * (std::asin(t) + t * std::sqrt(1.0 - t * t) + 0.5 * M_PI);
+  // |t| = 1 (h clears the disk): asin(+-1) and sqrt(1 - t^2) = 0 are known, the sum is the same.
+  const bool clear = t <= -1.0 || t >= 1.0;
+  const double angle = t <= -1.0 ? kAsinMinusOne : t >= 1.0 ? kAsinOne : std::asin(t);
+  const double chord = clear ? 0.0 : std::sqrt(1.0 - t * t);
+  return radius * radius * (angle + t * chord + 0.5 * M_PI);
 }
 
 std::vector<double> transverse_current(const ParticleSystem& system, int modes) {
@@ -88,25 +97,55 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
   const VibrationPhase phase = vibration_phase(spec_.omega, time, phase_bins_);
   const double theta = phase.offset;
   double mean_vx = 0.0, mean_vy = 0.0, sum_vxvy = 0.0, kinetic = 0.0;
+  // The particles are ordered by rows, so consecutive ones mostly share a bin: a run of
+  // them is summed in registers, in particle order, and written when the bin changes
+  // (the same additions as one add to memory per particle). With one phase bin (theta
+  // = 0) the phase sums are the per-bin sums themselves and the theta sums stay 0.
+  const bool phased = phase_bins_ > 1;
+  int run_bin = -1;
+  double run_count = 0.0, run_vx = 0.0, run_vy = 0.0, run_vy2 = 0.0;
+  auto end_run = [&] {
+    if (run_bin < 0) return;
+    sums.count[run_bin] = run_count;
+    sums.sum_vx[run_bin] = run_vx;
+    sums.sum_vy[run_bin] = run_vy;
+    sums.sum_vy2[run_bin] = run_vy2;
+  };
   for (std::size_t i = 0; i < bulk_count_; ++i) {
     const double vx = system.vx[i], vy = system.vy[i];
     const int bin =
         std::clamp(static_cast<int>(std::floor(system.y[i] / bin_height_)), 0, bins_ - 1);
-    sums.count[bin] += 1.0;
-    sums.sum_vx[bin] += vx;
-    sums.sum_vy[bin] += vy;
-    sums.sum_vy2[bin] += vy * vy;
-    const std::size_t slot = static_cast<std::size_t>(bin) * phase_bins_ + phase.bin;
-    sums.phase_count[slot] += 1.0;
-    sums.phase_sum_theta[slot] += theta;
-    sums.phase_sum_theta2[slot] += theta * theta;
-    sums.phase_sum_vy[slot] += vy;
-    sums.phase_sum_vy2[slot] += vy * vy;
-    sums.phase_sum_theta_vy[slot] += theta * vy;
+    if (bin != run_bin) {
+      end_run();
+      run_bin = bin;
+      run_count = sums.count[bin];
+      run_vx = sums.sum_vx[bin];
+      run_vy = sums.sum_vy[bin];
+      run_vy2 = sums.sum_vy2[bin];
+    }
+    run_count += 1.0;
+    run_vx += vx;
+    run_vy += vy;
+    run_vy2 += vy * vy;
+    if (phased) {
+      const std::size_t slot = static_cast<std::size_t>(bin) * phase_bins_ + phase.bin;
+      sums.phase_count[slot] += 1.0;
+      sums.phase_sum_theta[slot] += theta;
+      sums.phase_sum_theta2[slot] += theta * theta;
+      sums.phase_sum_vy[slot] += vy;
+      sums.phase_sum_vy2[slot] += vy * vy;
+      sums.phase_sum_theta_vy[slot] += theta * vy;
+    }
     mean_vx += vx;
     mean_vy += vy;
     sum_vxvy += vx * vy;
     kinetic += 0.5 * (vx * vx + vy * vy);
+  }
+  end_run();
+  if (!phased) {
+    sums.phase_count = sums.count;
+    sums.phase_sum_vy = sums.sum_vy;
+    sums.phase_sum_vy2 = sums.sum_vy2;
   }
   // Packing fraction: the area of every disk (walls included) inside each bin.
   for (std::size_t i = 0; i < system.size(); ++i) {
@@ -118,9 +157,13 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
       sums.area[low] += M_PI * radius * radius;
       continue;
     }
-    for (int bin = std::max(low, 0); bin <= std::min(high, bins_ - 1); ++bin) {
-      sums.area[bin] += disk_area_below(system.y[i], radius, (bin + 1) * bin_height_) -
-                        disk_area_below(system.y[i], radius, bin * bin_height_);
+    // The area below each bin edge, once per edge.
+    const int first_bin = std::max(low, 0);
+    double below = disk_area_below(system.y[i], radius, first_bin * bin_height_);
+    for (int bin = first_bin; bin <= std::min(high, bins_ - 1); ++bin) {
+      const double above = disk_area_below(system.y[i], radius, (bin + 1) * bin_height_);
+      sums.area[bin] += above - below;
+      below = above;
     }
   }
   const double n = static_cast<double>(bulk_count_);

@@ -80,8 +80,7 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
                                             PairObservables& observed) {
   constexpr int kWidth = V::kWidth;
   alignas(64) double force_pairs[2 * kWidth];
-  alignas(64) double dx_lanes[kWidth], spring_lanes[kWidth], damping_lanes[kWidth];
-  alignas(64) double r_lanes[kWidth], ny_lanes[kWidth];
+  alignas(64) double conservative_lanes[kWidth], damping_lanes[kWidth], energy_lanes[kWidth];
   std::size_t p = begin;
   for (; p + kWidth <= end; p += kWidth) {
     const std::int32_t* i = a.first + p;
@@ -109,17 +108,17 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
       V::subtract_pair(a.fxy + 2 * j[lane], force_pairs + 2 * lane);
     }
     if constexpr (kObserve) {
-      dx.store(dx_lanes);
-      f.spring.store(spring_lanes);
-      f.damping.store(damping_lanes);
-      f.r.store(r_lanes);
-      f.ny.store(ny_lanes);
+      // observe_pair's terms on all lanes at once, added lane by lane in list order.
+      (dx * f.spring * f.ny).store(conservative_lanes);
+      (dx * f.damping * f.ny).store(damping_lanes);
+      HarmonicDampedContact::energy(f.r, s).store(energy_lanes);
       while (lanes) {
         const int lane = __builtin_ctz(lanes);
         lanes &= lanes - 1;
-        observe_pair(observed, dx_lanes[lane], spring_lanes[lane], damping_lanes[lane],
-                     r_lanes[lane], ny_lanes[lane], a.sigma[p + lane], a.role[i[lane]],
-                     a.role[j[lane]]);
+        observed.virial_xy_conservative += conservative_lanes[lane];
+        observed.virial_xy_damping += damping_lanes[lane];
+        observed.potential_energy += energy_lanes[lane];
+        observed.bulk_contacts += (a.role[i[lane]] == 0) + (a.role[j[lane]] == 0);
       }
     }
   }
