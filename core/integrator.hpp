@@ -16,20 +16,8 @@ class VelocityVerlet {
   explicit VelocityVerlet(double dt) : dt_(dt) {}
 
   void first_half(ParticleSystem& system, std::size_t bulk) const {
-    const double half_dt = 0.5 * dt_;
-    const double dt = dt_;  // a local, so that the stores below cannot change it (vectorised)
-    double* __restrict x = system.x.data();
-    double* __restrict y = system.y.data();
-    double* __restrict vx = system.vx.data();
-    double* __restrict vy = system.vy.data();
-    const double* __restrict fx = system.fx.data();
-    const double* __restrict fy = system.fy.data();
-    for (std::size_t i = 0; i < bulk; ++i) {
-      vx[i] += half_dt * fx[i];
-      vy[i] += half_dt * fy[i];
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-    }
+    kick_drift(system.x.data(), system.y.data(), system.vx.data(), system.vy.data(),
+               system.fx.data(), system.fy.data(), bulk, 0.5 * dt_, dt_);
   }
 
   void second_half(ParticleSystem& system, std::size_t bulk) const {
@@ -58,6 +46,19 @@ class VelocityVerlet {
   double dt() const { return dt_; }
 
  private:
+  // Half kick and drift of particles [0, n). The arrays as restrict parameters, so that
+  // the compiler vectorises the loop also where it is inlined.
+  static void kick_drift(double* __restrict x, double* __restrict y, double* __restrict vx,
+                         double* __restrict vy, const double* __restrict fx,
+                         const double* __restrict fy, std::size_t n, double half_dt, double dt) {
+    for (std::size_t i = 0; i < n; ++i) {
+      vx[i] += half_dt * fx[i];
+      vy[i] += half_dt * fy[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+    }
+  }
+
   double dt_;
 };
 
