@@ -2,8 +2,11 @@
 // seeds x 1000 samples, synthetic relaxing profiles, through the store's real ingest
 // path: lease, sample uploads, complete) and reports the latency of each aggregate
 // route (median and 95th percentile over --repeats calls, in process: query, numerics
-// and JSON, without the HTTP transport).
+// and JSON, without the HTTP transport). Then, with --extra-seeds N, it ingests N more
+// seeds of each point in a second thread while the first times tables/tl on the same
+// points: the t_l table while ingest runs.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "aggregate_routes.hpp"
@@ -29,6 +33,7 @@ struct Options {
   int seeds = 50;
   int samples = 1000;
   int repeats = 20;
+  int extra_seeds = 0;
   bool keep = false;
 };
 
@@ -48,12 +53,14 @@ Options parse(int argc, char** argv) {
       options.samples = std::stoi(value());
     else if (flag == "--repeats")
       options.repeats = std::stoi(value());
+    else if (flag == "--extra-seeds")
+      options.extra_seeds = std::stoi(value());
     else if (flag == "--keep")
       options.keep = true;
     else
       throw std::invalid_argument("unknown argument '" + flag +
                                   "' (flags: --db PATH --seeds N "
-                                  "--samples N --repeats N --keep)");
+                                  "--samples N --repeats N --extra-seeds N --keep)");
   }
   if (options.db.empty()) {
     options.db = (std::filesystem::temp_directory_path() / "shearflow_aggregate_bench.db").string();
@@ -94,14 +101,16 @@ shearflow::Sample synthetic_sample(const shearflow::ExperimentSpec& spec, std::u
   return s;
 }
 
-void fill(shearflow::Store& store, const Options& options) {
+// Submits the paper's sweep with `seeds` seeds (those already there are kept) and ingests
+// every queued job; returns the samples per second of the ingest.
+double fill(shearflow::Store& store, const Options& options, int seeds) {
   const double L_y = 72.7;
   json u = json::array();
   for (double gamma_dot : {1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2}) u.push_back(gamma_dot * L_y);
   const json sweep = {{"name", "aggregate-bench"},
                       {"base", {{"phi", 0.9}, {"t_end", 10.0 * options.samples}}},
                       {"grid", {{"u", u}}},
-                      {"seeds", options.seeds}};
+                      {"seeds", seeds}};
   const auto submitted = store.submit_sweep(sweep);
   std::printf("sweep %s: %lld jobs, %d samples each\n", submitted.sweep_id.c_str(),
               static_cast<long long>(submitted.created + submitted.existing), options.samples);
@@ -129,6 +138,7 @@ void fill(shearflow::Store& store, const Options& options) {
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::printf("ingest: %zu samples in %.1f s (%.0f samples/s, aggregates included)\n", stored,
               seconds, stored / seconds);
+  return stored / seconds;
 }
 
 struct Timing {
@@ -162,7 +172,7 @@ int main(int argc, char** argv) {
     {
       shearflow::Store store(options.db);
       if (fresh) {
-        fill(store, options);
+        fill(store, options, options.seeds);
       } else {
         std::printf("reusing %s (delete it to refill)\n", options.db.c_str());
       }
@@ -192,6 +202,30 @@ int main(int argc, char** argv) {
         if (query.size() > 26) query = query.substr(0, 23) + "...";
         std::printf("%-22s %-26s %10.2f %10.2f %10zu\n", route.c_str(), query.c_str(),
                     timing.median_ms, timing.p95_ms, timing.bytes);
+      }
+      if (options.extra_seeds > 0) {
+        std::printf("\ningesting %d more seeds per point while timing tables/tl:\n",
+                    options.extra_seeds);
+        std::atomic<bool> ingesting{true};
+        std::thread ingest([&] {
+          fill(store, options, options.seeds + options.extra_seeds);
+          ingesting = false;
+        });
+        std::vector<double> ms;
+        while (ingesting) {
+          const auto start = Clock::now();
+          shearflow::answer_aggregate(store, "tables/tl", point);
+          ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+        }
+        ingest.join();
+        std::sort(ms.begin(), ms.end());
+        if (!ms.empty()) {
+          const std::size_t p95 =
+              std::min(ms.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * ms.size())) - 1);
+          std::printf(
+              "tables/tl during ingest: %zu calls, median %.2f ms, p95 %.2f ms, max %.2f ms\n",
+              ms.size(), ms[ms.size() / 2], ms[p95], ms.back());
+        }
       }
     }
     if (!options.keep) {
