@@ -13,9 +13,11 @@ add_library(shearflow_server STATIC
   aggregate_routes.cpp
   api_json.cpp
   configuration_route.cpp
+  events.cpp
   group_commit.cpp
   http_api.cpp
   job_records.cpp
+  sample_rows.cpp
   routes/couette_routes.cpp
   routes/glass_routes.cpp
   routes/linearization_routes.cpp

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "json/spec_json.hpp"
+#include "sample_rows.hpp"
 #include "sha256.hpp"
 #include "sqlite_db.hpp"
 #include "version.hpp"
@@ -204,8 +205,9 @@ const std::vector<std::pair<std::string, std::string>>& AggregateProjection::dum
   return order;
 }
 
-void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& event) {
-  const ExperimentSpec spec = spec_from_json(event.payload.at("spec"));
+void AggregateProjection::apply_job_created(SqliteDatabase& db, const std::string& job_id,
+                                            const JobCreated& event) {
+  const ExperimentSpec spec = spec_from_json(event.spec);
   const ParameterPoint point = parameter_point(spec);
   db.prepare("INSERT OR IGNORE INTO aggregate_points (point_key, spec, canonical) VALUES (?, ?, ?)")
       .bind_all(point.key, point.spec.dump(), point.canonical)
@@ -213,7 +215,7 @@ void AggregateProjection::apply_job_created(SqliteDatabase& db, const Event& eve
   db.prepare(
         "INSERT INTO point_jobs (job_id, point_key, seed, seed_group, t_end) VALUES (?, ?, ?, ?, "
         "?)")
-      .bind_all(*event.job_id, point.key, spec.seed, spec.seed % kSeedGroups, spec.t_end)
+      .bind_all(job_id, point.key, spec.seed, spec.seed % kSeedGroups, spec.t_end)
       .run();
 }
 
@@ -285,10 +287,9 @@ void PointSumsWriter::add(const PointJob& job, const Sample& sample,
 // Folds the new samples of one job into the sums of its point (every index, once per
 // seed: see schema/0003), of its seed group (v_x), of its steady state (time >= t_end / 2)
 // and, for shear-wave jobs, keeps their transverse currents; for yield runs, their strain.
-void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& event) {
-  const json& samples = event.payload.at("samples");
+void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const std::string& job_id,
+                                               std::span<const Sample> samples) {
   if (samples.empty()) return;
-  const std::string& job_id = *event.job_id;
   const PointJob job = point_job(db, job_id);
   if (job.couette) return;  // the planar sums have no Couette profiles to fold
 
@@ -314,8 +315,7 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
   std::optional<analysis::YieldRun> strain;
   if (job.stress_mode) strain = read_job_strain(db, job_id, job.t_end);
 
-  for (const json& sample_json : samples) {
-    const Sample sample = sample_from_json(sample_json);
+  for (const Sample& sample : samples) {
     if (strain) strain->add(sample.time, sample.strain);
     const std::vector<double> values = aggregate_values(sample);
     const auto index = static_cast<std::int64_t>(sample.index);
@@ -338,9 +338,9 @@ void AggregateProjection::apply_samples_stored(SqliteDatabase& db, const Event& 
   steady.write(db, job_id, job.point_key);
 }
 
-void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& event) {
-  const std::string& job_id = *event.job_id;
-  const double t_end = event.payload.at("t_end").get<double>();
+void AggregateProjection::apply_job_extended(SqliteDatabase& db, const std::string& job_id,
+                                             const JobExtended& event) {
+  const double t_end = event.t_end;
   db.prepare("UPDATE point_jobs SET t_end = ? WHERE job_id = ?").bind_all(t_end, job_id).run();
   const PointJob job = point_job(db, job_id);
   if (job.couette) return;
@@ -350,11 +350,12 @@ void AggregateProjection::apply_job_extended(SqliteDatabase& db, const Event& ev
   std::optional<analysis::YieldRun> strain;
   if (job.stress_mode) strain = read_job_strain(db, job_id, t_end);
 
-  auto rows = db.prepare("SELECT data FROM samples WHERE job_id = ? ORDER BY sample_index");
-  rows.bind_all(job_id);
+  // The samples stored before this event (a replay finds the later ones' rows too).
+  auto count = db.prepare("SELECT samples_stored FROM jobs WHERE job_id = ?");
+  count.bind_all(job_id);
+  const auto stored = count.step() ? static_cast<std::uint64_t>(count.column_int(0)) : 0;
   JobSteadySums steady;
-  while (rows.step()) {
-    const Sample sample = sample_from_json(json::parse(rows.column_text(0)));
+  for (const Sample& sample : stored_samples(db, job_id, 0, stored)) {
     if (strain) strain->add(sample.time, sample.strain);
     if (sample.time >= 0.5 * t_end) steady.add(sample, aggregate_values(sample));
   }

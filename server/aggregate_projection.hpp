@@ -81,12 +81,16 @@ class AggregateProjection {
   static const std::vector<std::string>& tables();
   // (table, key columns) in the order of Store::projection_dump.
   static const std::vector<std::pair<std::string, std::string>>& dump_order();
-  static void apply_job_created(SqliteDatabase& db, const Event& event);
-  static void apply_samples_stored(SqliteDatabase& db, const Event& event);
+  static void apply_job_created(SqliteDatabase& db, const std::string& job_id,
+                                const JobCreated& event);
+  // The job's new samples, parsed once by the store (or read from their rows by a replay).
+  static void apply_samples_stored(SqliteDatabase& db, const std::string& job_id,
+                                   std::span<const Sample> samples);
   // A later t_end moves the job's steady window (time >= t_end / 2): its steady sums are
   // summed again from the samples stored so far, in index order, as a job that had the
   // later t_end from the start would have summed them.
-  static void apply_job_extended(SqliteDatabase& db, const Event& event);
+  static void apply_job_extended(SqliteDatabase& db, const std::string& job_id,
+                                 const JobExtended& event);
 };
 
 }  // namespace shearflow

@@ -79,14 +79,13 @@ json sweep_json(const SweepRecord& sweep, std::optional<double> steps_per_second
 }
 
 json event_json(const Event& event) {
-  json payload = event.payload;
-  if (event.type == "samples_stored" && payload.contains("samples")) {
-    payload["count"] = payload["samples"].size();
-    payload.erase("samples");
+  json payload = payload_to_json(event.payload);
+  if (const auto* stored = std::get_if<SamplesStored>(&event.payload)) {
+    payload = json{{"first_index", stored->first_index}, {"count", stored->count}};
   }
   return json{{"seq", event.seq},
               {"time", event.time},
-              {"type", event.type},
+              {"type", to_string(event.type())},
               {"sweep_id", optional_json(event.sweep_id)},
               {"job_id", optional_json(event.job_id)},
               {"attempt", event.attempt ? json(*event.attempt) : json(nullptr)},

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "events.hpp"
 #include "protocol/lease.hpp"
 
 namespace shearflow {
@@ -57,17 +58,6 @@ struct SweepRecord {
   std::uint64_t total_steps = 0;      // sum over its jobs
   std::uint64_t remaining_steps = 0;  // sum over its unfinished (queued/running) jobs
   std::uint64_t done_steps = 0;       // progress of all its jobs, completed ones in full
-};
-
-// One row of the event log.
-struct Event {
-  std::int64_t seq = 0;
-  double time = 0.0;
-  std::string type;
-  std::optional<std::string> sweep_id;
-  std::optional<std::string> job_id;
-  std::optional<std::int64_t> attempt;
-  nlohmann::json payload = nlohmann::json::object();
 };
 
 // What a worker gets from POST /api/v1/leases (the worker reads the same type).

@@ -10,6 +10,7 @@
 #include "json/spec_json.hpp"
 #include "migrations.hpp"
 #include "projector.hpp"
+#include "sample_rows.hpp"
 #include "schema_migrator.hpp"
 #include "sha256.hpp"
 #include "simulation.hpp"
@@ -135,11 +136,15 @@ Event read_event(SqliteDatabase& db, std::int64_t seq) {
   Event event;
   event.seq = row.column_int(0);
   event.time = row.column_double(1);
-  event.type = row.column_text(2);
   event.sweep_id = row.column_optional_text(3);
   event.job_id = row.column_optional_text(4);
   if (!row.is_null(5)) event.attempt = row.column_int(5);
-  event.payload = json::parse(row.column_text(6));
+  try {
+    event.payload =
+        payload_from_json(parse_event_type(row.column_text(2)), json::parse(row.column_text(6)));
+  } catch (const std::exception& error) {
+    throw std::runtime_error("event " + std::to_string(seq) + ": " + error.what());
+  }
   return event;
 }
 
@@ -158,22 +163,23 @@ JobRecord require_job(SqliteDatabase& db, const std::string& job_id) {
 
 }  // namespace
 
-std::int64_t Store::append(const EventDraft& draft, double time) {
+std::int64_t Store::append(EventDraft draft, double time) {
   Event event;
   event.time = time;
-  event.type = draft.type;
-  event.sweep_id = draft.sweep_id;
-  event.job_id = draft.job_id;
+  event.sweep_id = std::move(draft.sweep_id);
+  event.job_id = std::move(draft.job_id);
   event.attempt = draft.attempt;
-  event.payload = draft.payload;
+  event.payload = std::move(draft.payload);
   db_.prepare(
          "INSERT INTO events (time, type, sweep_id, job_id, attempt, payload) "
          "VALUES (?, ?, ?, ?, ?, ?)")
-      .bind_all(time, event.type, event.sweep_id, event.job_id, event.attempt, event.payload.dump())
+      .bind_all(time, to_string(event.type()), event.sweep_id, event.job_id, event.attempt,
+                payload_to_json(event.payload).dump())
       .run();
   event.seq = db_.last_insert_rowid();
   // Apply the event as a replay will read it back: the payload's text round-trips
-  // (nlohmann::json writes each double in the shortest form that parses to it).
+  // (nlohmann::json writes each double in the shortest form that parses to it), and so
+  // do the samples rows a samples_stored event names.
   Projector::apply(db_, event);
   return event.seq;
 }
@@ -246,10 +252,10 @@ void Store::give_up_if_exhausted(const std::string& job_id, const std::string& l
   // that stored new samples or a checkpoint is progress, not a failure).
   const JobRecord job = require_job(db_, job_id);
   if (job.failed_attempts < options_.max_attempts) return;
-  append({"job_failed", std::nullopt, job.id, job.attempt,
-          json{{"reason", "gave up after " + std::to_string(job.failed_attempts) +
-                              " failed attempts without progress (max attempts " +
-                              std::to_string(options_.max_attempts) + "); last: " + last_reason}}},
+  append({std::nullopt, job.id, job.attempt,
+          JobFailed{"gave up after " + std::to_string(job.failed_attempts) +
+                    " failed attempts without progress (max attempts " +
+                    std::to_string(options_.max_attempts) + "); last: " + last_reason}},
          now);
 }
 
@@ -297,27 +303,22 @@ SubmitResult Store::submit_sweep(const json& request) {
     known.bind_all(sweep.id);
     if (!known.step()) {
       result.sweep_created = true;
-      append({"sweep_submitted", sweep.id, std::nullopt, std::nullopt,
-              json{{"name", sweep.name}, {"request", sweep.request}, {"job_ids", result.job_ids}}},
+      append({sweep.id, std::nullopt, std::nullopt,
+              SweepSubmitted{sweep.name, sweep.request, result.job_ids}},
              now);
     }
     for (const SweepJob* job : new_jobs) {
-      append({"job_created", sweep.id, job->id, std::nullopt,
-              json{{"spec", spec_to_json(job->spec)},
-                   {"canonical", job->canonical},
-                   {"seed", job->spec.seed},
-                   {"t_end", job->spec.t_end},
-                   {"total_steps", job->spec.total_steps()},
-                   {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+      append({sweep.id, job->id, std::nullopt,
+              JobCreated{spec_to_json(job->spec), job->canonical, job->spec.seed, job->spec.t_end,
+                         job->spec.total_steps(),
+                         job->spec.total_steps() / job->spec.steps_per_sample()}},
              now);
     }
     for (const SweepJob* job : extended_jobs) {
-      append({"job_extended", sweep.id, job->id, std::nullopt,
-              json{{"spec", spec_to_json(job->spec)},
-                   {"canonical", job->canonical},
-                   {"t_end", job->spec.t_end},
-                   {"total_steps", job->spec.total_steps()},
-                   {"samples_expected", job->spec.total_steps() / job->spec.steps_per_sample()}}},
+      append({sweep.id, job->id, std::nullopt,
+              JobExtended{spec_to_json(job->spec), job->canonical, job->spec.t_end,
+                          job->spec.total_steps(),
+                          job->spec.total_steps() / job->spec.steps_per_sample()}},
              now);
     }
     return result;
@@ -339,7 +340,7 @@ std::int64_t Store::expire_leases_locked(double now) {
     const std::string reason = "lease of attempt " + std::to_string(job.attempt) + " (worker " +
                                job.worker.value_or("?") + ") expired at " +
                                format_time(job.lease_expires_at.value_or(0.0));
-    append({"lease_expired", std::nullopt, job.id, job.attempt, json{{"reason", reason}}}, now);
+    append({std::nullopt, job.id, job.attempt, LeaseExpired{reason}}, now);
     give_up_if_exhausted(job.id, reason, now);
   }
   return static_cast<std::int64_t>(expired.size());
@@ -365,9 +366,7 @@ std::optional<LeaseGrant> Store::lease(const std::string& worker) {
     grant.attempt = job.attempt + 1;
     grant.lease_seconds = options_.lease_seconds;
     grant.lease_expires_at = now + options_.lease_seconds;
-    append({"job_leased", std::nullopt, job_id, grant.attempt,
-            json{{"worker", worker}, {"lease_expires_at", grant.lease_expires_at}}},
-           now);
+    append({std::nullopt, job_id, grant.attempt, JobLeased{worker, grant.lease_expires_at}}, now);
     grant.spec = job.spec;
     grant.samples_stored = job.samples_stored;
     grant.checkpoint = job.checkpoint;
@@ -390,9 +389,7 @@ double Store::heartbeat(const std::string& job_id, std::int64_t attempt, std::ui
                                   " steps");
     }
     const double expires = now + options_.lease_seconds;
-    append({"heartbeat", std::nullopt, job_id, attempt,
-            json{{"step", step}, {"time", time}, {"lease_expires_at", expires}}},
-           now);
+    append({std::nullopt, job_id, attempt, Heartbeat{step, time, expires}}, now);
     return expires;
   });
 }
@@ -418,7 +415,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
     const ExperimentSpec job_spec = spec_from_json(job.spec);
     SampleUploadResult result;
     std::uint64_t next = job.samples_stored;
-    json fresh = json::array();
+    SamplesStored fresh{job.samples_stored, 0, {}};
     for (std::size_t i = 0; i < parsed.size(); ++i) {
       const std::uint64_t index = parsed[i].index;
       if (i > 0 && index <= parsed[i - 1].index) {
@@ -444,14 +441,16 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
                               " leaves a gap: the next index expected is " + std::to_string(next));
       }
       check_sample_fits_job(parsed[i], job_spec, i);
-      fresh.push_back(sample_to_json(parsed[i]));
+      fresh.samples.push_back(std::move(parsed[i]));
       ++next;
     }
-    result.stored = static_cast<std::int64_t>(fresh.size());
-    if (!fresh.empty()) {
-      append({"samples_stored", std::nullopt, job_id, attempt,
-              json{{"first_index", job.samples_stored}, {"samples", fresh}}},
-             now);
+    fresh.count = fresh.samples.size();
+    result.stored = static_cast<std::int64_t>(fresh.count);
+    if (fresh.count > 0) {
+      // The bytes once, in their rows; the event names them and hands the parsed values
+      // to the projector.
+      insert_sample_rows(db_, job_id, fresh.samples);
+      append({std::nullopt, job_id, attempt, std::move(fresh)}, now);
     }
     return result;
   });
@@ -495,12 +494,8 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
         .bind(1, digest)
         .bind_blob(2, bytes)
         .run();
-    append({"checkpoint_stored", std::nullopt, job_id, attempt,
-            json{{"step", info.step},
-                 {"time", info.time},
-                 {"samples_done", info.samples_done},
-                 {"bytes", bytes.size()},
-                 {"sha256", digest}}},
+    append({std::nullopt, job_id, attempt,
+            CheckpointStored{info.step, info.time, info.samples_done, bytes.size(), digest}},
            now);
     drop_unreferenced_blobs();
     return {true, info.step};
@@ -514,7 +509,7 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
     if (job.samples_stored < job.samples_expected && extended_during_lease(job_id)) {
       // The worker reached the t_end of its lease, but the job now runs to a later one:
       // it goes back to the queue and continues from its latest checkpoint.
-      append({"lease_released", std::nullopt, job_id, attempt, json{{"extended", true}}}, now);
+      append({std::nullopt, job_id, attempt, LeaseReleased{true}}, now);
       return;
     }
     if (job.samples_stored != job.samples_expected) {
@@ -523,7 +518,7 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
                                                  std::to_string(job.samples_expected) +
                                                  " samples; upload the rest before completing");
     }
-    append({"job_completed", std::nullopt, job_id, attempt, json::object()}, now);
+    append({std::nullopt, job_id, attempt, JobCompleted{}}, now);
   });
 }
 
@@ -541,7 +536,7 @@ void Store::fail(const std::string& job_id, std::int64_t attempt, const std::str
   return writes_.run([&] {
     const double now = clock_();
     require_current_lease(job_id, attempt, now);
-    append({"attempt_failed", std::nullopt, job_id, attempt, json{{"reason", stated}}}, now);
+    append({std::nullopt, job_id, attempt, AttemptFailed{stated}}, now);
     give_up_if_exhausted(job_id, stated, now);
   });
 }
@@ -550,7 +545,7 @@ void Store::release(const std::string& job_id, std::int64_t attempt) {
   return writes_.run([&] {
     const double now = clock_();
     require_current_lease(job_id, attempt, now);
-    append({"lease_released", std::nullopt, job_id, attempt, json::object()}, now);
+    append({std::nullopt, job_id, attempt, LeaseReleased{}}, now);
   });
 }
 
@@ -561,8 +556,8 @@ void Store::cancel_job(const std::string& job_id, const std::string& reason) {
     if (is_terminal(job.state)) {
       throw ConflictError("finished", "job " + job_id + " is already " + to_string(job.state));
     }
-    append({"job_cancelled", std::nullopt, job_id, job.attempt,
-            json{{"reason", clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}}},
+    append({std::nullopt, job_id, job.attempt,
+            JobCancelled{clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}},
            now);
   });
 }
@@ -582,7 +577,7 @@ std::int64_t Store::cancel_sweep(const std::string& sweep_id, const std::string&
     const std::string stated =
         clipped(reason.empty() ? "sweep " + sweep_id + " cancelled" : reason, kMaxReasonLength);
     for (const auto& [job_id, attempt] : open) {
-      append({"job_cancelled", sweep_id, job_id, attempt, json{{"reason", stated}}}, now);
+      append({sweep_id, job_id, attempt, JobCancelled{stated}}, now);
     }
     return static_cast<std::int64_t>(open.size());
   });
@@ -617,9 +612,8 @@ RetryResult Store::retry_jobs(const RetryRequest& request) {
         result.skipped.push_back({job.id, job.state});
         continue;
       }
-      append({"job_retried", request.sweep_id, job.id, job.attempt,
-              json{{"previous_state", to_string(job.state)},
-                   {"failed_attempts", job.failed_attempts}}},
+      append({request.sweep_id, job.id, job.attempt,
+              JobRetried{to_string(job.state), job.failed_attempts}},
              now);
       result.retried.push_back(job.id);
     }

@@ -101,13 +101,12 @@ class Store {
 
  private:
   struct EventDraft {
-    std::string type;
     std::optional<std::string> sweep_id;
     std::optional<std::string> job_id;
     std::optional<std::int64_t> attempt;
-    nlohmann::json payload = nlohmann::json::object();
+    EventPayload payload;
   };
-  std::int64_t append(const EventDraft& draft, double time);
+  std::int64_t append(EventDraft draft, double time);
   JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
   std::int64_t expire_leases_locked(double now);
   // Fails the job for good once max_attempts of its attempts failed without progress.

@@ -130,7 +130,7 @@ TEST_F(StoreTest, AnExpiredLeaseGoesBackToTheQueueAndTheStaleAttemptIsRefused) {
 
   bool saw_expiry = false;
   for (const Event& event : store->job_events(first->job_id)) {
-    saw_expiry = saw_expiry || event.type == "lease_expired";
+    saw_expiry = saw_expiry || event.type() == EventType::LeaseExpired;
   }
   EXPECT_TRUE(saw_expiry);
 }
@@ -355,7 +355,7 @@ TEST_F(StoreTest, RetryPutsFailedAndCancelledJobsBackToResumeFromTheirCheckpoint
   EXPECT_EQ(job.state, JobState::Queued);
   EXPECT_EQ(job.failed_attempts, 0);
   EXPECT_FALSE(job.finished_at);
-  EXPECT_EQ(store->job_events(failed_id).back().type, "job_retried");
+  EXPECT_EQ(store->job_events(failed_id).back().type(), EventType::JobRetried);
 
   const auto resumed = store->lease("w");
   EXPECT_EQ(resumed->job_id, failed_id);
