@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -60,6 +61,12 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
     throw std::runtime_error("sqlite: cannot switch '" + path + "' to WAL journal mode");
   }
   exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+  // Checkpoint the WAL once it holds about 4 MiB, whatever the page size (SQLite's
+  // default of 1000 pages is 4 MiB of 4 KiB pages but 64 MiB of 64 KiB ones): the WAL of
+  // a full disk must not need more room than it did.
+  const std::int64_t page_size = query_int("PRAGMA page_size");
+  exec("PRAGMA wal_autocheckpoint = " +
+       std::to_string(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size)));
 }
 
 SqliteDatabase::~SqliteDatabase() {
