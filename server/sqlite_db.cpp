@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -50,11 +51,22 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
     exec("PRAGMA query_only=ON;");
     return;
   }
+  // A new file gets 64 KiB pages (set before WAL, which fixes the page size): the
+  // aggregate and sample rows (2-3 kB each) then share pages instead of taking a 4 KiB
+  // page (and overflow pages) each, so a batch writes a few large WAL frames rather
+  // than hundreds of small ones. An existing file keeps its page size.
+  exec("PRAGMA page_size = 65536");
   auto mode = prepare("PRAGMA journal_mode=WAL");
   if (!mode.step() || mode.column_text(0) != "wal") {
     throw std::runtime_error("sqlite: cannot switch '" + path + "' to WAL journal mode");
   }
   exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+  // Checkpoint the WAL once it holds about 4 MiB, whatever the page size (SQLite's
+  // default of 1000 pages is 4 MiB of 4 KiB pages but 64 MiB of 64 KiB ones): the WAL of
+  // a full disk must not need more room than it did.
+  const std::int64_t page_size = query_int("PRAGMA page_size");
+  exec("PRAGMA wal_autocheckpoint = " +
+       std::to_string(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size)));
 }
 
 SqliteDatabase::~SqliteDatabase() {
