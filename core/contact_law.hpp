@@ -107,6 +107,22 @@ struct TangentialDampedContact {
   SHEARFLOW_ALWAYS_INLINE static double lever_arm(const ContactGeometry& contact, double radius) {
     return radius - 0.5 * (contact.s - contact.r);
   }
+
+  // The force on i (j gets the opposite) and the torques on i and j of one touching pair:
+  // relative velocity (dvx, dvy) = v_i - v_j, radii and angular velocities. The planar
+  // and the Couette force loops both apply this.
+  struct PairTangential {
+    double fx, fy;              // f_t t on i
+    double torque_i, torque_j;  // -a_i f_t, -a_j f_t
+  };
+  SHEARFLOW_ALWAYS_INLINE PairTangential pair(const ContactGeometry& contact, double dvx,
+                                              double dvy, double radius_i, double omega_i,
+                                              double radius_j, double omega_j) const {
+    const double f_t =
+        force(tangential_velocity(contact, dvx, dvy, radius_i, omega_i, radius_j, omega_j));
+    return {-f_t * contact.ny, f_t * contact.nx,  // f_t t, t = (-n_y, n_x)
+            -(lever_arm(contact, radius_i) * f_t), -(lever_arm(contact, radius_j) * f_t)};
+  }
 };
 
 // Moment of inertia of a uniform disk of unit mass and diameter sigma: sigma^2 / 8.

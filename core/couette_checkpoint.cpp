@@ -34,6 +34,10 @@ std::vector<std::uint8_t> encode_couette_checkpoint(const CouetteState& state) {
                        sums.potential_energy, sums.contacts}) {
     payload.put(value);
   }
+  if (state.spec.b_t > 0.0) {  // dynamic friction: the spins and the torques last
+    payload.put_vector(s.omega);
+    payload.put_vector(s.torque);
+  }
   return seal_checkpoint(kCouetteCheckpointFormatVersion, payload.bytes());
 }
 
@@ -72,6 +76,13 @@ CouetteState decode_couette_checkpoint(std::span<const std::uint8_t> bytes) {
                         &sums.potential_energy, &sums.contacts}) {
     *value = in.get<double>();
   }
+  if (state.spec.b_t > 0.0) {
+    s.omega = in.get_vector<double>();
+    s.torque = in.get_vector<double>();
+  } else {  // without friction nothing spins (every file written before b_t was accepted)
+    s.omega.assign(s.x.size(), 0.0);
+    s.torque.assign(s.x.size(), 0.0);
+  }
   if (!in.at_end()) throw std::invalid_argument("checkpoint: trailing bytes after the state");
 
   const std::size_t n = s.x.size();
@@ -79,7 +90,8 @@ CouetteState decode_couette_checkpoint(std::span<const std::uint8_t> bytes) {
   const auto bins = static_cast<std::size_t>(state.spec.bin_count());
   bool consistent = n > 0 && s.y.size() == n && s.vx.size() == n && s.vy.size() == n &&
                     s.fx.size() == n && s.fy.size() == n && s.diameter.size() == n &&
-                    s.role.size() == n && state.x_ref.size() == n && state.y_ref.size() == n &&
+                    s.role.size() == n && s.omega.size() == n && s.torque.size() == n &&
+                    state.x_ref.size() == n && state.y_ref.size() == n &&
                     state.rings.rest_x.size() == rings && state.rings.rest_y.size() == rings;
   for (const auto* array :
        {&sums.count, &sums.sum_vtheta, &sums.sum_vtheta2, &sums.sum_vr, &sums.area}) {

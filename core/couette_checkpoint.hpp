@@ -25,9 +25,11 @@ struct CouetteState {
   std::array<std::uint64_t, 4> rng_state{};
 };
 
-// Format version 3 (checkpoint.hpp's envelope): the spec with its geometry, step,
+// Format version 4 (checkpoint.hpp's envelope): the spec with its geometry, step,
 // samples_done, rng state, then the particles, the rings' rest positions, the tracers,
-// the reference positions and the sums, field by field.
+// the reference positions and the sums, field by field; with dynamic friction (the
+// spec's b_t > 0) the angular velocities and torques (omega, torque) after them. A spec
+// with b_t = 0 (every Couette file before friction) has no spins: they read as 0.
 std::vector<std::uint8_t> encode_couette_checkpoint(const CouetteState& state);
 // Throws std::invalid_argument for a truncated, corrupted, planar or inconsistent file.
 CouetteState decode_couette_checkpoint(std::span<const std::uint8_t> bytes);

@@ -5,11 +5,12 @@
 
 namespace shearflow {
 
-CouettePairSums CouetteForces::compute(ParticleSystem& system,
-                                       const CouetteNeighborList& list) const {
+template <bool Friction>
+CouettePairSums CouetteForces::loop(ParticleSystem& system, const CouetteNeighborList& list) const {
   CouettePairSums sums;
   std::fill(system.fx.begin(), system.fx.end(), 0.0);
   std::fill(system.fy.begin(), system.fy.end(), 0.0);
+  if constexpr (Friction) std::fill(system.torque.begin(), system.torque.end(), 0.0);
   double* __restrict fx = system.fx.data();
   double* __restrict fy = system.fy.data();
   const double* __restrict x = system.x.data();
@@ -35,6 +36,18 @@ CouettePairSums CouetteForces::compute(ParticleSystem& system,
     fy[i] += magnitude * ny;
     fx[j] -= magnitude * nx;
     fy[j] -= magnitude * ny;
+    if constexpr (Friction) {
+      const ContactGeometry contact{dx, dy, r, nx, ny, s};
+      const TangentialDampedContact::PairTangential t =
+          tangential_.pair(contact, vx[i] - vx[j], vy[i] - vy[j], 0.5 * system.diameter[i],
+                           system.omega[i], 0.5 * system.diameter[j], system.omega[j]);
+      fx[i] += t.fx;
+      fy[i] += t.fy;
+      fx[j] -= t.fx;
+      fy[j] -= t.fy;
+      system.torque[i] += t.torque_i;
+      system.torque[j] += t.torque_j;
+    }
     sums.potential_energy += HarmonicDampedContact::energy(r, s);
     sums.bulk_contacts +=
         (system.role[i] == ParticleRole::Bulk) + (system.role[j] == ParticleRole::Bulk);
@@ -42,10 +55,17 @@ CouettePairSums CouetteForces::compute(ParticleSystem& system,
   return sums;
 }
 
-double ring_torque(const ParticleSystem& system, ParticleRole role) {
+CouettePairSums CouetteForces::compute(ParticleSystem& system,
+                                       const CouetteNeighborList& list) const {
+  return tangential_.b_t > 0.0 ? loop<true>(system, list) : loop<false>(system, list);
+}
+
+double ring_torque(const ParticleSystem& system, ParticleRole role, bool friction) {
   double torque = 0.0;
   for (std::size_t i = 0; i < system.size(); ++i) {
-    if (system.role[i] == role) torque += system.x[i] * system.fy[i] - system.y[i] * system.fx[i];
+    if (system.role[i] != role) continue;
+    torque += system.x[i] * system.fy[i] - system.y[i] * system.fx[i];
+    if (friction) torque += system.torque[i];
   }
   return torque;
 }

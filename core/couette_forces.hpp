@@ -16,19 +16,28 @@ struct CouettePairSums {
 
 // The paper's contact law (contact_law.hpp) over a Couette neighbour list, each pair
 // once (Newton's third law); overwrites fx, fy of every particle. The rings' particles
-// carry their rigid velocities into the damping.
+// carry their rigid velocities into the damping. With b_t > 0 (dynamic friction) each
+// pair also gets the planar cell's tangential damping (TangentialDampedContact::pair,
+// the rings' particles spinning with their ring) and torque is overwritten; at b_t = 0
+// the loop is the normal law alone and torque is left untouched.
 class CouetteForces {
  public:
-  explicit CouetteForces(double b_n) : law_{b_n} {}
+  explicit CouetteForces(double b_n, double b_t = 0.0) : law_{b_n}, tangential_{b_t} {}
 
   CouettePairSums compute(ParticleSystem& system, const CouetteNeighborList& list) const;
 
  private:
+  template <bool Friction>
+  CouettePairSums loop(ParticleSystem& system, const CouetteNeighborList& list) const;
+
   HarmonicDampedContact law_;
+  TangentialDampedContact tangential_;
 };
 
-// z torque sum_i (x_i f_y,i - y_i f_x,i) about the centre on the particles of `role`
-// (after compute: a ring's forces all come from the bulk, ring-ring pairs being unlisted).
-double ring_torque(const ParticleSystem& system, ParticleRole role);
+// z torque about the centre on the particles of `role`: sum_i (x_i f_y,i - y_i f_x,i),
+// plus, with dynamic friction (`friction`), the contact torques on them (a ring particle
+// is fixed to its ring). After compute: a ring's forces all come from the bulk, ring-ring
+// pairs being unlisted.
+double ring_torque(const ParticleSystem& system, ParticleRole role, bool friction = false);
 
 }  // namespace shearflow

@@ -63,8 +63,9 @@ void CouetteAccumulator::add(CouetteSums& sums, const ParticleSystem& system,
     }
   }
   const double n = static_cast<double>(bulk_count_);
-  sums.torque_inner += ring_torque(system, ParticleRole::InnerRing);
-  sums.torque_outer += ring_torque(system, ParticleRole::OuterRing);
+  const bool friction = spec_.b_t > 0.0;
+  sums.torque_inner += ring_torque(system, ParticleRole::InnerRing, friction);
+  sums.torque_outer += ring_torque(system, ParticleRole::OuterRing, friction);
   sums.kinetic_energy += kinetic / n;
   sums.potential_energy += pairs.potential_energy / n;
   sums.contacts += static_cast<double>(pairs.bulk_contacts) / n;

@@ -29,6 +29,7 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
   const std::pair<const char*, std::pair<double, double>> fields[] = {
       {"phi", {a.phi, b.phi}},
       {"b_n", {a.b_n, b.b_n}},
+      {"b_t", {a.b_t, b.b_t}},
       {"seed", {static_cast<double>(a.seed), static_cast<double>(b.seed)}},
       {"R_1", {a.R_1, b.R_1}},
       {"R_2", {a.R_2, b.R_2}},
@@ -59,28 +60,33 @@ struct CouetteSimulation::Impl {
   CouetteAccumulator accumulator;
   VelocityVerlet integrator;
   std::uint64_t stride;
+  bool rotating;  // dynamic friction: the bulk disks' angular velocities are integrated
 
   explicit Impl(CouetteState initial)
       : state(std::move(initial)),
-        forces(state.spec.b_n),
+        forces(state.spec.b_n, state.spec.b_t),
         rings(state.spec, state.system),
         accumulator(state.spec, rings.bulk_count()),
         integrator(state.spec.dt),
-        stride(observation_stride(state.spec)) {}
+        stride(observation_stride(state.spec)),
+        rotating(state.spec.b_t > 0.0) {}
 
   // One step: kick and drift of the bulk, the rings placed at the new time, the forces
   // there (damping sees half-step bulk velocities and the rings' rigid ones), the final
-  // kick, and the observables.
+  // kick, and the observables. With dynamic friction the bulk's spins take a half kick
+  // after each kick, as in the planar cell.
   void step(const SampleSink& sink) {
     ParticleSystem& s = state.system;
     const std::size_t bulk = rings.bulk_count();
     integrator.first_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
     const std::uint64_t next = state.step + 1;
     const double t_new = static_cast<double>(next) * state.spec.dt;
     rings.move(s, state.rings, t_new);
     list.update(s);
     const CouettePairSums pairs = forces.compute(s, list);
     integrator.second_half(s, bulk);
+    if (rotating) integrator.rotation_half(s, bulk);
     state.step = next;
     if (next % stride == 0) accumulator.add(state.sums, s, pairs);
     if (next % state.spec.steps_per_sample() == 0) {

@@ -201,19 +201,16 @@ double ForceCompute::tangential_pass(ParticleSystem& system, const NeighborList&
     contact.ny = contact.dy / contact.r;
     const double radius_i = 0.5 * system.diameter[i];
     const double radius_j = 0.5 * system.diameter[j];
-    const double v_t = TangentialDampedContact::tangential_velocity(
-        contact, system.vx[i] - system.vx[j], system.vy[i] - system.vy[j], radius_i,
-        system.omega[i], radius_j, system.omega[j]);
-    const double f_t = tangential_.force(v_t);
-    const double ftx = -f_t * contact.ny;  // f_t t, t = (-n_y, n_x)
-    const double fty = f_t * contact.nx;
-    system.fx[i] += ftx;
-    system.fy[i] += fty;
-    system.fx[j] -= ftx;
-    system.fy[j] -= fty;
-    system.torque[i] -= TangentialDampedContact::lever_arm(contact, radius_i) * f_t;
-    system.torque[j] -= TangentialDampedContact::lever_arm(contact, radius_j) * f_t;
-    virial_xy += contact.dx * fty;
+    const TangentialDampedContact::PairTangential t =
+        tangential_.pair(contact, system.vx[i] - system.vx[j], system.vy[i] - system.vy[j],
+                         radius_i, system.omega[i], radius_j, system.omega[j]);
+    system.fx[i] += t.fx;
+    system.fy[i] += t.fy;
+    system.fx[j] -= t.fx;
+    system.fy[j] -= t.fy;
+    system.torque[i] += t.torque_i;  // x + (-y) rounds as x - y
+    system.torque[j] += t.torque_j;
+    virial_xy += contact.dx * t.fy;
   }
   return virial_xy;
 }

@@ -19,7 +19,7 @@ void RingMotion::velocity(double x, double y, double& vx, double& vy) const {
 }
 
 RingDrive::RingDrive(const ExperimentSpec& spec, const ParticleSystem& system)
-    : inner_{spec.Omega}, outer_{0.0} {
+    : inner_{spec.Omega}, outer_{0.0}, spinning_(spec.b_t > 0.0) {
   inner_begin_ = system.count(ParticleRole::Bulk);
   outer_begin_ = inner_begin_ + system.count(ParticleRole::InnerRing);
   end_ = system.size();
@@ -49,6 +49,7 @@ void RingDrive::move(ParticleSystem& system, const RingState& state, double t) c
     const std::size_t k = i - inner_begin_;
     motion.place(state.rest_x[k], state.rest_y[k], t, system.x[i], system.y[i]);
     motion.velocity(system.x[i], system.y[i], system.vx[i], system.vy[i]);
+    if (spinning_) system.omega[i] = motion.angular_velocity;
   }
 }
 

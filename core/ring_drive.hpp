@@ -26,20 +26,23 @@ struct RingState {
 };
 
 // Moves the Couette cell's rings: the inner ring rotates rigidly at Omega, the outer ring
-// stays still; the rings' particles carry their velocities into the damping. Particles
-// are ordered bulk, inner ring, outer ring (prepare_couette_packing).
+// stays still; the rings' particles carry their velocities into the damping. With
+// dynamic friction (b_t > 0) they also spin with their ring, as parts of a rigid body:
+// omega = Omega on the inner ring, 0 on the outer one (at b_t = 0 omega is untouched).
+// Particles are ordered bulk, inner ring, outer ring (prepare_couette_packing).
 class RingDrive {
  public:
   RingDrive(const ExperimentSpec& spec, const ParticleSystem& system);
 
   RingState initial_state(ParticleSystem& system) const;
-  // Places the ring particles at time t with their velocities.
+  // Places the ring particles at time t with their velocities (and spins, b_t > 0).
   void move(ParticleSystem& system, const RingState& state, double t) const;
 
   std::size_t bulk_count() const { return inner_begin_; }
 
  private:
   RingMotion inner_, outer_;
+  bool spinning_;  // b_t > 0
   std::size_t inner_begin_, outer_begin_, end_;
 };
 

@@ -221,6 +221,7 @@ void ExperimentSpec::validate() const {
     require_range("t_end", t_end, 0.0, 1e9, false, true);
     require_range("sample_interval", sample_interval, 0.0, inf, false, false);
     if (sample_interval < dt) reject("sample_interval", sample_interval, "must be at least dt");
+    require_range("b_t", b_t, 0.0, 10.0, true, true);
     validate_couette(*this);
     return;
   }

@@ -95,7 +95,7 @@ std::vector<SpecField> make_fields() {
       number("bin_height", &ExperimentSpec::bin_height),
       only_in(planar, word<&ExperimentSpec::protocol, parse_protocol>(
                           "protocol", {"shear", "shear_wave", "glass"})),
-      only_in(planar, added(3, number("b_t", &ExperimentSpec::b_t))),
+      added(3, number("b_t", &ExperimentSpec::b_t)),  // both cells (couette: its rings spin)
       only_in(planar, added(3, number("bulk_temperature", &ExperimentSpec::bulk_temperature))),
       glass(temperatures),
       glass(number("temperature_interval", &ExperimentSpec::temperature_interval)),
