@@ -7,6 +7,7 @@
 #include "aggregate_projection.hpp"
 #include "json/spec_json.hpp"
 #include "spec.hpp"
+#include "spec_fields.hpp"
 #include "sqlite_db.hpp"
 #include "store_errors.hpp"
 
@@ -64,6 +65,14 @@ const json& couette_point_defaults() {
     spec.R_1 = kCouetteDefaultR1;
     spec.R_2 = kCouetteDefaultR2;
     json values = spec_to_json(spec);
+    // The keys spec JSON leaves out at 0 that a Couette spec may set (b_t): at 0, so that
+    // a query without b_t selects the frictionless points only, as in the planar cell.
+    for (const SpecField& field : spec_fields()) {
+      const bool couette = !field.geometry || *field.geometry == Geometry::Couette;
+      if (field.kind == FieldKind::Number && field.omitted_at_default && couette) {
+        values[field.key] = spec.*field.number;
+      }
+    }
     values.erase("seed");
     values.erase("t_end");
     return values;

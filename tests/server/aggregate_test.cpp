@@ -748,5 +748,28 @@ TEST(AggregateQuery, PointsWithoutFrictionOrThermostatMatchTheirZeroDefaults) {
   EXPECT_FALSE(point_matches(parameter_point(spec).spec, rough.values, {}));
 }
 
+TEST(AggregateQuery, CouettePointsWithFrictionAreSelectedByBtOnly) {
+  ExperimentSpec spec;
+  spec.geometry = Geometry::Couette;
+  spec.phi = 0.845;
+  spec.R_1 = kCouetteDefaultR1;
+  spec.R_2 = kCouetteDefaultR2;
+  spec.Omega = 0.01;
+  spec.seed = 1;
+  spec.t_end = 100.0;
+  const json frictionless = parameter_point(spec).spec;
+  EXPECT_FALSE(frictionless.contains("b_t"));
+  const json* defaults = &couette_point_defaults();
+  const PointQuery plain = parse_point_query({{"phi", "0.845"}, {"Omega", "0.01"}}, {}, defaults);
+  const PointQuery rough =
+      parse_point_query({{"phi", "0.845"}, {"Omega", "0.01"}, {"b_t", "0.0375"}}, {}, defaults);
+  spec.b_t = 0.0375;
+  const json with_friction = parameter_point(spec).spec;
+  EXPECT_TRUE(point_matches(frictionless, plain.values, {}));
+  EXPECT_FALSE(point_matches(with_friction, plain.values, {}));
+  EXPECT_TRUE(point_matches(with_friction, rough.values, {}));
+  EXPECT_FALSE(point_matches(frictionless, rough.values, {}));
+}
+
 }  // namespace
 }  // namespace shearflow
