@@ -104,7 +104,8 @@ __attribute__((format(printf, 2, 3))) void print(std::ostream& out, const char* 
 }
 
 // The Couette cell as a LAMMPS data file: positions relative to the centre in a square
-// box holding every disk (LAMMPS 'f f p' boundaries), types as lammps_type.
+// box holding every disk (LAMMPS 'f f p' boundaries), types as lammps_type; the angular
+// velocity about z last (0 without dynamic friction, Omega on the inner ring with it).
 void write_couette_lammps_data(std::ostream& out, const ParticleSystem& system) {
   const double half = couette_half_width(system);
   print(out,
@@ -125,7 +126,7 @@ void write_couette_lammps_data(std::ostream& out, const ParticleSystem& system) 
   }
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < system.size(); ++i) {
-    print(out, "%zu %.17g %.17g 0 0 0 0\n", i + 1, system.vx[i], system.vy[i]);
+    print(out, "%zu %.17g %.17g 0 0 0 %.17g\n", i + 1, system.vx[i], system.vy[i], system.omega[i]);
   }
 }
 

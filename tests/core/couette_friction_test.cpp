@@ -6,12 +6,14 @@
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "couette_checkpoint.hpp"
 #include "couette_forces.hpp"
 #include "couette_neighbor_list.hpp"
+#include "export.hpp"
 #include "force_compute.hpp"
 #include "integrator.hpp"
 #include "json/spec_json.hpp"
@@ -123,6 +125,33 @@ TEST(CouetteFriction, FrictionSpinsTheBulkAndTheInnerRingAtOmega) {
   Simulation frictionless(small_cell(20.0, 0.0));
   const std::vector<Sample> reference = collect(frictionless);
   EXPECT_NE(samples.back().v_theta, reference.back().v_theta);
+}
+
+TEST(CouetteFriction, LammpsExportCarriesTheSpins) {
+  // The Velocities section's last column is omega: Omega on every inner-ring particle
+  // with friction, 0 everywhere without it.
+  for (double b_t : {0.0, 0.05}) {
+    Simulation simulation(small_cell(1.0, b_t));
+    const ParticleSystem& system = simulation.system();
+    std::ostringstream lammps;
+    write_lammps_data(lammps, system);
+    std::istringstream lines(lammps.str().substr(lammps.str().find("Velocities")));
+    std::string line;
+    std::getline(lines, line);
+    std::size_t rows = 0;
+    double id = 0, vx = 0, vy = 0, vz = 0, wx = 0, wy = 0, wz = 0;
+    while (lines >> id >> vx >> vy >> vz >> wx >> wy >> wz) {
+      const std::size_t i = static_cast<std::size_t>(id) - 1;
+      EXPECT_EQ(wz, system.omega[i]) << i;
+      const bool inner = system.role[i] == ParticleRole::InnerRing;
+      const double ring_spin = b_t > 0.0 && inner ? 0.05 : 0.0;  // Omega on the inner ring
+      if (system.role[i] != ParticleRole::Bulk) {
+        EXPECT_EQ(wz, ring_spin) << i;
+      }
+      ++rows;
+    }
+    EXPECT_EQ(rows, system.size());
+  }
 }
 
 TEST(CouetteFriction, ResumeIsBitExactWithSpinsAlsoToALaterTEnd) {
