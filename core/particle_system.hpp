@@ -26,7 +26,8 @@ struct ParticleSystem {
   std::vector<double> vx, vy;
   std::vector<double> fx, fy;
   // Angular velocity and torque about z: zero, and untouched, without dynamic friction
-  // (b_t = 0); wall particles do not rotate (the planar walls translate).
+  // (b_t = 0); wall particles do not rotate (the planar walls translate), the Couette
+  // inner ring's spin at Omega with their ring (RingDrive), the outer ring's not at all.
   std::vector<double> omega, torque;
   std::vector<double> diameter;
   std::vector<ParticleRole> role;
