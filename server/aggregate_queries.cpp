@@ -27,17 +27,6 @@ const json& default_point_values() {
   return defaults;
 }
 
-double parse_number(const std::string& key, const std::string& text) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double value = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
-                                "\" must be a finite number");
-  }
-  return value;
-}
-
 std::string parse_word(const std::string& key, const std::string& text) {
   try {
     if (key == "vibrated_wall") return to_string(parse_vibrated_wall(text));
@@ -52,6 +41,17 @@ std::string parse_word(const std::string& key, const std::string& text) {
 }
 
 }  // namespace
+
+double parse_query_number(const std::string& key, const std::string& text) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
+    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
+                                "\" must be a finite number");
+  }
+  return value;
+}
 
 std::string compared_value(const json& value) {
   if (value.is_number_float()) return quantised(value.get<double>());
@@ -105,8 +105,8 @@ PointQuery parse_point_query(const QueryParams& params, const std::set<std::stri
                                   allowed);
     }
     const json& default_value = default_values.at(key);
-    const json value =
-        default_value.is_string() ? json(parse_word(key, text)) : json(parse_number(key, text));
+    const json value = default_value.is_string() ? json(parse_word(key, text))
+                                                 : json(parse_query_number(key, text));
     query.given[key] = value;
     query.values[key] = value;
   }

@@ -88,6 +88,10 @@ struct PointQuery {
   bool has(const std::string& key) const { return given.contains(key); }
 };
 
+// The text of a query value (a spec key's, a route option's, or one item of a list option)
+// as a finite number; throws std::invalid_argument naming the key and the text otherwise.
+double parse_query_number(const std::string& key, const std::string& text);
+
 // Parses the query: spec keys (not seed, t_end) with typed, validated values, and the
 // route options named in `route_options`. Throws std::invalid_argument naming the key
 // for an unknown or repeated key or a bad value. `defaults`: the spec keys a query may

@@ -33,7 +33,7 @@ std::vector<double> option_list(const PointQuery& query, const std::string& key,
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = it->second.find(',', start);
-    values.push_back(parse_option_number(key, it->second.substr(start, comma - start)));
+    values.push_back(parse_query_number(key, it->second.substr(start, comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -63,8 +63,8 @@ std::vector<an::RotationWindow> rotation_windows(const PointQuery& query) {
         throw std::invalid_argument("query 'windows' = \"" + text.substr(0, 60) +
                                     "\" must be FROM-TO rotation pairs, e.g. 20-80,60-80");
       }
-      windows.push_back({parse_option_number("windows", item.substr(0, dash)),
-                         parse_option_number("windows", item.substr(dash + 1))});
+      windows.push_back({parse_query_number("windows", item.substr(0, dash)),
+                         parse_query_number("windows", item.substr(dash + 1))});
       if (comma == std::string::npos) break;
       start = comma + 1;
     }

@@ -35,20 +35,9 @@ std::set<std::string> with(std::set<std::string> options, std::initializer_list<
   return options;
 }
 
-double parse_option_number(const std::string& key, const std::string& text) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double value = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument("query '" + key + "' = \"" + text.substr(0, 60) +
-                                "\" must be a finite number");
-  }
-  return value;
-}
-
 double option_number(const PointQuery& query, const std::string& key, double fallback) {
   const auto it = query.options.find(key);
-  return it == query.options.end() ? fallback : parse_option_number(key, it->second);
+  return it == query.options.end() ? fallback : parse_query_number(key, it->second);
 }
 
 std::string option_word(const PointQuery& query, const std::string& key,

@@ -38,8 +38,6 @@ std::set<std::string> with(std::set<std::string> options, std::initializer_list<
 // A route option as a finite number / one of `allowed`; throws std::invalid_argument
 // naming the key and the value otherwise.
 double option_number(const PointQuery& query, const std::string& key, double fallback);
-// The text of option `key` (or of one item of a list option) as a finite number.
-double parse_option_number(const std::string& key, const std::string& text);
 std::string option_word(const PointQuery& query, const std::string& key,
                         const std::string& fallback, const std::set<std::string>& allowed);
 bool wants_csv(const PointQuery& query);
