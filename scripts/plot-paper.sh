@@ -102,7 +102,7 @@ fi
 # Fig. 1: strain against time under constant stress.
 if fetch strain "/api/v1/curves/strain?phi=0.9&$POINT"; then
   split_by "$OUT/data/strain.csv" 1
-  plot fig1-yield.png "set xlabel 't'; set ylabel '{/Symbol g} = x / L_y'; set title 'Fig. 1: phi = 0.90'; plot $(series_plot "$OUT/data/strain.csv.*" '4:5' '{/Symbol s}_{xy} = ')"
+  plot fig1-yield.png "set xlabel 't'; set ylabel '{/Symbol g} = x / L_y'; set logscale y; set key bottom right; set title 'Fig. 1: phi = 0.90 (ensemble-mean strain; a seed flows once it passes 10)'; plot $(series_plot "$OUT/data/strain.csv.*" '4:5' '{/Symbol s}_{xy} = '), 10 with lines dt 2 lc 'black' title '{/Symbol g} = 10'"
 fi
 
 # Fig. 7: <Delta(t)>_y of sheared and vibrated systems, one curve per omega.
