@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "checkpoint.hpp"
+#include "couette_cells.hpp"
 #include "couette_checkpoint.hpp"
 #include "couette_forces.hpp"
 #include "couette_neighbor_list.hpp"
@@ -21,30 +22,11 @@
 namespace shearflow {
 namespace {
 
-// A small Couette cell: R_1 = 4, R_2 = 12 (about 500 disks), the inner ring at speed 0.2.
+using testing::collect;
+using testing::same_bits;
+
 ExperimentSpec small_cell(double t_end) {
-  ExperimentSpec spec;
-  spec.geometry = Geometry::Couette;
-  spec.phi = 0.845;
-  spec.seed = 7;
-  spec.R_1 = 4.0;
-  spec.R_2 = 12.0;
-  spec.Omega = 0.05;
-  spec.dt = 0.04;
-  spec.t_end = t_end;
-  spec.sample_interval = 2.0;
-  spec.bin_height = 2.0;
-  return spec;
-}
-
-std::vector<Sample> collect(Simulation& simulation, std::uint64_t max_steps = UINT64_MAX) {
-  std::vector<Sample> samples;
-  simulation.advance(max_steps, [&](const Sample& s) { samples.push_back(s); });
-  return samples;
-}
-
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
+  return testing::small_couette_cell(t_end);
 }
 
 void expect_identical(const Sample& a, const Sample& b) {
