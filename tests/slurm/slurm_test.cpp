@@ -214,7 +214,9 @@ TEST_F(Slurm, AnArrayFromShearflowSlurmFinishesTheSweepBitExactlyAndLeavesWhenId
 }
 
 TEST_F(Slurm, ATaskSentUsr1CheckpointsReleasesRequeuesItselfAndTheJobResumesBitExactly) {
-  const json submitted = cluster_->submit(tiny_sweep("slurm usr1", {0.364}, 1, 20000.0));
+  // Long enough (2e7 steps of the tiny cell, tens of seconds) that the job is still
+  // running when the signal comes: at 2e6 steps the faster kernel finished it first.
+  const json submitted = cluster_->submit(tiny_sweep("slurm usr1", {0.364}, 1, 200000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
   const std::string array_id = submit_array("--array=1-1");
   const std::string task = array_id + "_1";
