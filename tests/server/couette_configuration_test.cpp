@@ -16,8 +16,7 @@
 #include "http_api.hpp"
 #include "json/spec_json.hpp"
 #include "progress_meter.hpp"
-#include "raw_http_client.hpp"
-#include "server_test_support.hpp"
+#include "served_store_test.hpp"
 #include "simulation.hpp"
 #include "store.hpp"
 
@@ -50,18 +49,11 @@ struct RunJob {
   CouetteState state;
 };
 
-class CouetteConfigurationTest : public ::testing::Test {
+class CouetteConfigurationTest : public testing::ServedStoreTest {
  protected:
   void SetUp() override {
-    store = std::make_unique<Store>(file.path(), StoreOptions{3600.0, 3}, clock.function());
-    api = std::make_unique<HttpApi>(*store, meter, TokenAuth("admin-secret", "worker-secret"));
-    port = api->bind("127.0.0.1", 0);
-    server = std::thread([this] { api->serve(); });
+    start(StoreOptions{3600.0, 3});
     store->submit_sweep(couette_sweep());
-  }
-  void TearDown() override {
-    api->stop();
-    server.join();
   }
 
   // Leases the next job and, when `steps` > 0, runs it that far with the core, storing its
@@ -80,23 +72,6 @@ class CouetteConfigurationTest : public ::testing::Test {
     job.state = decode_couette_checkpoint(bytes);
     return job;
   }
-
-  testing::RawHttpReply get(const std::string& target) {
-    return testing::raw_http(port, "GET", target, "", "");
-  }
-  json get_json(const std::string& target) {
-    const auto reply = get(target);
-    EXPECT_EQ(reply.status, 200) << target << ": " << reply.body;
-    return reply.json_body();
-  }
-
-  testing::TempDatabase file;
-  testing::FakeClock clock;
-  ProgressMeter meter;
-  std::unique_ptr<Store> store;
-  std::unique_ptr<HttpApi> api;
-  std::thread server;
-  int port = 0;
 };
 
 std::size_t count_of(const json& roles, const std::string& role) {

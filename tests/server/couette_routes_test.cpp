@@ -14,8 +14,8 @@
 #include "http_api.hpp"
 #include "json/spec_json.hpp"
 #include "progress_meter.hpp"
-#include "raw_http_client.hpp"
 #include "sample.hpp"
+#include "served_store_test.hpp"
 #include "server_test_support.hpp"
 #include "spec.hpp"
 #include "store.hpp"
@@ -87,26 +87,9 @@ Sample couette_sample(std::int64_t seed, std::uint64_t index, std::uint64_t step
   return s;
 }
 
-class CouetteRoutesTest : public ::testing::Test {
+class CouetteRoutesTest : public testing::ServedStoreTest {
  protected:
-  void SetUp() override {
-    store = std::make_unique<Store>(file.path(), StoreOptions{3600.0, 3}, clock.function());
-    api = std::make_unique<HttpApi>(*store, meter, TokenAuth("admin-secret", "worker-secret"));
-    port = api->bind("127.0.0.1", 0);
-    server = std::thread([this] { api->serve(); });
-  }
-  void TearDown() override {
-    api->stop();
-    server.join();
-  }
-
-  testing::RawHttpReply post(const std::string& target, const json& body,
-                             const std::string& token) {
-    return testing::raw_http(port, "POST", target, body.dump(), testing::bearer(token));
-  }
-  testing::RawHttpReply get(const std::string& target) {
-    return testing::raw_http(port, "GET", target, "", "");
-  }
+  void SetUp() override { start(StoreOptions{3600.0, 3}); }
 
   // Submits the sweep and uploads every job's samples over HTTP as a worker does.
   void run_couette_jobs(int seeds, bool complete) {
@@ -134,20 +117,6 @@ class CouetteRoutesTest : public ::testing::Test {
       }
     }
   }
-
-  json get_json(const std::string& target) {
-    const auto reply = get(target);
-    EXPECT_EQ(reply.status, 200) << target << ": " << reply.body;
-    return reply.json_body();
-  }
-
-  testing::TempDatabase file;
-  testing::FakeClock clock;
-  ProgressMeter meter;
-  std::unique_ptr<Store> store;
-  std::unique_ptr<HttpApi> api;
-  std::thread server;
-  int port = 0;
 };
 
 const std::string kPoint = "phi=0.845&Omega=0.01&R_1=10&R_2=25&bin_height=1&dt=0.01";

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "progress_meter.hpp"
-#include "raw_http_client.hpp"
+#include "served_store_test.hpp"
 #include "server_test_support.hpp"
 #include "spec.hpp"
 #include "store.hpp"
@@ -28,32 +28,15 @@ HttpReply http(int port, const std::string& method, const std::string& target,
   return testing::raw_http(port, method, target, body, token.empty() ? "" : testing::bearer(token));
 }
 
-class HttpApiTest : public ::testing::Test {
+class HttpApiTest : public testing::ServedStoreTest {
  protected:
-  void SetUp() override {
-    store = std::make_unique<Store>(file.path(), StoreOptions{30.0, 3}, clock.function());
-    api = std::make_unique<HttpApi>(*store, meter, TokenAuth("admin-secret", "worker-secret"));
-    port = api->bind("127.0.0.1", 0);
-    server = std::thread([this] { api->serve(); });
-  }
-  void TearDown() override {
-    api->stop();
-    server.join();
-  }
+  void SetUp() override { start(); }
   HttpReply admin(const std::string& method, const std::string& target, const json& body) {
     return http(port, method, target, body.dump(), "admin-secret");
   }
   HttpReply worker(const std::string& method, const std::string& target, const json& body) {
     return http(port, method, target, body.dump(), "worker-secret");
   }
-
-  testing::TempDatabase file;
-  testing::FakeClock clock;
-  ProgressMeter meter;
-  std::unique_ptr<Store> store;
-  std::unique_ptr<HttpApi> api;
-  std::thread server;
-  int port = 0;
 };
 
 void expect_error_shape(const HttpReply& reply, int status, const std::string& code) {

@@ -8,8 +8,8 @@
 
 #include "http_api.hpp"
 #include "progress_meter.hpp"
-#include "raw_http_client.hpp"
 #include "request_metrics.hpp"
+#include "served_store_test.hpp"
 #include "server_test_support.hpp"
 #include "store.hpp"
 
@@ -55,25 +55,9 @@ TEST(RequestMetrics, CountsEachDurationInEveryBucketAtOrAboveIt) {
   EXPECT_NE(text.find(name + "_count{route=\"GET /healthz\"} 2\n"), std::string::npos) << text;
 }
 
-class MetricsTest : public ::testing::Test {
+class MetricsTest : public testing::ServedStoreTest {
  protected:
-  void SetUp() override {
-    store = std::make_unique<Store>(file.path());
-    api = std::make_unique<HttpApi>(*store, meter, TokenAuth("admin-secret", "worker-secret"));
-    port = api->bind("127.0.0.1", 0);
-    server = std::thread([this] { api->serve(); });
-  }
-  void TearDown() override {
-    api->stop();
-    server.join();
-  }
-
-  testing::TempDatabase file;
-  ProgressMeter meter;
-  std::unique_ptr<Store> store;
-  std::unique_ptr<HttpApi> api;
-  std::thread server;
-  int port = 0;
+  void SetUp() override { start(); }
 };
 
 TEST_F(MetricsTest, ServesRouteDurationsAndBatchSizesThatPromtoolAccepts) {

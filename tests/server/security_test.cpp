@@ -12,8 +12,7 @@
 
 #include "http_api.hpp"
 #include "progress_meter.hpp"
-#include "raw_http_client.hpp"
-#include "server_test_support.hpp"
+#include "served_store_test.hpp"
 #include "simulation.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -31,19 +30,11 @@ constexpr const char* kAdmin = "admin-secret-0123";
 constexpr const char* kWorker = "worker-secret-4567";
 constexpr const char* kReader = "reader-secret-89ab";
 
-class Boundary : public ::testing::Test {
+class Boundary : public testing::ServedStoreTest {
  protected:
   void start(HttpApiOptions options = {}, std::optional<std::string> read_token = std::nullopt) {
-    store = std::make_unique<Store>(file.path(), StoreOptions{30.0, 3}, clock.function());
-    api = std::make_unique<HttpApi>(*store, meter, TokenAuth(kAdmin, kWorker, read_token),
-                                    std::move(options));
-    port = api->bind("127.0.0.1", 0);
-    server = std::thread([this] { api->serve(); });
-  }
-  void TearDown() override {
-    if (!api) return;
-    api->stop();
-    server.join();
+    ServedStoreTest::start(StoreOptions{30.0, 3}, TokenAuth(kAdmin, kWorker, read_token),
+                           std::move(options));
   }
   RawHttpReply as(const char* token, const std::string& method, const std::string& target,
                   const std::string& body = "") {
@@ -57,14 +48,6 @@ class Boundary : public ::testing::Test {
     return lease.json_body().at("job_id");
   }
   std::int64_t events() { return store->counters().events; }
-
-  testing::TempDatabase file;
-  testing::FakeClock clock;
-  ProgressMeter meter;
-  std::unique_ptr<Store> store;
-  std::unique_ptr<HttpApi> api;
-  std::thread server;
-  int port = 0;
 };
 
 // The status, the error code, and a message that contains `mentions`.
