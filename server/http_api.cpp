@@ -595,6 +595,16 @@ struct HttpApi::Impl {
                        std::to_string(options.limits.max_body_bytes) + " bytes (--max-body-bytes)");
         return;
       }
+      // The HTTP library answers 400 to a POST that has neither Content-Length nor
+      // Transfer-Encoding (curl -X POST without -d): say so, rather than "no route".
+      if (res.status == 400 && req.method == "POST" && !req.has_header("Content-Length") &&
+          !req.has_header("Transfer-Encoding")) {
+        send_error(res, 411, "length_required",
+                   "POST " + req.path +
+                       " has no Content-Length header: send one, with an empty body if there "
+                       "is nothing to send (Content-Length: 0, e.g. curl -d '')");
+        return;
+      }
       const std::string code =
           res.status == 404 ? "not_found" : "http_" + std::to_string(res.status);
       send_error(res, res.status, code, "no route " + req.method + " " + req.path);

@@ -19,12 +19,9 @@ struct RawHttpReply {
   nlohmann::json json_body() const { return nlohmann::json::parse(body); }
 };
 
-// One HTTP/1.1 request on its own loopback connection, written byte by byte so that a
-// test controls every header (or leaves the Authorization header out); independent of
-// the server's HTTP library. `authorization` is the whole header value when not empty.
-inline RawHttpReply raw_http(int port, const std::string& method, const std::string& target,
-                             const std::string& body = "", const std::string& authorization = "",
-                             const std::string& content_type = "application/json") {
+// Sends `request` as it is (the whole request: line, headers, blank line, body) on its own
+// loopback connection and reads the answer until the server closes it.
+inline RawHttpReply raw_http_bytes(int port, const std::string& request) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) throw std::runtime_error("socket failed");
   sockaddr_in address{};
@@ -35,11 +32,6 @@ inline RawHttpReply raw_http(int port, const std::string& method, const std::str
     ::close(fd);
     throw std::runtime_error("connect failed");
   }
-  std::string request = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
-                        "Connection: close\r\nContent-Type: " + content_type + "\r\n" +
-                        "Content-Length: " + std::to_string(body.size()) + "\r\n";
-  if (!authorization.empty()) request += "Authorization: " + authorization + "\r\n";
-  request += "\r\n" + body;
   for (std::size_t sent = 0; sent < request.size();) {
     const auto n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
     if (n <= 0) break;  // the server may answer (413) and close before the body is sent
@@ -61,6 +53,19 @@ inline RawHttpReply raw_http(int port, const std::string& method, const std::str
   reply.headers = response.substr(0, end);
   reply.body = end == std::string::npos ? "" : response.substr(end + 4);
   return reply;
+}
+
+// One HTTP/1.1 request on its own loopback connection, written byte by byte so that a
+// test controls every header (or leaves the Authorization header out); independent of
+// the server's HTTP library. `authorization` is the whole header value when not empty.
+inline RawHttpReply raw_http(int port, const std::string& method, const std::string& target,
+                             const std::string& body = "", const std::string& authorization = "",
+                             const std::string& content_type = "application/json") {
+  std::string request = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
+                        "Connection: close\r\nContent-Type: " + content_type + "\r\n" +
+                        "Content-Length: " + std::to_string(body.size()) + "\r\n";
+  if (!authorization.empty()) request += "Authorization: " + authorization + "\r\n";
+  return raw_http_bytes(port, request + "\r\n" + body);
 }
 
 inline std::string bearer(const std::string& token) {

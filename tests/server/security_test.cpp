@@ -79,6 +79,21 @@ TEST_F(Boundary, AWorkerTokenCannotSubmitOrCancelAndAnAdminTokenCannotLease) {
   EXPECT_EQ(events(), before) << "a refused request wrote an event";
 }
 
+TEST_F(Boundary, APostWithoutContentLengthIs411NamingTheHeaderNotAMissingRoute) {
+  start();
+  const std::string job = submit_and_lease();
+  const std::int64_t before = events();
+  // curl -X POST without -d sends neither Content-Length nor Transfer-Encoding.
+  expect_refusal(testing::raw_http_bytes(port, "POST /api/v1/jobs/" + job +
+                                                   "/cancel HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                                                   "Connection: close\r\nAuthorization: " +
+                                                   bearer(kAdmin) + "\r\n\r\n"),
+                 411, "length_required", "Content-Length");
+  EXPECT_EQ(events(), before) << "the refused cancel wrote an event";
+  EXPECT_EQ(as(kAdmin, "POST", "/api/v1/jobs/" + job + "/cancel", "").status, 200)
+      << "an empty body with its Content-Length: 0 is a cancel without a reason";
+}
+
 TEST_F(Boundary, AMissingMalformedOrWrongTokenIs401) {
   start();
   const std::string body = testing::small_sweep().dump();
