@@ -60,17 +60,22 @@ SeedOutcome classify_seed(const YieldRun& run, const YieldCriterion& criterion) 
   result.final_strain = run.samples > 0 ? run.last_strain : kNaN;
   result.late_strain_rate =
       run.late.count >= 2 && run.late.m_xx > 0.0 ? run.late.fit().slope : kNaN;
-  result.rate_bound = run.samples > 0 && run.last_time > 0.0
-                          ? (criterion.strain_threshold - std::abs(run.last_strain)) /
-                                (criterion.horizon * run.last_time)
-                          : kNaN;
-  if (run.max_abs_strain > criterion.strain_threshold) {
+  const bool sampled = run.samples > 0 && run.last_time > 0.0;
+  const bool passed = run.max_abs_strain > criterion.strain_threshold;
+  result.flow_rate_bound =
+      sampled ? criterion.strain_threshold / (criterion.horizon * run.last_time) : kNaN;
+  result.rate_bound = !sampled ? kNaN
+                      : passed ? result.flow_rate_bound / criterion.horizon
+                               : (criterion.strain_threshold - std::abs(run.last_strain)) /
+                                     (criterion.horizon * run.last_time);
+  result.outcome = YieldOutcome::Undecided;
+  if (!run.finished || run.late.count < criterion.min_late_samples) return result;
+  // The late rate in the direction of the strain (the stress may be applied in -x).
+  const double rate = run.last_strain < 0.0 ? -result.late_strain_rate : result.late_strain_rate;
+  if (passed && rate >= result.flow_rate_bound) {
     result.outcome = YieldOutcome::Flows;
-  } else if (run.finished && run.late.count >= criterion.min_late_samples &&
-             std::abs(result.late_strain_rate) < result.rate_bound) {
+  } else if (std::abs(result.late_strain_rate) < result.rate_bound) {
     result.outcome = YieldOutcome::Stopped;
-  } else {
-    result.outcome = YieldOutcome::Undecided;
   }
   return result;
 }

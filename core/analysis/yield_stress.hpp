@@ -44,15 +44,23 @@ YieldRun yield_run(double stress, std::int64_t seed, double t_end, const std::ve
 enum class YieldOutcome { Flows, Stopped, Undecided };
 std::string to_string(YieldOutcome outcome);
 
-// When a seed flows, when it has stopped.
-//  Flows:   |strain| has passed strain_threshold (the paper's definition).
-//  Stopped: the run is finished, below the threshold, and its late strain rate r (the
-//           slope of the line over the late window, >= min_late_samples samples) is so
-//           small that at r the seed would not gain the strain it lacks within horizon
-//           times its duration: |r| < (strain_threshold - |strain(t_end)|) / (horizon
-//           t_end). That bound is also at most 1/horizon of the slowest rate that reaches
-//           the threshold within the run, strain_threshold / t_end.
-//  Undecided: neither (running, creeping, or too few late samples). Never counted stopped.
+// When a seed flows, when it has stopped. Paper, Methods: sigma_0 is "the minimum shear
+// stress above which the shear strain continues to increase beyond gamma = 10"; so a seed
+// flows when its strain passes the threshold and goes on increasing, and one that passes
+// it and then comes to rest has stopped (near sigma_0 some do, at strain 10.5-12). Both
+// are read off the finished run, from its late strain rate r (the slope of the line over
+// the late window, >= min_late_samples samples); F = strain_threshold / (horizon t_end)
+// is a tenth of the slowest mean rate that reaches the threshold within the run.
+//  Flows:   the run is finished, |strain| has passed the threshold, and r >= F: it still
+//           gains a tenth of the threshold per run length.
+//  Stopped: the run is finished and r is so small that the seed comes to no further
+//           strain that matters. Below the threshold, at r it would not gain the strain
+//           it lacks within horizon times its duration: |r| < (strain_threshold -
+//           |strain(t_end)|) / (horizon t_end), at most F. Past the threshold (arrested):
+//           |r| < F / horizon, a hundredth of the threshold per run length.
+//  Undecided: neither (running, creeping, or too few late samples). Never counted
+//           stopped or flowing: a running seed past the threshold stays undecided until
+//           its run ends, since it may still come to rest.
 struct YieldCriterion {
   double strain_threshold = 10.0;
   double horizon = 10.0;
@@ -65,6 +73,7 @@ struct SeedOutcome {
   double final_strain = 0.0;      // strain at the last sample (NaN without samples)
   double late_strain_rate = 0.0;  // slope over the late window (NaN when not fitted)
   double rate_bound = 0.0;        // the Stopped bound on |late_strain_rate| (NaN without samples)
+  double flow_rate_bound = 0.0;   // F: a seed past the threshold flows at late_strain_rate >= F
 };
 
 SeedOutcome classify_seed(const YieldRun& run, const YieldCriterion& criterion = {});

@@ -160,7 +160,8 @@ Answer strain_route(Store& store, const PointQuery& query) {
                                {"outcome", an::to_string(seed.outcome)},
                                {"final_strain", number(seed.final_strain)},
                                {"late_strain_rate", number(seed.late_strain_rate)},
-                               {"rate_bound", number(seed.rate_bound)}});
+                               {"rate_bound", number(seed.rate_bound)},
+                               {"flow_rate_bound", number(seed.flow_rate_bound)}});
     }
     const json entry = {{"stress", series.stress},
                         {"key", series.point.key},

@@ -61,12 +61,41 @@ TEST(YieldSeed, CreepTwiceAsLongPassesTheThresholdAndFlows) {
             YieldOutcome::Flows);
 }
 
-TEST(YieldSeed, PassingTheThresholdFlowsEvenWhileRunning) {
-  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow)).outcome, YieldOutcome::Flows);
-  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow, false, 12000.0)).outcome, YieldOutcome::Flows);
+TEST(YieldSeed, PassingTheThresholdAndGoingOnFlows) {
+  const SeedOutcome seed = classify_seed(curve_run(2e-3, 1, flow));
+  EXPECT_EQ(seed.outcome, YieldOutcome::Flows);
+  // F = 10 / (10 * 20000) = 5e-5, twenty times below the slope 1e-3.
+  EXPECT_NEAR(seed.flow_rate_bound, 10.0 / (10.0 * kTEnd), 1e-15);
+  EXPECT_NEAR(seed.late_strain_rate, 1e-3, 1e-12);
   // Negative strain (stress applied in -x) counts by its magnitude.
   EXPECT_EQ(classify_seed(curve_run(2e-3, 1, [](double t) { return -flow(t); })).outcome,
             YieldOutcome::Flows);
+}
+
+TEST(YieldSeed, PassingTheThresholdWhileRunningIsUndecidedUntilTheRunEnds) {
+  // Strain 12 at t = 12000 of 20000: it may still come to rest.
+  EXPECT_EQ(classify_seed(curve_run(2e-3, 1, flow, false, 12000.0)).outcome,
+            YieldOutcome::Undecided);
+}
+
+TEST(YieldSeed, PassingTheThresholdThenComingToRestHasStopped) {
+  // Past strain 10 at t = 6000, then at rest at 10.5 (as seeds within 5 % of sigma_0 do),
+  // with the wall's rattle.
+  const auto arrested = [](double t) {
+    return 10.5 * (1.0 - std::exp(-t / 2000.0)) + 1e-3 * std::sin(0.05 * t);
+  };
+  ASSERT_GT(arrested(0.5 * kTEnd), 10.0);
+  const SeedOutcome seed = classify_seed(curve_run(1.6e-3, 1, arrested));
+  EXPECT_EQ(seed.outcome, YieldOutcome::Stopped);
+  // Past the threshold the bound is F / 10 = 5e-6; the late slope is below 1e-6.
+  EXPECT_NEAR(seed.rate_bound, 10.0 / (100.0 * kTEnd), 1e-15);
+  EXPECT_LT(std::abs(seed.late_strain_rate), 1e-6);
+}
+
+TEST(YieldSeed, CreepingSlowlyPastTheThresholdIsUndecided) {
+  // Past 10 and still gaining 2e-5 per unit time: between F / 10 = 5e-6 and F = 5e-5.
+  const auto slow = [](double t) { return 11.0 + 2e-5 * t; };
+  EXPECT_EQ(classify_seed(curve_run(1.6e-3, 1, slow)).outcome, YieldOutcome::Undecided);
 }
 
 TEST(YieldSeed, ThresholdIsConfigurable) {
