@@ -63,6 +63,8 @@ YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const j
     series.point = point;
     series.stress = point.spec.at("stress").get<double>();
     const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
+    // A stress nobody runs or ran (its jobs cancelled before a sample) is not an open one.
+    if (rows.empty() && !point.in_progress) continue;
     for (const auto& row : rows) {
       const AggregateLayout layout{row.bins};
       series.time.push_back(row.time);

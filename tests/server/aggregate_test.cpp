@@ -547,6 +547,23 @@ TEST_F(AggregateTest, YieldRunsAreClassifiedSeedBySeed) {
   const std::string live = store->projection_dump();
   store->rebuild_projections();
   EXPECT_EQ(store->projection_dump(), live);
+
+  // A stress whose jobs were cancelled before a sample is neither a series nor open.
+  const SubmitResult extra = store->submit_sweep(json{{"name", "yield, one more"},
+                                                      {"base",
+                                                       {{"phi", 0.85},
+                                                        {"L_y", 8.0},
+                                                        {"aspect", 1.0},
+                                                        {"bin_height", 2.0},
+                                                        {"mode", "stress"},
+                                                        {"t_end", 100.0},
+                                                        {"sample_interval", 1.0}}},
+                                                      {"grid", {{"stress", {2.2e-3}}}},
+                                                      {"seeds", 3}});
+  store->cancel_sweep(extra.sweep_id, "not needed");
+  const json after = get("curves/strain", query);
+  EXPECT_EQ(after["series"].size(), 3u);
+  EXPECT_EQ(after["open_stresses"], json::array({2e-3}));
 }
 
 TEST_F(AggregateTest, QueriesThatMatchNothingAre404AndBadKeysAre400) {
