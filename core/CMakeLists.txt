@@ -4,6 +4,7 @@ add_library(shearflow_core STATIC
   spec_fields.cpp
   particle_system.cpp
   neighbor_list.cpp
+  pair_incidence.cpp
   force_compute.cpp
   wall_drive.cpp
   packing.cpp

@@ -5,6 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#if SHEARFLOW_X86_KERNELS
+#include <immintrin.h>
+#endif
+
 namespace shearflow {
 
 static_assert(static_cast<std::uint8_t>(ParticleRole::Bulk) == 0, "PairArrays::role");
@@ -64,6 +68,80 @@ void scalar_pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std
     pair_loop<false, false>(a, law, begin, end, unused);
   }
 }
+
+#if SHEARFLOW_X86_KERNELS
+// The force of each of a group's particles, members [begin, end), each with kCount
+// slots (kCount < 0: count slots, in a loop): the signed pair forces at its slots added
+// in list order, starting from +0.0, as (x, y) pairs; into fx and fy.
+template <int kCount>
+const std::int32_t* sum_group(const std::int32_t* slot, const std::int32_t* members, int begin,
+                              int end, int count, const double* signed_forces, double* fx,
+                              double* fy) {
+  if constexpr (kCount >= 0) count = kCount;
+  for (int m = begin; m < end; ++m) {
+    __m128d sum = _mm_setzero_pd();
+    for (int k = 0; k < count; ++k) sum = _mm_add_pd(sum, _mm_loadu_pd(signed_forces + slot[k]));
+    slot += count;
+    _mm_storel_pd(fx + members[m], sum);
+    _mm_storeh_pd(fy + members[m], sum);
+  }
+  return slot;
+}
+
+// Each particle's force from the SIMD kernels' signed pair forces, group by group; the
+// common counts with their loop unrolled.
+void sum_signed_forces(const PairIncidence& incidence, const double* signed_forces, double* fx,
+                       double* fy) {
+  const std::int32_t* slot = incidence.slots.data();
+  const std::int32_t* members = incidence.members.data();
+  for (std::size_t g = 0; g < incidence.group_pairs.size(); ++g) {
+    const int count = incidence.group_pairs[g];
+    const int begin = incidence.group_begin[g];
+    const int end = incidence.group_begin[g + 1];
+    auto sum = [&]<int kCount>() {
+      slot = sum_group<kCount>(slot, members, begin, end, count, signed_forces, fx, fy);
+    };
+    switch (count) {
+      case 0:
+        sum.template operator()<0>();
+        break;
+      case 1:
+        sum.template operator()<1>();
+        break;
+      case 2:
+        sum.template operator()<2>();
+        break;
+      case 3:
+        sum.template operator()<3>();
+        break;
+      case 4:
+        sum.template operator()<4>();
+        break;
+      case 5:
+        sum.template operator()<5>();
+        break;
+      case 6:
+        sum.template operator()<6>();
+        break;
+      case 7:
+        sum.template operator()<7>();
+        break;
+      case 8:
+        sum.template operator()<8>();
+        break;
+      case 9:
+        sum.template operator()<9>();
+        break;
+      case 10:
+        sum.template operator()<10>();
+        break;
+      default:
+        sum.template operator()<-1>();
+        break;
+    }
+  }
+}
+#endif
 
 }  // namespace
 
@@ -140,27 +218,22 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
   if (kernel_ != PairKernel::Scalar) {
     xy_.resize(2 * n);
     vxy_.resize(2 * n);
-    fxy_.assign(2 * n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      xy_[2 * i] = system.x[i];
-      xy_[2 * i + 1] = system.y[i];
-      vxy_[2 * i] = system.vx[i];
-      vxy_[2 * i + 1] = system.vy[i];
-    }
+    signed_forces_.resize(4 * list.pair_count());
+    const bool avx512 = kernel_ == PairKernel::Avx512;
+    (avx512 ? interleave_avx512 : interleave_avx2)(system.x.data(), system.y.data(), n, xy_.data());
+    (avx512 ? interleave_avx512 : interleave_avx2)(system.vx.data(), system.vy.data(), n,
+                                                   vxy_.data());
     arrays.xy = xy_.data();
     arrays.vxy = vxy_.data();
-    arrays.fxy = fxy_.data();
+    arrays.signed_forces = signed_forces_.data();
     for (int shifted = 0; shifted < 2; ++shifted) {
-      if (kernel_ == PairKernel::Avx512) {
+      if (avx512) {
         pair_loop_avx512(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
       } else {
         pair_loop_avx2(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      system.fx[i] = fxy_[2 * i];
-      system.fy[i] = fxy_[2 * i + 1];
-    }
+    sum_signed_forces(list.incidence, signed_forces_.data(), system.fx.data(), system.fy.data());
     return observed;
   }
 #endif

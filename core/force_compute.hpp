@@ -43,9 +43,9 @@ class ForceCompute {
   HarmonicDampedContact law_;
   TangentialDampedContact tangential_;
   PairKernel kernel_;
-  // The SIMD kernels' interleaved copies of positions, velocities and forces
-  // (scratch, hence mutable).
-  mutable std::vector<double> xy_, vxy_, fxy_;
+  // The SIMD kernels' interleaved copies of positions and velocities, and the forces
+  // they write per pair (scratch, hence mutable).
+  mutable std::vector<double> xy_, vxy_, signed_forces_;
 };
 
 // "scalar", "avx2", "avx512".

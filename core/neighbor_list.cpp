@@ -107,7 +107,10 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   stiffness.clear();
   wrapped_.clear();
   wrapped_begin = 0;
-  if (n == 0) return;
+  if (n == 0) {
+    incidence.build(first, second, 0);
+    return;
+  }
 
   max_diameter_ = *std::max_element(system.diameter.begin(), system.diameter.end());
   const double reach = max_diameter_ + skin_;
@@ -202,7 +205,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) try_pair(static_cast<int>(i), static_cast<int>(j));
     }
-    finish_list();
+    finish_list(n);
     return;
   }
 
@@ -295,12 +298,12 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   first.resize(listed);
   second.resize(listed);
   sigma.resize(listed);
-  finish_list();
+  finish_list(n);
 }
 
-// Appends the pairs that cross a periodic edge after the others, and fills the shift
-// and stiffness arrays.
-void NeighborList::finish_list() {
+// Appends the pairs that cross a periodic edge after the others, fills the shift and
+// stiffness arrays and sees the pairs from each of the n particles.
+void NeighborList::finish_list(std::size_t n) {
   wrapped_begin = first.size();
   shift_x.assign(wrapped_begin, 0.0);
   shift_y.assign(wrapped_begin, 0.0);
@@ -314,6 +317,7 @@ void NeighborList::finish_list() {
   stiffness.resize(sigma.size());
   for (std::size_t p = 0; p < sigma.size(); ++p)
     stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
+  incidence.build(first, second, n);
 }
 
 }  // namespace shearflow

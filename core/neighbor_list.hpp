@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pair_incidence.hpp"
 #include "particle_system.hpp"
 
 namespace shearflow {
@@ -52,10 +53,12 @@ class NeighborList {
   std::vector<double> shift_x, shift_y;
   std::vector<double> sigma, stiffness;
   std::size_t wrapped_begin = 0;
+  // The same pairs seen from each particle (for the SIMD force loop's sums).
+  PairIncidence incidence;
 
  private:
   void list_pairs(const ParticleSystem& system);
-  void finish_list();
+  void finish_list(std::size_t n);
 
   struct WrappedPair {
     std::int32_t i, j;

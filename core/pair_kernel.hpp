@@ -34,11 +34,14 @@ struct PairArrays {
   const double* shift_y;
   const double* sigma;
   const double* stiffness;
-  // The SIMD kernels read positions and velocities, and add forces, as interleaved
-  // (x, y) pairs: one 16-byte access per particle instead of two 8-byte ones.
+  // The SIMD kernels read positions and velocities as interleaved (x, y) pairs: one
+  // 16-byte access per particle instead of two 8-byte ones.
   const double* xy;
   const double* vxy;
-  double* fxy;
+  // The SIMD kernels write each pair's force instead of adding it: pair p's F_p at
+  // signed_forces[4p], [4p + 1] and -F_p at [4p + 2], [4p + 3] (PairIncidence's slots
+  // 4p and 4p + 2), +0.0 and -0.0 for an untouching pair; ForceCompute adds them up.
+  double* signed_forces;
 };
 
 // The instruction sets a pair loop can use; ForceCompute picks the widest the CPU has.
@@ -53,6 +56,11 @@ void pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law, 
 void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
                       std::size_t end, bool shifted, PairObservables* observed);
 
+// The interleaved copies that the SIMD kernels read: xy[2i] = x[i], xy[2i + 1] = y[i]
+// for i < n, W particles at a time.
+void interleave_avx2(const double* x, const double* y, std::size_t n, double* xy);
+void interleave_avx512(const double* x, const double* y, std::size_t n, double* xy);
+
 // Adds the sums of the observables for one touching pair (as the scalar loop does).
 SHEARFLOW_ALWAYS_INLINE void observe_pair(PairObservables& observed, double dx, double spring,
                                           double damping, double r, double ny, double sigma,
@@ -66,20 +74,20 @@ SHEARFLOW_ALWAYS_INLINE void observe_pair(PairObservables& observed, double dx, 
 
 // The body of both SIMD kernels, for a vector type V of V::kWidth doubles with
 // +, -, *, /, sqrt, a broadcast constructor, load_pairs (the x and y of W particles
-// from an interleaved array), interleave (W (x, y) pairs into an array), a lane mask
-// from less(a, b) and zero_unless(mask, a): the separations and relative velocities
-// of W listed pairs are gathered, the contact law (HarmonicDampedContact::force,
-// shared with the scalar loop) is evaluated on all W, and the forces are added to
-// the particles lane by lane in list order, without a branch: an untouching pair's
-// force is +0.0, and adding +0.0 changes no sum (a sum that starts at +0.0 never
-// becomes -0.0), so every value and every sum is the scalar loop's, which skips such
-// pairs. The observables' sums, every few steps only, are added for touching lanes.
+// from an interleaved array), interleave (the reverse), store_signed (W pairs' (F, -F) into
+// signed_forces), a lane mask from less(a, b) and zero_unless(mask, a): the separations and
+// relative velocities of W listed pairs are gathered, the contact law
+// (HarmonicDampedContact::force, shared with the scalar loop) is evaluated on all W,
+// and the forces are written, without a branch: an untouching pair's force is +0.0
+// (and its negative -0.0), and adding either changes no sum (a sum that starts at +0.0
+// never becomes -0.0), so once ForceCompute has added each particle's pairs in
+// list order every value and every sum is the scalar loop's, which skips such pairs.
+// The observables' sums, every few steps only, are added for touching lanes.
 template <class V, bool kShifted, bool kObserve>
 SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicDampedContact& law,
                                             std::size_t begin, std::size_t end,
                                             PairObservables& observed) {
   constexpr int kWidth = V::kWidth;
-  alignas(64) double force_pairs[2 * kWidth];
   alignas(64) double conservative_lanes[kWidth], damping_lanes[kWidth], energy_lanes[kWidth];
   std::size_t p = begin;
   for (; p + kWidth <= end; p += kWidth) {
@@ -97,16 +105,16 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
     const V s = V::load(a.sigma + p);
     const typename V::Mask touching = V::less(dx * dx + dy * dy, s * s);
     unsigned lanes = V::bits(touching);
-    if (!lanes) continue;
+    if (!lanes) {
+      V::store_signed(V(0.0), V(0.0), a.signed_forces + 4 * p);
+      continue;
+    }
     V vxi, vyi, vxj, vyj;
     V::load_pairs(a.vxy, i, vxi, vyi);
     V::load_pairs(a.vxy, j, vxj, vyj);
     const PairForce<V> f = law.force(dx, dy, s, V::load(a.stiffness + p), vxi - vxj, vyi - vyj);
-    V::interleave(V::zero_unless(touching, f.fx), V::zero_unless(touching, f.fy), force_pairs);
-    for (int lane = 0; lane < kWidth; ++lane) {
-      V::add_pair(a.fxy + 2 * i[lane], force_pairs + 2 * lane);
-      V::subtract_pair(a.fxy + 2 * j[lane], force_pairs + 2 * lane);
-    }
+    V::store_signed(V::zero_unless(touching, f.fx), V::zero_unless(touching, f.fy),
+                    a.signed_forces + 4 * p);
     if constexpr (kObserve) {
       // observe_pair's terms on all lanes at once, added lane by lane in list order.
       (dx * f.spring * f.ny).store(conservative_lanes);
@@ -133,16 +141,34 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
       dy += a.shift_y[p];
     }
     const double s = a.sigma[p];
-    if (dx * dx + dy * dy >= s * s) continue;
+    double* out = a.signed_forces + 4 * p;
+    if (dx * dx + dy * dy >= s * s) {
+      out[0] = out[1] = 0.0;
+      out[2] = out[3] = -0.0;
+      continue;
+    }
     const PairForce<double> f = law.force(dx, dy, s, a.stiffness[p], a.vxy[2 * i] - a.vxy[2 * j],
                                           a.vxy[2 * i + 1] - a.vxy[2 * j + 1]);
-    a.fxy[2 * i] += f.fx;
-    a.fxy[2 * i + 1] += f.fy;
-    a.fxy[2 * j] -= f.fx;
-    a.fxy[2 * j + 1] -= f.fy;
+    out[0] = f.fx;
+    out[1] = f.fy;
+    out[2] = -f.fx;
+    out[3] = -f.fy;
     if constexpr (kObserve) {
       observe_pair(observed, dx, f.spring, f.damping, f.r, f.ny, s, a.role[i], a.role[j]);
     }
+  }
+}
+
+// The body of interleave_avx2 and interleave_avx512, for V with load and interleave.
+template <class V>
+SHEARFLOW_ALWAYS_INLINE void simd_interleave(const double* x, const double* y, std::size_t n,
+                                             double* xy) {
+  std::size_t i = 0;
+  for (; i + V::kWidth <= n; i += V::kWidth)
+    V::interleave(V::load(x + i), V::load(y + i), xy + 2 * i);
+  for (; i < n; ++i) {
+    xy[2 * i] = x[i];
+    xy[2 * i + 1] = y[i];
   }
 }
 

@@ -30,14 +30,20 @@ struct Vec4 {
   static void interleave(Vec4 x, Vec4 y, double* out) {
     const __m256d low = _mm256_unpacklo_pd(x.v, y.v);   // x0 y0 x2 y2
     const __m256d high = _mm256_unpackhi_pd(x.v, y.v);  // x1 y1 x3 y3
-    _mm256_store_pd(out, _mm256_permute2f128_pd(low, high, 0x20));
-    _mm256_store_pd(out + 4, _mm256_permute2f128_pd(low, high, 0x31));
+    _mm256_storeu_pd(out, _mm256_permute2f128_pd(low, high, 0x20));
+    _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(low, high, 0x31));
   }
-  static void add_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_add_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
-  }
-  static void subtract_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_sub_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  // Lane k's (fx, fy, -fx, -fy) into out[4k .. 4k + 3], k = 0 .. 3.
+  static void store_signed(Vec4 fx, Vec4 fy, double* out) {
+    const __m256d low = _mm256_unpacklo_pd(fx.v, fy.v);   // fx0 fy0 fx2 fy2
+    const __m256d high = _mm256_unpackhi_pd(fx.v, fy.v);  // fx1 fy1 fx3 fy3
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    const __m256d low_negated = _mm256_xor_pd(low, sign);
+    const __m256d high_negated = _mm256_xor_pd(high, sign);
+    _mm256_storeu_pd(out, _mm256_permute2f128_pd(low, low_negated, 0x20));
+    _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(high, high_negated, 0x20));
+    _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(low, low_negated, 0x31));
+    _mm256_storeu_pd(out + 12, _mm256_permute2f128_pd(high, high_negated, 0x31));
   }
   static Vec4 load(const double* p) { return _mm256_loadu_pd(p); }
   void store(double* p) const { _mm256_store_pd(p, v); }
@@ -68,6 +74,10 @@ Vec4 sqrt(Vec4 a) {
 void pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
                     std::size_t end, bool shifted, PairObservables* observed) {
   simd_pair_loop<Vec4>(arrays, law, begin, end, shifted, observed);
+}
+
+void interleave_avx2(const double* x, const double* y, std::size_t n, double* xy) {
+  simd_interleave<Vec4>(x, y, n, xy);
 }
 
 }  // namespace shearflow

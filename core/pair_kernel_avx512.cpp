@@ -32,16 +32,28 @@ struct Vec8 {
   }
   // x0 y0 x1 y1 ... x7 y7 into out[0..15].
   static void interleave(Vec8 x, Vec8 y, double* out) {
-    _mm512_store_pd(out,
-                    _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), y.v));
-    _mm512_store_pd(
+    _mm512_storeu_pd(out,
+                     _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), y.v));
+    _mm512_storeu_pd(
         out + 8, _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15), y.v));
   }
-  static void add_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_add_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
-  }
-  static void subtract_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_sub_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  // Lane k's (fx, fy, -fx, -fy) into out[4k .. 4k + 3], k = 0 .. 7.
+  static void store_signed(Vec8 fx, Vec8 fy, double* out) {
+    const __m512d low = _mm512_permutex2var_pd(fx.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11),
+                                               fy.v);  // fx0 fy0 ... fx3 fy3
+    const __m512d high = _mm512_permutex2var_pd(fx.v, _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15),
+                                                fy.v);  // fx4 fy4 ... fx7 fy7
+    const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
+    const __m512d low_negated =
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(low), sign));
+    const __m512d high_negated =
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(high), sign));
+    const __m512i first_two = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+    const __m512i last_two = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    _mm512_storeu_pd(out, _mm512_permutex2var_pd(low, first_two, low_negated));
+    _mm512_storeu_pd(out + 8, _mm512_permutex2var_pd(low, last_two, low_negated));
+    _mm512_storeu_pd(out + 16, _mm512_permutex2var_pd(high, first_two, high_negated));
+    _mm512_storeu_pd(out + 24, _mm512_permutex2var_pd(high, last_two, high_negated));
   }
   static Vec8 load(const double* p) { return _mm512_loadu_pd(p); }
   void store(double* p) const { _mm512_store_pd(p, v); }
@@ -72,6 +84,10 @@ Vec8 sqrt(Vec8 a) {
 void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
                       std::size_t end, bool shifted, PairObservables* observed) {
   simd_pair_loop<Vec8>(arrays, law, begin, end, shifted, observed);
+}
+
+void interleave_avx512(const double* x, const double* y, std::size_t n, double* xy) {
+  simd_interleave<Vec8>(x, y, n, xy);
 }
 
 }  // namespace shearflow
