@@ -5,10 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#if SHEARFLOW_X86_KERNELS
-#include <immintrin.h>
-#endif
-
 namespace shearflow {
 
 static_assert(static_cast<std::uint8_t>(ParticleRole::Bulk) == 0, "PairArrays::role");
@@ -68,80 +64,6 @@ void scalar_pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std
     pair_loop<false, false>(a, law, begin, end, unused);
   }
 }
-
-#if SHEARFLOW_X86_KERNELS
-// The force of each of a group's particles, members [begin, end), each with kCount
-// slots (kCount < 0: count slots, in a loop): the signed pair forces at its slots added
-// in list order, starting from +0.0, as (x, y) pairs; into fx and fy.
-template <int kCount>
-const std::int32_t* sum_group(const std::int32_t* slot, const std::int32_t* members, int begin,
-                              int end, int count, const double* signed_forces, double* fx,
-                              double* fy) {
-  if constexpr (kCount >= 0) count = kCount;
-  for (int m = begin; m < end; ++m) {
-    __m128d sum = _mm_setzero_pd();
-    for (int k = 0; k < count; ++k) sum = _mm_add_pd(sum, _mm_loadu_pd(signed_forces + slot[k]));
-    slot += count;
-    _mm_storel_pd(fx + members[m], sum);
-    _mm_storeh_pd(fy + members[m], sum);
-  }
-  return slot;
-}
-
-// Each particle's force from the SIMD kernels' signed pair forces, group by group; the
-// common counts with their loop unrolled.
-void sum_signed_forces(const PairIncidence& incidence, const double* signed_forces, double* fx,
-                       double* fy) {
-  const std::int32_t* slot = incidence.slots.data();
-  const std::int32_t* members = incidence.members.data();
-  for (std::size_t g = 0; g < incidence.group_pairs.size(); ++g) {
-    const int count = incidence.group_pairs[g];
-    const int begin = incidence.group_begin[g];
-    const int end = incidence.group_begin[g + 1];
-    auto sum = [&]<int kCount>() {
-      slot = sum_group<kCount>(slot, members, begin, end, count, signed_forces, fx, fy);
-    };
-    switch (count) {
-      case 0:
-        sum.template operator()<0>();
-        break;
-      case 1:
-        sum.template operator()<1>();
-        break;
-      case 2:
-        sum.template operator()<2>();
-        break;
-      case 3:
-        sum.template operator()<3>();
-        break;
-      case 4:
-        sum.template operator()<4>();
-        break;
-      case 5:
-        sum.template operator()<5>();
-        break;
-      case 6:
-        sum.template operator()<6>();
-        break;
-      case 7:
-        sum.template operator()<7>();
-        break;
-      case 8:
-        sum.template operator()<8>();
-        break;
-      case 9:
-        sum.template operator()<9>();
-        break;
-      case 10:
-        sum.template operator()<10>();
-        break;
-      default:
-        sum.template operator()<-1>();
-        break;
-    }
-  }
-}
-#endif
 
 }  // namespace
 
@@ -209,6 +131,8 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
                     list.stiffness.data(),
                     nullptr,
                     nullptr,
+                    list.first_xy.data(),
+                    list.second_xy.data(),
                     nullptr};
   // The inside pairs, then the wrapped ones, each in list order: the order of the sums.
   const std::size_t ranges[2][2] = {{0, list.wrapped_begin},
@@ -233,7 +157,12 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
         pair_loop_avx2(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
       }
     }
-    sum_signed_forces(list.incidence, signed_forces_.data(), system.fx.data(), system.fy.data());
+    const PairIncidence& incidence = list.incidence;
+    const IncidenceArrays sums_of{incidence.group_pairs.data(), incidence.group_begin.data(),
+                                  incidence.group_pairs.size(), incidence.members.data(),
+                                  incidence.slots.data()};
+    (avx512 ? sum_signed_forces_avx512 : sum_signed_forces_avx2)(
+        sums_of, signed_forces_.data(), system.fx.data(), system.fy.data());
     return observed;
   }
 #endif

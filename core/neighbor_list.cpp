@@ -108,6 +108,8 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   wrapped_.clear();
   wrapped_begin = 0;
   if (n == 0) {
+    first_xy.clear();
+    second_xy.clear();
     incidence.build(first, second, 0);
     return;
   }
@@ -317,6 +319,12 @@ void NeighborList::finish_list(std::size_t n) {
   stiffness.resize(sigma.size());
   for (std::size_t p = 0; p < sigma.size(); ++p)
     stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
+  first_xy.resize(first.size());
+  second_xy.resize(second.size());
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    first_xy[p] = 2 * static_cast<std::uint32_t>(first[p]);
+    second_xy[p] = 2 * static_cast<std::uint32_t>(second[p]);
+  }
   incidence.build(first, second, n);
 }
 

@@ -53,7 +53,9 @@ class NeighborList {
   std::vector<double> shift_x, shift_y;
   std::vector<double> sigma, stiffness;
   std::size_t wrapped_begin = 0;
-  // The same pairs seen from each particle (for the SIMD force loop's sums).
+  // For the SIMD force loop: first and second as the offsets 2i, 2j into interleaved
+  // (x, y) arrays, and the same pairs seen from each particle.
+  std::vector<std::uint32_t> first_xy, second_xy;
   PairIncidence incidence;
 
  private:

@@ -16,12 +16,12 @@ struct Vec4 {
   Vec4() = default;
   Vec4(__m256d value) : v(value) {}
   explicit Vec4(double value) : v(_mm256_set1_pd(value)) {}
-  // The x and y of particles index[0..3] from an interleaved (x, y) array.
-  static void load_pairs(const double* xy, const std::int32_t* index, Vec4& x, Vec4& y) {
-    const __m256d first = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[1]),
-                                           _mm_loadu_pd(xy + 2 * index[0]));  // x0 y0 x1 y1
-    const __m256d second = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[3]),
-                                            _mm_loadu_pd(xy + 2 * index[2]));  // x2 y2 x3 y3
+  // The x and y at offset[0..3] of an interleaved (x, y) array.
+  static void load_pairs(const double* xy, const std::uint32_t* offset, Vec4& x, Vec4& y) {
+    const __m256d first = _mm256_set_m128d(_mm_loadu_pd(xy + offset[1]),
+                                           _mm_loadu_pd(xy + offset[0]));  // x0 y0 x1 y1
+    const __m256d second = _mm256_set_m128d(_mm_loadu_pd(xy + offset[3]),
+                                            _mm_loadu_pd(xy + offset[2]));  // x2 y2 x3 y3
     // unpacklo: x0 x2 x1 x3; the permutation puts the lanes in order.
     x = _mm256_permute4x64_pd(_mm256_unpacklo_pd(first, second), 0xD8);
     y = _mm256_permute4x64_pd(_mm256_unpackhi_pd(first, second), 0xD8);
@@ -44,6 +44,14 @@ struct Vec4 {
     _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(high, high_negated, 0x20));
     _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(low, low_negated, 0x31));
     _mm256_storeu_pd(out + 12, _mm256_permute2f128_pd(high, high_negated, 0x31));
+  }
+  // (x, y) pairs for the sums of signed forces: +0.0, sum + pair, and the two halves.
+  using Pair = __m128d;
+  static Pair pair_zero() { return _mm_setzero_pd(); }
+  static Pair pair_add(Pair sum, const double* pair) { return _mm_add_pd(sum, _mm_loadu_pd(pair)); }
+  static void pair_store(Pair sum, double* x, double* y) {
+    _mm_storel_pd(x, sum);
+    _mm_storeh_pd(y, sum);
   }
   static Vec4 load(const double* p) { return _mm256_loadu_pd(p); }
   void store(double* p) const { _mm256_store_pd(p, v); }
@@ -78,6 +86,11 @@ void pair_loop_avx2(const PairArrays& arrays, const HarmonicDampedContact& law, 
 
 void interleave_avx2(const double* x, const double* y, std::size_t n, double* xy) {
   simd_interleave<Vec4>(x, y, n, xy);
+}
+
+void sum_signed_forces_avx2(const IncidenceArrays& incidence, const double* signed_forces,
+                            double* fx, double* fy) {
+  simd_sum_signed_forces<Vec4>(incidence, signed_forces, fx, fy);
 }
 
 }  // namespace shearflow

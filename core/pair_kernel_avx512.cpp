@@ -17,13 +17,13 @@ struct Vec8 {
   Vec8() = default;
   Vec8(__m512d value) : v(value) {}
   explicit Vec8(double value) : v(_mm512_set1_pd(value)) {}
-  // The x and y of particles index[0..7] from an interleaved (x, y) array.
-  static void load_pairs(const double* xy, const std::int32_t* index, Vec8& x, Vec8& y) {
+  // The x and y at offset[0..7] of an interleaved (x, y) array.
+  static void load_pairs(const double* xy, const std::uint32_t* offset, Vec8& x, Vec8& y) {
     auto four = [&](int k) {
       const __m256d low =
-          _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 1]), _mm_loadu_pd(xy + 2 * index[k]));
-      const __m256d high = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 3]),
-                                            _mm_loadu_pd(xy + 2 * index[k + 2]));
+          _mm256_set_m128d(_mm_loadu_pd(xy + offset[k + 1]), _mm_loadu_pd(xy + offset[k]));
+      const __m256d high =
+          _mm256_set_m128d(_mm_loadu_pd(xy + offset[k + 3]), _mm_loadu_pd(xy + offset[k + 2]));
       return _mm512_insertf64x4(_mm512_castpd256_pd512(low), high, 1);
     };
     const __m512d first = four(0), second = four(4);  // x0 y0 x1 y1 ... x3 y3, x4 ...
@@ -54,6 +54,14 @@ struct Vec8 {
     _mm512_storeu_pd(out + 8, _mm512_permutex2var_pd(low, last_two, low_negated));
     _mm512_storeu_pd(out + 16, _mm512_permutex2var_pd(high, first_two, high_negated));
     _mm512_storeu_pd(out + 24, _mm512_permutex2var_pd(high, last_two, high_negated));
+  }
+  // (x, y) pairs for the sums of signed forces: +0.0, sum + pair, and the two halves.
+  using Pair = __m128d;
+  static Pair pair_zero() { return _mm_setzero_pd(); }
+  static Pair pair_add(Pair sum, const double* pair) { return _mm_add_pd(sum, _mm_loadu_pd(pair)); }
+  static void pair_store(Pair sum, double* x, double* y) {
+    _mm_storel_pd(x, sum);
+    _mm_storeh_pd(y, sum);
   }
   static Vec8 load(const double* p) { return _mm512_loadu_pd(p); }
   void store(double* p) const { _mm512_store_pd(p, v); }
@@ -88,6 +96,11 @@ void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law
 
 void interleave_avx512(const double* x, const double* y, std::size_t n, double* xy) {
   simd_interleave<Vec8>(x, y, n, xy);
+}
+
+void sum_signed_forces_avx512(const IncidenceArrays& incidence, const double* signed_forces,
+                              double* fx, double* fy) {
+  simd_sum_signed_forces<Vec8>(incidence, signed_forces, fx, fy);
 }
 
 }  // namespace shearflow
