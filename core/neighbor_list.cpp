@@ -110,7 +110,8 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   if (n == 0) {
     first_xy.clear();
     second_xy.clear();
-    incidence.build(first, second, 0);
+    cell_particles_.clear();
+    incidence.build(first, second, cell_particles_);
     return;
   }
 
@@ -207,7 +208,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) try_pair(static_cast<int>(i), static_cast<int>(j));
     }
-    finish_list(n);
+    finish_list();
     return;
   }
 
@@ -300,12 +301,12 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   first.resize(listed);
   second.resize(listed);
   sigma.resize(listed);
-  finish_list(n);
+  finish_list();
 }
 
 // Appends the pairs that cross a periodic edge after the others, fills the shift and
-// stiffness arrays and sees the pairs from each of the n particles.
-void NeighborList::finish_list(std::size_t n) {
+// stiffness arrays and sees the pairs from each particle, in cell order.
+void NeighborList::finish_list() {
   wrapped_begin = first.size();
   shift_x.assign(wrapped_begin, 0.0);
   shift_y.assign(wrapped_begin, 0.0);
@@ -325,7 +326,7 @@ void NeighborList::finish_list(std::size_t n) {
     first_xy[p] = 2 * static_cast<std::uint32_t>(first[p]);
     second_xy[p] = 2 * static_cast<std::uint32_t>(second[p]);
   }
-  incidence.build(first, second, n);
+  incidence.build(first, second, cell_particles_);
 }
 
 }  // namespace shearflow

@@ -60,7 +60,7 @@ class NeighborList {
 
  private:
   void list_pairs(const ParticleSystem& system);
-  void finish_list(std::size_t n);
+  void finish_list();
 
   struct WrappedPair {
     std::int32_t i, j;

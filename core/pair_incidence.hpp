@@ -13,18 +13,24 @@ namespace shearflow {
 // pair's force and its negative there and then sums each particle's slots in list
 // order: the same additions, in the same order, as adding +F_p and -F_p to the two
 // particles pair by pair, but without a store-to-load chain through a particle that
-// several consecutive pairs share. The particles are grouped by their number of pairs,
-// so that the sum over a particle's slots runs a loop of one trip count per group.
+// several consecutive pairs share. The particles are taken in blocks of kBlock in a
+// given order (the cell list's, so that a block's slots lie close together in the
+// array, which at L_y = 290.8 is larger than the L2 cache) and grouped within each
+// block by their number of pairs, so that the sum over a particle's slots runs a loop
+// of one trip count per group.
 struct PairIncidence {
+  static constexpr std::size_t kBlock = 128;
+
   // Group g: particles members[group_begin[g] .. group_begin[g + 1]), each with
   // group_pairs[g] slots, stored one particle after the other in slots.
   std::vector<std::int32_t> group_pairs, group_begin;
   std::vector<std::int32_t> members;
   std::vector<std::int32_t> slots;
 
-  // From the list's pair arrays over n particles (first[p] != second[p]).
+  // From the list's pair arrays (first[p] != second[p]) over the particles of `order`,
+  // each once.
   void build(const std::vector<std::int32_t>& first, const std::vector<std::int32_t>& second,
-             std::size_t n);
+             const std::vector<std::int32_t>& order);
 };
 
 }  // namespace shearflow

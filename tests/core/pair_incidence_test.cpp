@@ -28,7 +28,7 @@ std::vector<std::vector<std::int32_t>> slots_by_particle(const PairIncidence& in
 TEST(PairIncidence, ListsEachParticlesPairsInListOrderWithTheirSign) {
   // Pairs 0: (0, 1), 1: (2, 0), 2: (1, 2), 3: (0, 3); particle 4 has none.
   PairIncidence incidence;
-  incidence.build({0, 2, 1, 0}, {1, 0, 2, 3}, 5);
+  incidence.build({0, 2, 1, 0}, {1, 0, 2, 3}, {0, 1, 2, 3, 4});
   const auto slots = slots_by_particle(incidence, 5);
   EXPECT_EQ(slots[0],
             (std::vector<std::int32_t>{0, 6, 12}));  // first of 0, second of 1, first of 3
