@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "contact_law.hpp"
 
 namespace shearflow {
@@ -43,8 +47,6 @@ bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
   const double limit = skin_ * skin_;
   const double* x = system.x.data();
   const double* y = system.y.data();
-  const double* xr = x_ref_.data();
-  const double* yr = y_ref_.data();
   const std::int32_t* members = band_members_.data();
   const int bands = static_cast<int>(band_start_.size()) - 1;
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -54,6 +56,25 @@ bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
   double all_min_dy = kInf, all_max_dy = -kInf;
   for (int b = 0; b < bands; ++b) {
     double min_dx = kInf, max_dx = -kInf, min_dy = kInf, max_dy = -kInf;
+#if defined(__SSE2__)
+    // (dx, dy) as one pair, against the band-ordered interleaved reference positions;
+    // _mm_min_pd(d, low) is d < low ? d : low, std::min(low, d), and so for max.
+    const double* reference = band_reference_xy_.data();
+    __m128d low = _mm_set1_pd(kInf), high = _mm_set1_pd(-kInf);
+    for (int k = band_start_[b]; k < band_start_[b + 1]; ++k) {
+      const int i = members[k];
+      const __m128d d =
+          _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(x + i), y + i), _mm_loadu_pd(reference + 2 * k));
+      low = _mm_min_pd(d, low);
+      high = _mm_max_pd(d, high);
+    }
+    min_dx = _mm_cvtsd_f64(low);
+    min_dy = _mm_cvtsd_f64(_mm_unpackhi_pd(low, low));
+    max_dx = _mm_cvtsd_f64(high);
+    max_dy = _mm_cvtsd_f64(_mm_unpackhi_pd(high, high));
+#else
+    const double* xr = x_ref_.data();
+    const double* yr = y_ref_.data();
     for (int k = band_start_[b]; k < band_start_[b + 1]; ++k) {
       const int i = members[k];
       const double dx = x[i] - xr[i];
@@ -63,6 +84,7 @@ bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
       min_dy = std::min(min_dy, dy);
       max_dy = std::max(max_dy, dy);
     }
+#endif
     bounds[4 * b] = min_dx;
     bounds[4 * b + 1] = max_dx;
     bounds[4 * b + 2] = min_dy;
@@ -153,6 +175,11 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     band_members_.resize(n);
     std::vector<std::int32_t> next(band_start_.begin(), band_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) band_members_[next[band_of[i]]++] = static_cast<int>(i);
+    band_reference_xy_.resize(2 * n);
+    for (std::size_t k = 0; k < n; ++k) {
+      band_reference_xy_[2 * k] = x_ref_[band_members_[k]];
+      band_reference_xy_[2 * k + 1] = y_ref_[band_members_[k]];
+    }
   }
 
   // Counting sort of particles into cells (stable, so the order is deterministic).

@@ -74,6 +74,7 @@ class NeighborList {
   // The bands of needs_rebuild, fixed at each build: band b holds particles
   // band_members_[band_start_[b] .. band_start_[b + 1]).
   std::vector<std::int32_t> band_start_, band_members_;
+  std::vector<double> band_reference_xy_;  // (x_ref, y_ref) of band_members_, interleaved
   std::uint64_t builds_ = 0;
   mutable std::vector<double> band_bounds_;  // per band: min dx, max dx, min dy, max dy
   std::vector<double> x_ref_, y_ref_;
