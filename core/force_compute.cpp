@@ -131,6 +131,8 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
                     list.stiffness.data(),
                     nullptr,
                     nullptr,
+                    list.first_xy.data(),
+                    list.second_xy.data(),
                     nullptr};
   // The inside pairs, then the wrapped ones, each in list order: the order of the sums.
   const std::size_t ranges[2][2] = {{0, list.wrapped_begin},
@@ -140,27 +142,27 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
   if (kernel_ != PairKernel::Scalar) {
     xy_.resize(2 * n);
     vxy_.resize(2 * n);
-    fxy_.assign(2 * n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      xy_[2 * i] = system.x[i];
-      xy_[2 * i + 1] = system.y[i];
-      vxy_[2 * i] = system.vx[i];
-      vxy_[2 * i + 1] = system.vy[i];
-    }
+    signed_forces_.resize(4 * list.pair_count());
+    const bool avx512 = kernel_ == PairKernel::Avx512;
+    (avx512 ? interleave_avx512 : interleave_avx2)(system.x.data(), system.y.data(), n, xy_.data());
+    (avx512 ? interleave_avx512 : interleave_avx2)(system.vx.data(), system.vy.data(), n,
+                                                   vxy_.data());
     arrays.xy = xy_.data();
     arrays.vxy = vxy_.data();
-    arrays.fxy = fxy_.data();
+    arrays.signed_forces = signed_forces_.data();
     for (int shifted = 0; shifted < 2; ++shifted) {
-      if (kernel_ == PairKernel::Avx512) {
+      if (avx512) {
         pair_loop_avx512(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
       } else {
         pair_loop_avx2(arrays, law_, ranges[shifted][0], ranges[shifted][1], shifted, sums);
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      system.fx[i] = fxy_[2 * i];
-      system.fy[i] = fxy_[2 * i + 1];
-    }
+    const PairIncidence& incidence = list.incidence;
+    const IncidenceArrays sums_of{incidence.group_pairs.data(), incidence.group_begin.data(),
+                                  incidence.group_pairs.size(), incidence.members.data(),
+                                  incidence.slots.data()};
+    (avx512 ? sum_signed_forces_avx512 : sum_signed_forces_avx2)(
+        sums_of, signed_forces_.data(), system.fx.data(), system.fy.data());
     return observed;
   }
 #endif

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pair_incidence.hpp"
 #include "particle_system.hpp"
 
 namespace shearflow {
@@ -52,6 +53,10 @@ class NeighborList {
   std::vector<double> shift_x, shift_y;
   std::vector<double> sigma, stiffness;
   std::size_t wrapped_begin = 0;
+  // For the SIMD force loop: first and second as the offsets 2i, 2j into interleaved
+  // (x, y) arrays, and the same pairs seen from each particle.
+  std::vector<std::uint32_t> first_xy, second_xy;
+  PairIncidence incidence;
 
  private:
   void list_pairs(const ParticleSystem& system);
@@ -69,6 +74,7 @@ class NeighborList {
   // The bands of needs_rebuild, fixed at each build: band b holds particles
   // band_members_[band_start_[b] .. band_start_[b + 1]).
   std::vector<std::int32_t> band_start_, band_members_;
+  std::vector<double> band_reference_xy_;  // (x_ref, y_ref) of band_members_, interleaved
   std::uint64_t builds_ = 0;
   mutable std::vector<double> band_bounds_;  // per band: min dx, max dx, min dy, max dy
   std::vector<double> x_ref_, y_ref_;

@@ -17,13 +17,13 @@ struct Vec8 {
   Vec8() = default;
   Vec8(__m512d value) : v(value) {}
   explicit Vec8(double value) : v(_mm512_set1_pd(value)) {}
-  // The x and y of particles index[0..7] from an interleaved (x, y) array.
-  static void load_pairs(const double* xy, const std::int32_t* index, Vec8& x, Vec8& y) {
+  // The x and y at offset[0..7] of an interleaved (x, y) array.
+  static void load_pairs(const double* xy, const std::uint32_t* offset, Vec8& x, Vec8& y) {
     auto four = [&](int k) {
       const __m256d low =
-          _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 1]), _mm_loadu_pd(xy + 2 * index[k]));
-      const __m256d high = _mm256_set_m128d(_mm_loadu_pd(xy + 2 * index[k + 3]),
-                                            _mm_loadu_pd(xy + 2 * index[k + 2]));
+          _mm256_set_m128d(_mm_loadu_pd(xy + offset[k + 1]), _mm_loadu_pd(xy + offset[k]));
+      const __m256d high =
+          _mm256_set_m128d(_mm_loadu_pd(xy + offset[k + 3]), _mm_loadu_pd(xy + offset[k + 2]));
       return _mm512_insertf64x4(_mm512_castpd256_pd512(low), high, 1);
     };
     const __m512d first = four(0), second = four(4);  // x0 y0 x1 y1 ... x3 y3, x4 ...
@@ -32,16 +32,36 @@ struct Vec8 {
   }
   // x0 y0 x1 y1 ... x7 y7 into out[0..15].
   static void interleave(Vec8 x, Vec8 y, double* out) {
-    _mm512_store_pd(out,
-                    _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), y.v));
-    _mm512_store_pd(
+    _mm512_storeu_pd(out,
+                     _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), y.v));
+    _mm512_storeu_pd(
         out + 8, _mm512_permutex2var_pd(x.v, _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15), y.v));
   }
-  static void add_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_add_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  // Lane k's (fx, fy, -fx, -fy) into out[4k .. 4k + 3], k = 0 .. 7.
+  static void store_signed(Vec8 fx, Vec8 fy, double* out) {
+    const __m512d low = _mm512_permutex2var_pd(fx.v, _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11),
+                                               fy.v);  // fx0 fy0 ... fx3 fy3
+    const __m512d high = _mm512_permutex2var_pd(fx.v, _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15),
+                                                fy.v);  // fx4 fy4 ... fx7 fy7
+    const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
+    const __m512d low_negated =
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(low), sign));
+    const __m512d high_negated =
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(high), sign));
+    const __m512i first_two = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+    const __m512i last_two = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    _mm512_storeu_pd(out, _mm512_permutex2var_pd(low, first_two, low_negated));
+    _mm512_storeu_pd(out + 8, _mm512_permutex2var_pd(low, last_two, low_negated));
+    _mm512_storeu_pd(out + 16, _mm512_permutex2var_pd(high, first_two, high_negated));
+    _mm512_storeu_pd(out + 24, _mm512_permutex2var_pd(high, last_two, high_negated));
   }
-  static void subtract_pair(double* target, const double* pair) {
-    _mm_storeu_pd(target, _mm_sub_pd(_mm_loadu_pd(target), _mm_load_pd(pair)));
+  // (x, y) pairs for the sums of signed forces: +0.0, sum + pair, and the two halves.
+  using Pair = __m128d;
+  static Pair pair_zero() { return _mm_setzero_pd(); }
+  static Pair pair_add(Pair sum, const double* pair) { return _mm_add_pd(sum, _mm_loadu_pd(pair)); }
+  static void pair_store(Pair sum, double* x, double* y) {
+    _mm_storel_pd(x, sum);
+    _mm_storeh_pd(y, sum);
   }
   static Vec8 load(const double* p) { return _mm512_loadu_pd(p); }
   void store(double* p) const { _mm512_store_pd(p, v); }
@@ -72,6 +92,15 @@ Vec8 sqrt(Vec8 a) {
 void pair_loop_avx512(const PairArrays& arrays, const HarmonicDampedContact& law, std::size_t begin,
                       std::size_t end, bool shifted, PairObservables* observed) {
   simd_pair_loop<Vec8>(arrays, law, begin, end, shifted, observed);
+}
+
+void interleave_avx512(const double* x, const double* y, std::size_t n, double* xy) {
+  simd_interleave<Vec8>(x, y, n, xy);
+}
+
+void sum_signed_forces_avx512(const IncidenceArrays& incidence, const double* signed_forces,
+                              double* fx, double* fy) {
+  simd_sum_signed_forces<Vec8>(incidence, signed_forces, fx, fy);
 }
 
 }  // namespace shearflow
