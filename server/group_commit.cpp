@@ -1,8 +1,44 @@
 #include "group_commit.hpp"
 
+#include <stdexcept>
+
 #include "sqlite_db.hpp"
 
 namespace shearflow {
+namespace {
+
+// The item whose command runs on this thread (the writer of a batch), for on_outcome.
+thread_local void* current_item = nullptr;
+
+}  // namespace
+
+void GroupCommit::on_outcome(std::function<void()> committed, std::function<void()> rolled_back) {
+  auto* item = static_cast<Item*>(current_item);
+  if (!item) throw std::logic_error("GroupCommit::on_outcome outside a command");
+  if (committed) item->on_commit.push_back(std::move(committed));
+  if (rolled_back) item->on_rollback.push_back(std::move(rolled_back));
+}
+
+void GroupCommit::run_command(Item& item) {
+  current_item = &item;
+  try {
+    item.command();
+  } catch (...) {
+    current_item = nullptr;
+    throw;
+  }
+  current_item = nullptr;
+}
+
+void GroupCommit::settle(const std::vector<Item*>& batch) {
+  for (Item* item : batch) {
+    if (!item->error) {
+      for (auto& hook : item->on_commit) hook();
+    }
+    item->on_commit.clear();
+    item->on_rollback.clear();
+  }
+}
 
 void GroupCommit::submit(Item& item) {
   std::unique_lock lock(mutex_);
@@ -16,6 +52,7 @@ void GroupCommit::submit(Item& item) {
   batch_running_ = true;
   lock.unlock();
   run_batch(batch);
+  settle(batch);
   lock.lock();
   batch_running_ = false;
   ++stats_.batches;
@@ -32,75 +69,66 @@ void GroupCommit::submit(Item& item) {
 }
 
 void GroupCommit::run_batch(const std::vector<Item*>& batch) {
-  // Every command of the batch gets `error`: none of them is stored.
-  auto fail_all = [&](std::exception_ptr error) {
-    for (Item* item : batch) item->error = error;
+  // Every command still to be stored gets `error`: none of them is stored.
+  auto fail_all = [](const std::vector<Item*>& items, std::exception_ptr error) {
+    for (Item* item : items) item->error = error;
   };
-  try {
-    db_.exec("BEGIN IMMEDIATE");
-  } catch (...) {
-    return fail_all(std::current_exception());
-  }
-  if (batch.size() == 1) {
-    // Alone in its transaction: no savepoint (and no sub-journal of the pages it
-    // changes) is needed, as a refusal rolls back the whole transaction.
-    try {
-      batch.front()->command();
-    } catch (...) {
-      batch.front()->error = std::current_exception();
-      try {
-        if (db_.in_transaction()) db_.exec("ROLLBACK");
-      } catch (...) {
-        // Already rolled back.
-      }
-      return;
-    }
-  } else {
-    run_in_savepoints(batch);
-    if (!db_.in_transaction()) return;  // every command got the error that ended it
-  }
-  try {
-    db_.exec("COMMIT");
-  } catch (...) {
-    const std::exception_ptr error = std::current_exception();
+  auto rollback = [this] {
     try {
       if (db_.in_transaction()) db_.exec("ROLLBACK");
     } catch (...) {
       // Already rolled back.
     }
-    fail_all(error);
+  };
+  // Without savepoints (each would copy every page its command touches into a
+  // sub-journal, 64 KiB a page): a command that throws rolls the whole transaction
+  // back, and the others run again in a new one, without it. Refusals are rare, so
+  // a batch almost always runs once.
+  std::vector<Item*> pending = batch;
+  while (!pending.empty()) {
+    try {
+      db_.exec("BEGIN IMMEDIATE");
+    } catch (...) {
+      return fail_all(pending, std::current_exception());
+    }
+    std::size_t ran = 0;
+    std::exception_ptr refused;
+    for (; ran < pending.size(); ++ran) {
+      try {
+        run_command(*pending[ran]);
+      } catch (...) {
+        refused = std::current_exception();
+        break;
+      }
+    }
+    if (!refused) {
+      try {
+        db_.exec("COMMIT");
+        return;
+      } catch (...) {
+        const std::exception_ptr error = std::current_exception();
+        rollback();
+        undo(pending);
+        return fail_all(pending, error);
+      }
+    }
+    const bool sqlite_ended_it = !db_.in_transaction();  // e.g. a full disk
+    rollback();
+    // Undone, the latest change first: the command that threw, then those before it.
+    undo(std::vector<Item*>(pending.begin(),
+                            pending.begin() + static_cast<std::ptrdiff_t>(ran) + 1));
+    if (sqlite_ended_it) return fail_all(pending, refused);
+    pending[ran]->error = refused;
+    pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(ran));
   }
 }
 
-void GroupCommit::run_in_savepoints(const std::vector<Item*>& batch) {
-  auto fail_all = [&](std::exception_ptr error) {
-    for (Item* item : batch) item->error = error;
-  };
-  for (Item* item : batch) {
-    try {
-      db_.exec("SAVEPOINT command");
-    } catch (...) {
-      if (!db_.in_transaction()) return fail_all(std::current_exception());
-      item->error = std::current_exception();
-      continue;
-    }
-    try {
-      item->command();
-      db_.exec("RELEASE command");
-    } catch (...) {
-      item->error = std::current_exception();
-      if (!db_.in_transaction()) return fail_all(item->error);  // SQLite rolled it all back
-      try {
-        db_.exec("ROLLBACK TO command; RELEASE command");
-      } catch (...) {
-        try {
-          db_.exec("ROLLBACK");
-        } catch (...) {
-          // Already rolled back.
-        }
-        return fail_all(item->error);
-      }
-    }
+void GroupCommit::undo(const std::vector<Item*>& items) {
+  for (auto item = items.rbegin(); item != items.rend(); ++item) {
+    for (auto hook = (*item)->on_rollback.rbegin(); hook != (*item)->on_rollback.rend(); ++hook)
+      (*hook)();
+    (*item)->on_commit.clear();
+    (*item)->on_rollback.clear();
   }
 }
 

@@ -25,13 +25,14 @@ struct GroupCommitStats {
 
 // Runs the commands of concurrent threads on the single writer connection, gathered into
 // one transaction (one commit, one WAL write) per batch: a thread that finds no batch
-// running takes every command queued so far and runs each inside its own savepoint
-// (a batch of one needs none),
-// while the commands arriving meanwhile queue for the next batch. A command that throws
-// rolls back only its savepoint; each caller returns (or throws) only after the batch's
-// COMMIT, so nothing is acknowledged before it is committed. When SQLite itself rolls the
-// transaction back (a full disk), or the COMMIT fails, every command of the batch gets
-// that error, as none of them is stored.
+// running takes every command queued so far and runs them one after the other, while
+// the commands arriving meanwhile queue for the next batch. A command that throws
+// rolls the transaction back and the batch's other commands run again without it, in
+// a new transaction (so a command may run more than once, and only its last run
+// counts: it must not consume what it captures). Each caller returns (or throws) only
+// after the batch's COMMIT, so nothing is acknowledged before it is committed. When
+// SQLite itself rolls the transaction back (a full disk), or the COMMIT fails, every
+// command still in the batch gets that error, as none of them is stored.
 class GroupCommit {
  public:
   explicit GroupCommit(SqliteDatabase& db) : db_(db) {}
@@ -58,11 +59,20 @@ class GroupCommit {
 
   GroupCommitStats stats();
 
+  // Inside a command: `committed` runs on the writer thread once the command's writes
+  // are committed, before any later batch starts and before its caller returns;
+  // `rolled_back` runs each time they are undone (the command threw, or another did
+  // and it runs again, or the batch failed), before anything runs after. For state kept
+  // beside the database (in memory) that must follow it.
+  static void on_outcome(std::function<void()> committed, std::function<void()> rolled_back);
+
  private:
   struct Item {
     explicit Item(std::function<void()> command_in) : command(std::move(command_in)) {}
     std::function<void()> command;
     std::exception_ptr error;
+    std::vector<std::function<void()>> on_commit;    // see on_outcome
+    std::vector<std::function<void()>> on_rollback;  // see on_outcome
     bool done = false;
     // Notified (under mutex_) when the item's batch is committed, or when it is first
     // in the queue and no batch runs, so that it leads the next one: each waiting
@@ -71,10 +81,12 @@ class GroupCommit {
   };
   void submit(Item& item);
   void run_batch(const std::vector<Item*>& batch);
-  // Runs each command of `batch` in its own savepoint; on return either the transaction
-  // is open (the commands that threw are undone) or SQLite ended it and every command
-  // carries the error.
-  void run_in_savepoints(const std::vector<Item*>& batch);
+  // Runs the on_rollback hooks of `items`, the last item's first, and drops all hooks.
+  static void undo(const std::vector<Item*>& items);
+  // Runs `item`'s command with on_outcome recording into it.
+  static void run_command(Item& item);
+  // Runs the on_commit hooks of the items stored (those without an error).
+  static void settle(const std::vector<Item*>& batch);
 
   SqliteDatabase& db_;
   std::mutex mutex_;

@@ -78,6 +78,46 @@ TEST_F(GroupCommitTest, ACommandThatThrowsUndoesOnlyItsOwnWrites) {
   EXPECT_EQ(count(), kThreads * kCommands / 2);
 }
 
+TEST_F(GroupCommitTest, EndsEveryCommandWithItsCommitHookOrItsRollbackHook) {
+  // A command may run again when another of its batch throws: its rollback hook runs for
+  // each undone run, and what ran last tells whether its writes were kept.
+  GroupCommit writes(*db);
+  constexpr int kThreads = 8, kCommands = 40;
+  std::atomic<int> committed{0}, ended_right{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int c = 0; c < kCommands; ++c) {
+        const bool odd = c % 2 == 1;
+        enum class Last { None, Committed, RolledBack } last = Last::None;
+        try {
+          writes.run([&] {
+            db->prepare("INSERT INTO rows (value) VALUES (?)").bind_all(odd ? -1 : t).run();
+            GroupCommit::on_outcome(
+                [&] {
+                  last = Last::Committed;
+                  ++committed;
+                },
+                [&] { last = Last::RolledBack; });
+            if (odd) throw std::invalid_argument("odd command refused after its hooks");
+          });
+        } catch (const std::invalid_argument&) {
+        }
+        if (last == (odd ? Last::RolledBack : Last::Committed)) ++ended_right;
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  EXPECT_EQ(committed.load(), kThreads * kCommands / 2);  // once each
+  EXPECT_EQ(ended_right.load(), kThreads * kCommands);
+  EXPECT_EQ(count("value = -1"), 0);
+  EXPECT_EQ(count(), kThreads * kCommands / 2);
+}
+
+TEST_F(GroupCommitTest, OnOutcomeOutsideACommandIsALogicError) {
+  EXPECT_THROW(GroupCommit::on_outcome([] {}, [] {}), std::logic_error);
+}
+
 TEST_F(GroupCommitTest, ReturnsOnlyOnceTheCommandIsVisibleToReaders) {
   GroupCommit writes(*db);
   SqliteReaderPool readers(file.path(), 1);
