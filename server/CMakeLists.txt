@@ -18,6 +18,7 @@ add_library(shearflow_server STATIC
   http_api.cpp
   job_records.cpp
   keep_alive_server.cpp
+  lease_table.cpp
   sample_rows.cpp
   routes/couette_routes.cpp
   routes/glass_routes.cpp

@@ -113,9 +113,25 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   // The aggregate routes read thousands of rows a request: keep them in memory (64 MiB
   // page cache, the file memory-mapped) rather than pread page by page.
   db_.exec("PRAGMA cache_size = -65536; PRAGMA mmap_size = 1073741824");
-  // A group commit's savepoints keep the pages each command changes in a sub-journal:
-  // in memory, not in a temporary file.
+  // Temporary tables and indices (sorts of the aggregate queries) in memory.
   db_.exec("PRAGMA temp_store = MEMORY");
+  load_running_leases();
+}
+
+void Store::load_running_leases() {
+  const double now = clock_();
+  auto rows = db_.prepare(
+      "SELECT job_id, attempt, worker, spec, total_steps FROM jobs WHERE state = 'running'");
+  while (rows.step()) {
+    HeldLease lease;
+    lease.attempt = rows.column_int(1);
+    lease.worker = rows.column_optional_text(2).value_or("");
+    lease.expires_at = now + options_.lease_seconds;
+    lease.spec =
+        std::make_shared<const ExperimentSpec>(spec_from_json(json::parse(rows.column_text(3))));
+    lease.total_steps = static_cast<std::uint64_t>(rows.column_int(4));
+    leases_.grant(rows.column_text(0), std::move(lease));
+  }
 }
 
 int Store::schema_version() {
@@ -225,9 +241,31 @@ std::string Store::projection_dump() {
 // ---------------------------------------------------------------------------------
 // Lookups used by commands (inside a GroupCommit batch)
 
-JobRecord Store::require_current_lease(const std::string& job_id, std::int64_t attempt,
-                                       double now) {
-  JobRecord job = require_job(db_, job_id);
+Store::LeasedJob Store::require_current_lease(const std::string& job_id, std::int64_t attempt,
+                                              double now) {
+  const auto held = leases_.find(job_id);
+  if (!held || held->attempt != attempt || held->expires_at <= now) {
+    refuse_lease(db_, job_id, attempt, now);
+  }
+  auto row = db_.prepare(
+      "SELECT state, attempt, total_steps, samples_expected, samples_stored FROM jobs "
+      "WHERE job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step() || row.column_text(0) != "running" || row.column_int(1) != attempt) {
+    row.reset();
+    refuse_lease(db_, job_id, attempt, now);
+  }
+  LeasedJob job;
+  job.total_steps = static_cast<std::uint64_t>(row.column_int(2));
+  job.samples_expected = static_cast<std::uint64_t>(row.column_int(3));
+  job.samples_stored = static_cast<std::uint64_t>(row.column_int(4));
+  job.spec = held->spec;
+  return job;
+}
+
+void Store::refuse_lease(SqliteDatabase& db, const std::string& job_id, std::int64_t attempt,
+                         double now) {
+  const JobRecord job = require_job(db, job_id);
   if (attempt != job.attempt) {
     throw ConflictError("stale_attempt", "job " + job_id + ": attempt " + std::to_string(attempt) +
                                              " is stale; the current attempt is " +
@@ -238,12 +276,37 @@ JobRecord Store::require_current_lease(const std::string& job_id, std::int64_t a
                                            ", not running under attempt " +
                                            std::to_string(attempt));
   }
-  if (job.lease_expires_at && *job.lease_expires_at <= now) {
+  const auto held = leases_.find(job_id);
+  const double expired_at =
+      held && held->attempt == attempt ? held->expires_at : job.lease_expires_at.value_or(now);
+  if (expired_at <= now || !held) {
+    // Without a lease in memory the job is being put back in the queue (its expiry
+    // or end is committing): its lease is over either way.
     throw ConflictError("lease_expired", "job " + job_id + ": the lease of attempt " +
                                              std::to_string(attempt) + " expired at " +
-                                             format_time(*job.lease_expires_at));
+                                             format_time(std::min(expired_at, now)));
   }
-  return job;
+  throw ConflictError("not_running", "job " + job_id + " is ending: attempt " +
+                                         std::to_string(attempt) + " holds no lease");
+}
+
+void Store::end_lease(const std::string& job_id) {
+  auto held = leases_.remove(job_id);
+  if (!held) return;
+  GroupCommit::on_outcome(nullptr, [this, job_id, lease = std::move(*held)]() mutable {
+    leases_.grant(job_id, std::move(lease));
+  });
+}
+
+void Store::add_held_lease(JobRecord& job) const {
+  if (job.state != JobState::Running) return;
+  const auto held = leases_.find(job.id);
+  if (!held || held->attempt != job.attempt) return;
+  job.lease_expires_at = held->expires_at;
+  if (held->progress_step > job.progress_step) {
+    job.progress_step = held->progress_step;
+    job.progress_time = held->progress_time;
+  }
 }
 
 void Store::give_up_if_exhausted(const std::string& job_id, const std::string& last_reason,
@@ -315,6 +378,14 @@ SubmitResult Store::submit_sweep(const json& request) {
              now);
     }
     for (const SweepJob* job : extended_jobs) {
+      // A running job's lease now reaches the later t_end.
+      GroupCommit::on_outcome(
+          [this, job_id = job->id, total = job->spec.total_steps()] {
+            leases_.visit(job_id, [&](HeldLease* lease) {
+              if (lease) lease->total_steps = total;
+            });
+          },
+          nullptr);
       append({sweep.id, job->id, std::nullopt,
               JobExtended{spec_to_json(job->spec), job->canonical, job->spec.t_end,
                           job->spec.total_steps(),
@@ -330,20 +401,29 @@ std::int64_t Store::expire_leases() {
 }
 
 std::int64_t Store::expire_leases_locked(double now) {
-  auto rows = db_.prepare(std::string("SELECT ") + kJobColumns +
-                          "WHERE j.state = 'running' AND j.lease_expires_at <= ? "
-                          "ORDER BY j.created_seq");
-  rows.bind_all(now);
-  std::vector<JobRecord> expired;
-  while (rows.step()) expired.push_back(read_job_row(rows));
-  for (const JobRecord& job : expired) {
-    const std::string reason = "lease of attempt " + std::to_string(job.attempt) + " (worker " +
-                               job.worker.value_or("?") + ") expired at " +
-                               format_time(job.lease_expires_at.value_or(0.0));
-    append({std::nullopt, job.id, job.attempt, LeaseExpired{reason}}, now);
-    give_up_if_exhausted(job.id, reason, now);
+  // Taken from the table at once, so that no heartbeat extends a lease whose expiry is
+  // being committed; given back if this command is undone.
+  auto expired = leases_.take_expired(now);
+  if (expired.empty()) return 0;
+  GroupCommit::on_outcome(nullptr, [this, expired]() {
+    for (const auto& [job_id, lease] : expired) leases_.grant(job_id, lease);
+  });
+  auto current = db_.prepare("SELECT state, attempt FROM jobs WHERE job_id = ?");
+  std::int64_t count = 0;
+  for (const auto& [job_id, lease] : expired) {
+    current.bind_all(job_id);
+    const bool running = current.step() && current.column_text(0) == "running" &&
+                         current.column_int(1) == lease.attempt;
+    current.reset();
+    if (!running) continue;
+    const std::string reason = "lease of attempt " + std::to_string(lease.attempt) + " (worker " +
+                               (lease.worker.empty() ? "?" : lease.worker) + ") expired at " +
+                               format_time(lease.expires_at);
+    append({std::nullopt, job_id, lease.attempt, LeaseExpired{reason}}, now);
+    give_up_if_exhausted(job_id, reason, now);
+    ++count;
   }
-  return static_cast<std::int64_t>(expired.size());
+  return count;
 }
 
 std::optional<LeaseGrant> Store::lease(const std::string& worker) {
@@ -367,6 +447,17 @@ std::optional<LeaseGrant> Store::lease(const std::string& worker) {
     grant.lease_seconds = options_.lease_seconds;
     grant.lease_expires_at = now + options_.lease_seconds;
     append({std::nullopt, job_id, grant.attempt, JobLeased{worker, grant.lease_expires_at}}, now);
+    HeldLease held;
+    held.attempt = grant.attempt;
+    held.worker = worker;
+    held.expires_at = grant.lease_expires_at;
+    held.total_steps = job.total_steps;
+    held.spec = std::make_shared<const ExperimentSpec>(spec_from_json(job.spec));
+    GroupCommit::on_outcome(
+        [this, job_id, held = std::move(held)]() mutable {
+          leases_.grant(job_id, std::move(held));
+        },
+        nullptr);
     grant.spec = job.spec;
     grant.samples_stored = job.samples_stored;
     grant.checkpoint = job.checkpoint;
@@ -380,18 +471,27 @@ double Store::heartbeat(const std::string& job_id, std::int64_t attempt, std::ui
     throw std::invalid_argument("heartbeat: 'time' = " + format_time(time) +
                                 " must be a finite non-negative number");
   }
-  return writes_.run([&]() -> double {
-    const double now = clock_();
-    const JobRecord job = require_current_lease(job_id, attempt, now);
-    if (step > job.total_steps) {
+  // In memory only (docs/PROTOCOL.md): the extension needs no event, since a restart
+  // grants every running job a fresh full lease.
+  const double now = clock_();
+  const double expires = now + options_.lease_seconds;
+  const bool extended = leases_.visit(job_id, [&](HeldLease* lease) {
+    if (!lease || lease->attempt != attempt || lease->expires_at <= now) return false;
+    if (step > lease->total_steps) {
       throw std::invalid_argument("heartbeat: 'step' = " + std::to_string(step) +
-                                  " exceeds the job's " + std::to_string(job.total_steps) +
+                                  " exceeds the job's " + std::to_string(lease->total_steps) +
                                   " steps");
     }
-    const double expires = now + options_.lease_seconds;
-    append({std::nullopt, job_id, attempt, Heartbeat{step, time, expires}}, now);
-    return expires;
+    lease->expires_at = expires;
+    lease->progress_step = step;
+    lease->progress_time = time;
+    return true;
   });
+  if (!extended) {
+    auto reader = readers_.borrow();
+    refuse_lease(reader.db(), job_id, attempt, now);
+  }
+  return expires;
 }
 
 SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t attempt,
@@ -411,8 +511,8 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
   }
   return writes_.run([&]() -> SampleUploadResult {
     const double now = clock_();
-    const JobRecord job = require_current_lease(job_id, attempt, now);
-    const ExperimentSpec job_spec = spec_from_json(job.spec);
+    const LeasedJob job = require_current_lease(job_id, attempt, now);
+    const ExperimentSpec& job_spec = *job.spec;
     SampleUploadResult result;
     std::uint64_t next = job.samples_stored;
     SamplesStored fresh{job.samples_stored, 0, {}};
@@ -441,7 +541,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
                               " leaves a gap: the next index expected is " + std::to_string(next));
       }
       check_sample_fits_job(parsed[i], job_spec, i);
-      fresh.samples.push_back(std::move(parsed[i]));
+      fresh.samples.push_back(parsed[i]);  // a copy: the command may run again
       ++next;
     }
     fresh.count = fresh.samples.size();
@@ -467,8 +567,9 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
   check_checkpoint_decodes(bytes);
   return writes_.run([&]() -> CheckpointUploadResult {
     const double now = clock_();
-    const JobRecord job = require_current_lease(job_id, attempt, now);
-    const ExperimentSpec job_spec = spec_from_json(job.spec);
+    const LeasedJob leased = require_current_lease(job_id, attempt, now);
+    const ExperimentSpec& job_spec = *leased.spec;
+    const JobRecord job = require_job(db_, job_id);
     if (!same_trajectory(info.spec, job_spec)) {
       throw UnprocessableError("checkpoint_mismatch",
                                "checkpoint: its spec " + canonical_spec(info.spec) +
@@ -505,10 +606,11 @@ CheckpointUploadResult Store::store_checkpoint(const std::string& job_id, std::i
 void Store::complete(const std::string& job_id, std::int64_t attempt) {
   return writes_.run([&] {
     const double now = clock_();
-    const JobRecord job = require_current_lease(job_id, attempt, now);
+    const LeasedJob job = require_current_lease(job_id, attempt, now);
     if (job.samples_stored < job.samples_expected && extended_during_lease(job_id)) {
       // The worker reached the t_end of its lease, but the job now runs to a later one:
       // it goes back to the queue and continues from its latest checkpoint.
+      end_lease(job_id);
       append({std::nullopt, job_id, attempt, LeaseReleased{true}}, now);
       return;
     }
@@ -518,6 +620,7 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
                                                  std::to_string(job.samples_expected) +
                                                  " samples; upload the rest before completing");
     }
+    end_lease(job_id);
     append({std::nullopt, job_id, attempt, JobCompleted{}}, now);
   });
 }
@@ -536,6 +639,7 @@ void Store::fail(const std::string& job_id, std::int64_t attempt, const std::str
   return writes_.run([&] {
     const double now = clock_();
     require_current_lease(job_id, attempt, now);
+    end_lease(job_id);
     append({std::nullopt, job_id, attempt, AttemptFailed{stated}}, now);
     give_up_if_exhausted(job_id, stated, now);
   });
@@ -545,6 +649,7 @@ void Store::release(const std::string& job_id, std::int64_t attempt) {
   return writes_.run([&] {
     const double now = clock_();
     require_current_lease(job_id, attempt, now);
+    end_lease(job_id);
     append({std::nullopt, job_id, attempt, LeaseReleased{}}, now);
   });
 }
@@ -556,6 +661,7 @@ void Store::cancel_job(const std::string& job_id, const std::string& reason) {
     if (is_terminal(job.state)) {
       throw ConflictError("finished", "job " + job_id + " is already " + to_string(job.state));
     }
+    end_lease(job_id);
     append({std::nullopt, job_id, job.attempt,
             JobCancelled{clipped(reason.empty() ? "cancelled" : reason, kMaxReasonLength)}},
            now);
@@ -577,6 +683,7 @@ std::int64_t Store::cancel_sweep(const std::string& sweep_id, const std::string&
     const std::string stated =
         clipped(reason.empty() ? "sweep " + sweep_id + " cancelled" : reason, kMaxReasonLength);
     for (const auto& [job_id, attempt] : open) {
+      end_lease(job_id);
       append({sweep_id, job_id, attempt, JobCancelled{stated}}, now);
     }
     return static_cast<std::int64_t>(open.size());
@@ -695,7 +802,10 @@ std::vector<JobRecord> Store::jobs(const JobFilter& filter) {
   rows.bind(3, filter.limit);
   rows.bind(4, filter.offset);
   std::vector<JobRecord> result;
-  while (rows.step()) result.push_back(read_job_row(rows));
+  while (rows.step()) {
+    result.push_back(read_job_row(rows));
+    add_held_lease(result.back());
+  }
   return result;
 }
 
@@ -703,6 +813,7 @@ JobRecord Store::job(const std::string& job_id) {
   auto reader = readers_.borrow();
   SqliteDatabase& db = reader.db();
   JobRecord job = require_job(db, job_id);
+  add_held_lease(job);
   auto rows = db.prepare(
       "SELECT s.sweep_id FROM sweep_jobs s JOIN sweeps w ON w.sweep_id = s.sweep_id "
       "WHERE s.job_id = ? ORDER BY w.created_seq");

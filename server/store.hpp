@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
@@ -11,6 +12,7 @@
 
 #include "group_commit.hpp"
 #include "job_records.hpp"
+#include "lease_table.hpp"
 #include "sqlite_db.hpp"
 #include "sqlite_reader_pool.hpp"
 
@@ -106,8 +108,26 @@ class Store {
     std::optional<std::int64_t> attempt;
     EventPayload payload;
   };
+  // What a write under a lease needs of its job: the projection's row (the writer's
+  // view) and the lease held in memory.
+  struct LeasedJob {
+    std::uint64_t total_steps = 0;
+    std::uint64_t samples_expected = 0;
+    std::uint64_t samples_stored = 0;
+    std::shared_ptr<const ExperimentSpec> spec;
+  };
   std::int64_t append(EventDraft draft, double time);
-  JobRecord require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
+  LeasedJob require_current_lease(const std::string& job_id, std::int64_t attempt, double now);
+  // Throws the ConflictError (or NotFoundError) that explains why `attempt` holds no
+  // lease of the job, from the projection as `db` sees it.
+  [[noreturn]] void refuse_lease(SqliteDatabase& db, const std::string& job_id,
+                                 std::int64_t attempt, double now);
+  // Ends the job's lease in memory now, and grants it again if the command is undone.
+  void end_lease(const std::string& job_id);
+  // A running job's lease expiry and heartbeat progress, from memory.
+  void add_held_lease(JobRecord& job) const;
+  // Every running job of the projection gets a fresh lease of lease_seconds from now.
+  void load_running_leases();
   std::int64_t expire_leases_locked(double now);
   // Fails the job for good once max_attempts of its attempts failed without progress.
   void give_up_if_exhausted(const std::string& job_id, const std::string& last_reason, double now);
@@ -119,6 +139,7 @@ class Store {
   Clock clock_;
   SqliteDatabase db_;  // the writer, used only inside writes_' batches
   GroupCommit writes_;
+  LeaseTable leases_;  // changed by commands as their events commit (GroupCommit::on_outcome)
   SqliteReaderPool readers_;
 };
 
