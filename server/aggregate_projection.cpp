@@ -1,8 +1,10 @@
 #include "aggregate_projection.hpp"
 
 #include <cstring>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "json/spec_json.hpp"
 #include "sample_rows.hpp"
@@ -36,11 +38,27 @@ PointJob point_job(SqliteDatabase& db, const std::string& job_id) {
   job.point_key = row.column_text(0);
   job.seed_group = static_cast<std::uint64_t>(row.column_int(1));
   job.t_end = row.column_double(2);
-  const json spec = json::parse(row.column_text(3));
-  job.shear_wave = spec.value("protocol", "shear") == "shear_wave";
-  job.stress_mode = spec.value("mode", "velocity") == "stress";
-  job.couette = spec.value("geometry", "planar") == "couette";
   job.seed = row.column_int(4);
+  // A point's spec never changes (its key is the hash of its canonical text): its
+  // kind is parsed once per process, not once per batch.
+  struct PointKind {
+    bool shear_wave, stress_mode, couette;
+  };
+  static std::mutex kinds_mutex;
+  static std::unordered_map<std::string, PointKind> kinds;
+  std::lock_guard lock(kinds_mutex);
+  auto kind = kinds.find(job.point_key);
+  if (kind == kinds.end()) {
+    const json spec = json::parse(row.column_text(3));
+    kind = kinds
+               .emplace(job.point_key, PointKind{spec.value("protocol", "shear") == "shear_wave",
+                                                 spec.value("mode", "velocity") == "stress",
+                                                 spec.value("geometry", "planar") == "couette"})
+               .first;
+  }
+  job.shear_wave = kind->second.shear_wave;
+  job.stress_mode = kind->second.stress_mode;
+  job.couette = kind->second.couette;
   return job;
 }
 
