@@ -65,8 +65,9 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
   // default of 1000 pages is 4 MiB of 4 KiB pages but 64 MiB of 64 KiB ones): the WAL of
   // a full disk must not need more room than it did.
   const std::int64_t page_size = query_int("PRAGMA page_size");
-  exec("PRAGMA wal_autocheckpoint = " +
-       std::to_string(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size)));
+  autocheckpoint_frames_ =
+      static_cast<int>(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size));
+  exec("PRAGMA wal_autocheckpoint = " + std::to_string(autocheckpoint_frames_));
 }
 
 SqliteDatabase::~SqliteDatabase() {
@@ -89,6 +90,32 @@ std::int64_t SqliteDatabase::last_insert_rowid() const {
   return sqlite3_last_insert_rowid(db_);
 }
 
+void SqliteDatabase::on_wal_commit(std::function<void(int frames)> hook) {
+  wal_hook_ = std::move(hook);
+  if (!wal_hook_) {
+    exec("PRAGMA wal_autocheckpoint = " + std::to_string(autocheckpoint_frames_));
+    return;
+  }
+  sqlite3_wal_hook(
+      db_,
+      [](void* self, sqlite3*, const char*, int frames) {
+        static_cast<SqliteDatabase*>(self)->wal_hook_(frames);
+        return SQLITE_OK;
+      },
+      this);
+}
+
+int SqliteDatabase::checkpoint() {
+  int frames = 0, copied = 0;
+  const int code =
+      sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &frames, &copied);
+  if (code != SQLITE_OK && code != SQLITE_BUSY) {
+    throw std::runtime_error("sqlite: checkpoint of '" + path_ +
+                             "' failed: " + sqlite3_errmsg(db_));
+  }
+  return copied;
+}
+
 bool SqliteDatabase::in_transaction() const {
   return sqlite3_get_autocommit(db_) == 0;
 }
@@ -102,16 +129,17 @@ std::int64_t SqliteDatabase::query_int(std::string_view sql) {
   return statement.step() ? statement.column_int(0) : 0;
 }
 
-SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db), sql_(sql) {
-  auto cached = db_.statement_cache_.find(sql_);
-  if (cached != db_.statement_cache_.end()) {
-    statement_ = cached->second;
-    db_.statement_cache_.erase(cached);
-    return;
+SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db) {
+  auto cached = db_.statement_cache_.find(sql);
+  if (cached == db_.statement_cache_.end()) {
+    cached = db_.statement_cache_.emplace(std::string(sql), nullptr);
   }
-  check(
-      sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_, nullptr),
-      "prepare");
+  entry_ = db_.statement_cache_.extract(cached);
+  statement_ = entry_.mapped();
+  if (statement_) return;
+  check(sqlite3_prepare_v2(db_.db_, sql.data(), static_cast<int>(sql.size()), &statement_, nullptr),
+        "prepare");
+  entry_.mapped() = statement_;
 }
 
 SqliteStatement::~SqliteStatement() {
@@ -123,13 +151,13 @@ SqliteStatement::~SqliteStatement() {
     sqlite3_finalize(statement_);
     return;
   }
-  db_.statement_cache_.emplace(std::move(sql_), statement_);
+  db_.statement_cache_.insert(std::move(entry_));
 }
 
 void SqliteStatement::check(int code, const char* what) const {
   if (code == SQLITE_OK || code == SQLITE_ROW || code == SQLITE_DONE) return;
   throw_sqlite_error(code, std::string(what) + " failed: " + sqlite3_errmsg(db_.db_) +
-                               " (in: " + sql_.substr(0, 120) + ")");
+                               " (in: " + entry_.key().substr(0, 120) + ")");
 }
 
 SqliteStatement& SqliteStatement::bind(int index, std::int64_t value) {

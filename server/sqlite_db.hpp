@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +15,12 @@ struct sqlite3_stmt;
 namespace shearflow {
 
 class SqliteDatabase;
+
+// Hashes SQL texts as std::string and std::string_view alike (lookups without a copy).
+struct SqlHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view sql) const { return std::hash<std::string_view>{}(sql); }
+};
 
 // A prepared statement; every sqlite3 return code is checked and a failure throws
 // std::runtime_error naming the SQL and SQLite's message. Compiled once per connection
@@ -72,7 +79,9 @@ class SqliteStatement {
   void check(int code, const char* what) const;
   SqliteDatabase& db_;
   sqlite3_stmt* statement_ = nullptr;
-  std::string sql_;
+  // The statement's entry of its connection's cache, taken out while in use: its key
+  // is the SQL text (no copy of it, no allocation, per prepare of a cached text).
+  std::unordered_multimap<std::string, sqlite3_stmt*, SqlHash, std::equal_to<>>::node_type entry_;
 };
 
 // How a connection opens its database.
@@ -100,13 +109,24 @@ class SqliteDatabase {
   // e.g. a full disk).
   bool in_transaction() const;
   const std::string& path() const { return path_; }
+  // Replaces SQLite's automatic checkpoint of this connection: after each commit,
+  // `hook` gets the number of frames the WAL holds (an empty hook restores the
+  // automatic checkpoint). The hook may call checkpoint() on this connection.
+  void on_wal_commit(std::function<void(int frames)> hook);
+  // Copies the WAL's committed frames into the database file without waiting for or
+  // blocking the writer (a passive checkpoint); returns the frames copied.
+  int checkpoint();
+  // The WAL frames of about 4 MiB, at which a writer checkpoints (ReadWrite only).
+  int autocheckpoint_frames() const { return autocheckpoint_frames_; }
 
  private:
   friend class SqliteStatement;
   sqlite3* db_ = nullptr;
   std::string path_;
+  std::function<void(int)> wal_hook_;
+  int autocheckpoint_frames_ = 0;
   // Compiled statements not in use, by SQL text (at most kCachedStatements).
-  std::unordered_multimap<std::string, sqlite3_stmt*> statement_cache_;
+  std::unordered_multimap<std::string, sqlite3_stmt*, SqlHash, std::equal_to<>> statement_cache_;
 };
 
 // BEGIN IMMEDIATE on construction; rolls back on destruction unless committed, so a

@@ -15,6 +15,7 @@
 #include "lease_table.hpp"
 #include "sqlite_db.hpp"
 #include "sqlite_reader_pool.hpp"
+#include "wal_checkpointer.hpp"
 
 namespace shearflow {
 
@@ -141,6 +142,7 @@ class Store {
   GroupCommit writes_;
   LeaseTable leases_;  // changed by commands as their events commit (GroupCommit::on_outcome)
   SqliteReaderPool readers_;
+  std::unique_ptr<WalCheckpointer> checkpointer_;  // the writer's WAL, off the answers' path
 };
 
 }  // namespace shearflow
