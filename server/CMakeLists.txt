@@ -44,7 +44,6 @@ add_library(shearflow_server STATIC
   tls_certificate.cpp
   token_auth.cpp
   upload_checks.cpp
-  wal_checkpointer.cpp
 )
 target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server

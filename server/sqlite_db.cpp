@@ -65,9 +65,8 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
   // default of 1000 pages is 4 MiB of 4 KiB pages but 64 MiB of 64 KiB ones): the WAL of
   // a full disk must not need more room than it did.
   const std::int64_t page_size = query_int("PRAGMA page_size");
-  autocheckpoint_frames_ =
-      static_cast<int>(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size));
-  exec("PRAGMA wal_autocheckpoint = " + std::to_string(autocheckpoint_frames_));
+  exec("PRAGMA wal_autocheckpoint = " +
+       std::to_string(std::max<std::int64_t>(1, (std::int64_t{4} << 20) / page_size)));
 }
 
 SqliteDatabase::~SqliteDatabase() {
@@ -88,32 +87,6 @@ void SqliteDatabase::exec(std::string_view sql) {
 
 std::int64_t SqliteDatabase::last_insert_rowid() const {
   return sqlite3_last_insert_rowid(db_);
-}
-
-void SqliteDatabase::on_wal_commit(std::function<void(int frames)> hook) {
-  wal_hook_ = std::move(hook);
-  if (!wal_hook_) {
-    exec("PRAGMA wal_autocheckpoint = " + std::to_string(autocheckpoint_frames_));
-    return;
-  }
-  sqlite3_wal_hook(
-      db_,
-      [](void* self, sqlite3*, const char*, int frames) {
-        static_cast<SqliteDatabase*>(self)->wal_hook_(frames);
-        return SQLITE_OK;
-      },
-      this);
-}
-
-int SqliteDatabase::checkpoint() {
-  int frames = 0, copied = 0;
-  const int code =
-      sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &frames, &copied);
-  if (code != SQLITE_OK && code != SQLITE_BUSY) {
-    throw std::runtime_error("sqlite: checkpoint of '" + path_ +
-                             "' failed: " + sqlite3_errmsg(db_));
-  }
-  return copied;
 }
 
 bool SqliteDatabase::in_transaction() const {

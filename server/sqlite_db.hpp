@@ -109,22 +109,11 @@ class SqliteDatabase {
   // e.g. a full disk).
   bool in_transaction() const;
   const std::string& path() const { return path_; }
-  // Replaces SQLite's automatic checkpoint of this connection: after each commit,
-  // `hook` gets the number of frames the WAL holds (an empty hook restores the
-  // automatic checkpoint). The hook may call checkpoint() on this connection.
-  void on_wal_commit(std::function<void(int frames)> hook);
-  // Copies the WAL's committed frames into the database file without waiting for or
-  // blocking the writer (a passive checkpoint); returns the frames copied.
-  int checkpoint();
-  // The WAL frames of about 4 MiB, at which a writer checkpoints (ReadWrite only).
-  int autocheckpoint_frames() const { return autocheckpoint_frames_; }
 
  private:
   friend class SqliteStatement;
   sqlite3* db_ = nullptr;
   std::string path_;
-  std::function<void(int)> wal_hook_;
-  int autocheckpoint_frames_ = 0;
   // Compiled statements not in use, by SQL text (at most kCachedStatements).
   std::unordered_multimap<std::string, sqlite3_stmt*, SqlHash, std::equal_to<>> statement_cache_;
 };

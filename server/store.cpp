@@ -116,7 +116,6 @@ Store::Store(const std::string& path, StoreOptions options, Clock clock)
   // Temporary tables and indices (sorts of the aggregate queries) in memory.
   db_.exec("PRAGMA temp_store = MEMORY");
   load_running_leases();
-  checkpointer_ = std::make_unique<WalCheckpointer>(db_);
 }
 
 void Store::load_running_leases() {

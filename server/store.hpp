@@ -15,7 +15,6 @@
 #include "lease_table.hpp"
 #include "sqlite_db.hpp"
 #include "sqlite_reader_pool.hpp"
-#include "wal_checkpointer.hpp"
 
 namespace shearflow {
 
@@ -142,7 +141,6 @@ class Store {
   GroupCommit writes_;
   LeaseTable leases_;  // changed by commands as their events commit (GroupCommit::on_outcome)
   SqliteReaderPool readers_;
-  std::unique_ptr<WalCheckpointer> checkpointer_;  // the writer's WAL, off the answers' path
 };
 
 }  // namespace shearflow
