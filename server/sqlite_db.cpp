@@ -102,16 +102,17 @@ std::int64_t SqliteDatabase::query_int(std::string_view sql) {
   return statement.step() ? statement.column_int(0) : 0;
 }
 
-SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db), sql_(sql) {
-  auto cached = db_.statement_cache_.find(sql_);
-  if (cached != db_.statement_cache_.end()) {
-    statement_ = cached->second;
-    db_.statement_cache_.erase(cached);
-    return;
+SqliteStatement::SqliteStatement(SqliteDatabase& db, std::string_view sql) : db_(db) {
+  auto cached = db_.statement_cache_.find(sql);
+  if (cached == db_.statement_cache_.end()) {
+    cached = db_.statement_cache_.emplace(std::string(sql), nullptr);
   }
-  check(
-      sqlite3_prepare_v2(db_.db_, sql_.data(), static_cast<int>(sql_.size()), &statement_, nullptr),
-      "prepare");
+  entry_ = db_.statement_cache_.extract(cached);
+  statement_ = entry_.mapped();
+  if (statement_) return;
+  check(sqlite3_prepare_v2(db_.db_, sql.data(), static_cast<int>(sql.size()), &statement_, nullptr),
+        "prepare");
+  entry_.mapped() = statement_;
 }
 
 SqliteStatement::~SqliteStatement() {
@@ -123,13 +124,13 @@ SqliteStatement::~SqliteStatement() {
     sqlite3_finalize(statement_);
     return;
   }
-  db_.statement_cache_.emplace(std::move(sql_), statement_);
+  db_.statement_cache_.insert(std::move(entry_));
 }
 
 void SqliteStatement::check(int code, const char* what) const {
   if (code == SQLITE_OK || code == SQLITE_ROW || code == SQLITE_DONE) return;
   throw_sqlite_error(code, std::string(what) + " failed: " + sqlite3_errmsg(db_.db_) +
-                               " (in: " + sql_.substr(0, 120) + ")");
+                               " (in: " + entry_.key().substr(0, 120) + ")");
 }
 
 SqliteStatement& SqliteStatement::bind(int index, std::int64_t value) {

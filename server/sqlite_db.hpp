@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +15,12 @@ struct sqlite3_stmt;
 namespace shearflow {
 
 class SqliteDatabase;
+
+// Hashes SQL texts as std::string and std::string_view alike (lookups without a copy).
+struct SqlHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view sql) const { return std::hash<std::string_view>{}(sql); }
+};
 
 // A prepared statement; every sqlite3 return code is checked and a failure throws
 // std::runtime_error naming the SQL and SQLite's message. Compiled once per connection
@@ -72,7 +79,9 @@ class SqliteStatement {
   void check(int code, const char* what) const;
   SqliteDatabase& db_;
   sqlite3_stmt* statement_ = nullptr;
-  std::string sql_;
+  // The statement's entry of its connection's cache, taken out while in use: its key
+  // is the SQL text (no copy of it, no allocation, per prepare of a cached text).
+  std::unordered_multimap<std::string, sqlite3_stmt*, SqlHash, std::equal_to<>>::node_type entry_;
 };
 
 // How a connection opens its database.
@@ -106,7 +115,7 @@ class SqliteDatabase {
   sqlite3* db_ = nullptr;
   std::string path_;
   // Compiled statements not in use, by SQL text (at most kCachedStatements).
-  std::unordered_multimap<std::string, sqlite3_stmt*> statement_cache_;
+  std::unordered_multimap<std::string, sqlite3_stmt*, SqlHash, std::equal_to<>> statement_cache_;
 };
 
 // BEGIN IMMEDIATE on construction; rolls back on destruction unless committed, so a
