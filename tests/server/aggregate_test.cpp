@@ -484,18 +484,23 @@ double yield_strain(double stress, std::int64_t seed, double t) {
   return 0.2 * t;
 }
 
+// Stress-mode runs of a small cell at `stresses`, three seeds each, to t = 100.
+json yield_sweep(const std::string& name, const std::vector<double>& stresses) {
+  return json{{"name", name},
+              {"base",
+               {{"phi", 0.85},
+                {"L_y", 8.0},
+                {"aspect", 1.0},
+                {"bin_height", 2.0},
+                {"mode", "stress"},
+                {"t_end", 100.0},
+                {"sample_interval", 1.0}}},
+              {"grid", {{"stress", stresses}}},
+              {"seeds", 3}};
+}
+
 TEST_F(AggregateTest, YieldRunsAreClassifiedSeedBySeed) {
-  store->submit_sweep(json{{"name", "yield"},
-                           {"base",
-                            {{"phi", 0.85},
-                             {"L_y", 8.0},
-                             {"aspect", 1.0},
-                             {"bin_height", 2.0},
-                             {"mode", "stress"},
-                             {"t_end", 100.0},
-                             {"sample_interval", 1.0}}},
-                           {"grid", {{"stress", {1e-3, 2e-3, 3e-3}}}},
-                           {"seeds", 3}});
+  store->submit_sweep(yield_sweep("yield", {1e-3, 2e-3, 3e-3}));
   while (const auto lease = store->lease("test:1")) {
     const ExperimentSpec spec = spec_from_json(lease->spec);
     for (std::uint64_t first = 0; first < 100; first += 7) {
@@ -549,17 +554,7 @@ TEST_F(AggregateTest, YieldRunsAreClassifiedSeedBySeed) {
   EXPECT_EQ(store->projection_dump(), live);
 
   // A stress whose jobs were cancelled before a sample is neither a series nor open.
-  const SubmitResult extra = store->submit_sweep(json{{"name", "yield, one more"},
-                                                      {"base",
-                                                       {{"phi", 0.85},
-                                                        {"L_y", 8.0},
-                                                        {"aspect", 1.0},
-                                                        {"bin_height", 2.0},
-                                                        {"mode", "stress"},
-                                                        {"t_end", 100.0},
-                                                        {"sample_interval", 1.0}}},
-                                                      {"grid", {{"stress", {2.2e-3}}}},
-                                                      {"seeds", 3}});
+  const SubmitResult extra = store->submit_sweep(yield_sweep("yield, one more", {2.2e-3}));
   store->cancel_sweep(extra.sweep_id, "not needed");
   const json after = get("curves/strain", query);
   EXPECT_EQ(after["series"].size(), 3u);
