@@ -129,6 +129,11 @@ int run_command(int argc, char** argv) {
   std::fprintf(stderr, "\n  done: %llu samples in %s, checkpoint %s (%.1f s)\n",
                static_cast<unsigned long long>(simulation.samples_done()), samples_path.c_str(),
                (out_dir / "checkpoint.bin").c_str(), total);
+  if (simulation.decision() != RunDecision::Open) {
+    std::fprintf(stderr, "  decided at t = %g of t_end %g: %s (end_at decided)\n",
+                 simulation.time(), simulation.spec().t_end,
+                 to_string(simulation.decision()).c_str());
+  }
   return 0;
 }
 

@@ -2,6 +2,7 @@
 add_library(shearflow_core STATIC
   spec.cpp
   spec_fields.cpp
+  run_end.cpp
   particle_system.cpp
   neighbor_list.cpp
   pair_incidence.cpp

@@ -20,11 +20,15 @@ constexpr std::size_t kTrailerBytes = 8;
 
 // The spec's fields in the order of spec_fields(), those the format carries for this
 // spec (in_checkpoint): doubles, integers, a word as its position in the field's list
-// (one byte), a list as its length and doubles. A Couette spec is written in format
-// version 4 (couette_checkpoint.cpp), every other in version 3.
+// (one byte), a list as its length and doubles, as checkpoint_format_version(spec) has them.
+std::uint32_t checkpoint_format_version(const ExperimentSpec& spec) {
+  if (spec.geometry == Geometry::Couette) return kCouetteCheckpointFormatVersion;
+  if (spec.end_at == RunEnd::Decided) return kDecidedEndCheckpointFormatVersion;
+  return kCheckpointFormatVersion;
+}
+
 void put_spec(ByteWriter& out, const ExperimentSpec& spec) {
-  const std::uint32_t version = spec.geometry == Geometry::Couette ? kCouetteCheckpointFormatVersion
-                                                                   : kCheckpointFormatVersion;
+  const std::uint32_t version = checkpoint_format_version(spec);
   for (const SpecField& field : spec_fields()) {
     if (!in_checkpoint(field, spec, version)) continue;
     switch (field.kind) {
@@ -73,9 +77,12 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
         break;
     }
   }
-  // Version 4 is the Couette cell's only.
-  if (version >= kCouetteCheckpointFormatVersion && spec.geometry != Geometry::Couette) {
-    throw std::invalid_argument("checkpoint: bad geometry code");
+  // Version 4 is the Couette cell's only, version 5 a planar run's that ends once decided.
+  const bool couette = spec.geometry == Geometry::Couette;
+  if ((version == kCouetteCheckpointFormatVersion) != couette ||
+      (version == kDecidedEndCheckpointFormatVersion && spec.end_at != RunEnd::Decided)) {
+    throw std::invalid_argument("checkpoint: bad geometry or end_at code for format version " +
+                                std::to_string(version));
   }
   try {
     spec.validate();
@@ -84,6 +91,32 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   }
   return spec;
 }
+
+namespace {
+
+// Version 5: the RunEndState after samples_done.
+void put_run_end(ByteWriter& out, const RunEndState& state) {
+  out.put(static_cast<std::uint8_t>(state.decision));
+  out.put(state.window_time);
+  out.put(state.window_min);
+  out.put(state.window_max);
+}
+
+RunEndState get_run_end(ByteReader& in) {
+  RunEndState state;
+  const auto decision = in.get<std::uint8_t>();
+  if (decision > static_cast<std::uint8_t>(RunDecision::Stopped)) {
+    throw std::invalid_argument("checkpoint: bad run-end decision code " +
+                                std::to_string(decision));
+  }
+  state.decision = static_cast<RunDecision>(decision);
+  state.window_time = in.get<double>();
+  state.window_min = in.get<double>();
+  state.window_max = in.get<double>();
+  return state;
+}
+
+}  // namespace
 
 // Checks the envelope and returns the format version and the payload.
 CheckpointPayload open_checkpoint(std::span<const std::uint8_t> bytes) {
@@ -98,11 +131,11 @@ CheckpointPayload open_checkpoint(std::span<const std::uint8_t> bytes) {
   const auto version = header.get<std::uint32_t>();
   header.get<std::uint32_t>();
   const auto payload_bytes = header.get<std::uint64_t>();
-  if (version < kOldestCheckpointFormatVersion || version > kCouetteCheckpointFormatVersion) {
+  if (version < kOldestCheckpointFormatVersion || version > kNewestCheckpointFormatVersion) {
     throw std::invalid_argument("checkpoint: format version " + std::to_string(version) +
                                 " is not supported (this build reads versions " +
                                 std::to_string(kOldestCheckpointFormatVersion) + " to " +
-                                std::to_string(kCouetteCheckpointFormatVersion) + ")");
+                                std::to_string(kNewestCheckpointFormatVersion) + ")");
   }
   if (payload_bytes != bytes.size() - kHeaderBytes - kTrailerBytes) {
     throw std::invalid_argument("checkpoint: truncated or padded (header says " +
@@ -144,6 +177,8 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
   put_spec(payload, state.spec);
   payload.put(state.step);
   payload.put(state.samples_done);
+  const std::uint32_t version = checkpoint_format_version(state.spec);
+  if (version == kDecidedEndCheckpointFormatVersion) put_run_end(payload, state.run_end);
   payload.put(state.rng_state);
   payload.put(state.shear_modulus);
   const ParticleSystem& s = state.system;
@@ -190,20 +225,21 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
     }
   }
 
-  return seal_checkpoint(kCheckpointFormatVersion, payload.bytes());
+  return seal_checkpoint(version, payload.bytes());
 }
 
 SimulationState decode_checkpoint(std::span<const std::uint8_t> bytes) {
   const CheckpointPayload payload = open_checkpoint(bytes);
-  if (payload.version >= kCouetteCheckpointFormatVersion) {
+  if (payload.version == kCouetteCheckpointFormatVersion) {
     throw std::invalid_argument(
-        "checkpoint: a Couette cell's checkpoint (format version 3), not a planar one");
+        "checkpoint: a Couette cell's checkpoint (format version 4), not a planar one");
   }
   ByteReader in(payload.bytes);
   SimulationState state;
   state.spec = get_spec(in, payload.version);
   state.step = in.get<std::uint64_t>();
   state.samples_done = in.get<std::uint64_t>();
+  if (payload.version >= kDecidedEndCheckpointFormatVersion) state.run_end = get_run_end(in);
   state.rng_state = in.get<std::array<std::uint64_t, 4>>();
   state.shear_modulus = in.get<double>();
   ParticleSystem& s = state.system;
@@ -307,6 +343,9 @@ CheckpointInfo inspect_checkpoint(std::span<const std::uint8_t> bytes) {
   info.spec = get_spec(in, payload.version);
   info.step = in.get<std::uint64_t>();
   info.samples_done = in.get<std::uint64_t>();
+  if (payload.version >= kDecidedEndCheckpointFormatVersion) {
+    info.decision = get_run_end(in).decision;
+  }
   info.time = static_cast<double>(info.step) * info.spec.dt;
   return info;
 }

@@ -8,6 +8,7 @@
 #include "glass_protocol.hpp"
 #include "observables.hpp"
 #include "particle_system.hpp"
+#include "run_end.hpp"
 #include "simulation.hpp"
 #include "spec.hpp"
 #include "wall_drive.hpp"
@@ -26,6 +27,7 @@ struct SimulationState {
   std::array<std::uint64_t, 4> rng_state{};
   double shear_modulus = 0.0;  // protocol shear_wave: static G of the packing
   GlassState glass;            // protocol glass only
+  RunEndState run_end;         // end_at decided only
 };
 
 // Binary checkpoint, format version 3, little-endian host layout:
@@ -41,9 +43,18 @@ struct SimulationState {
 // every other protocol is as above.
 // Version 4 is the Couette cell's (couette_checkpoint.hpp): the version 3 spec plus the
 // geometry and R_1, R_2, Omega, then the Couette state; planar runs write version 3.
+// Version 5 is a planar run with end_at = decided: the spec of version 4 (geometry
+// planar, R_1 = R_2 = Omega = 0) plus end_at, and after samples_done its RunEndState
+// (decision as one byte, window_time, window_min, window_max); the rest as version 3. Every other
+// planar run still writes version 3, byte for byte as before.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kCouetteCheckpointFormatVersion = 4;
+inline constexpr std::uint32_t kDecidedEndCheckpointFormatVersion = 5;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
+inline constexpr std::uint32_t kNewestCheckpointFormatVersion = 5;
+
+// The version a run of `spec` writes (3, 4 or 5, as above).
+std::uint32_t checkpoint_format_version(const ExperimentSpec& spec);
 
 std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state);
 // Throws std::invalid_argument for a truncated, corrupted or unknown-version file. A

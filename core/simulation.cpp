@@ -157,6 +157,7 @@ struct Simulation::Impl {
         sample.shear_modulus = state.shear_modulus;
       }
       if (glass) sample.glass = glass->observe(state.glass, s, next, state.spec.steps_per_sample());
+      if (state.spec.end_at == RunEnd::Decided) update_run_end(state.run_end, t_new, sample.strain);
       ++state.samples_done;
       if (sink) sink(sample);
     }
@@ -225,7 +226,8 @@ std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sin
   if (couette_) return couette_->advance(max_steps, sink);
   const std::uint64_t end = impl_->state.spec.total_steps();
   std::uint64_t taken = 0;
-  while (taken < max_steps && impl_->state.step < end) {
+  while (taken < max_steps && impl_->state.step < end &&
+         impl_->state.run_end.decision == RunDecision::Open) {
     impl_->step(sink);
     ++taken;
   }
@@ -234,7 +236,10 @@ std::uint64_t Simulation::advance(std::uint64_t max_steps, const SampleSink& sin
 
 bool Simulation::finished() const {
   if (couette_) return couette_->finished();
-  return impl_->state.step >= total_steps();
+  return impl_->state.step >= total_steps() || decision() != RunDecision::Open;
+}
+RunDecision Simulation::decision() const {
+  return couette_ ? RunDecision::Open : impl_->state.run_end.decision;
 }
 std::uint64_t Simulation::step() const {
   if (couette_) return couette_->step();

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "run_end.hpp"
 #include "sample.hpp"
 #include "spec.hpp"
 
@@ -31,11 +32,15 @@ class Simulation {
   Simulation(Simulation&&) noexcept;
   Simulation& operator=(Simulation&&) noexcept;
 
-  // Advances at most `max_steps` steps, not beyond t_end; each completed sample goes
-  // to `sink`. Returns the steps taken.
+  // Advances at most `max_steps` steps, not beyond t_end nor beyond the sample that
+  // decides a run of end_at decided; each completed sample goes to `sink`. Returns the
+  // steps taken.
   std::uint64_t advance(std::uint64_t max_steps, const SampleSink& sink);
 
+  // At t_end, or (end_at decided) decided before it.
   bool finished() const;
+  // end_at decided: the run's decision so far (core/run_end.hpp); Open otherwise.
+  RunDecision decision() const;
   std::uint64_t step() const;
   double time() const;
   double rotations() const;  // geometry couette: Omega t / 2 pi; 0 for planar
@@ -68,6 +73,9 @@ struct CheckpointInfo {
   double time = 0.0;
   std::uint64_t samples_done = 0;  // samples 0 .. samples_done-1 precede this state
   ExperimentSpec spec;
+  // Format 5 (end_at decided): the run's decision at this state; Open otherwise. A decided
+  // run ends here, with samples_done samples, before its t_end.
+  RunDecision decision = RunDecision::Open;
 };
 
 // Checks magic, version, length and checksum and reads the header; throws

@@ -138,6 +138,17 @@ Geometry parse_geometry(const std::string& text) {
                               "\" is invalid: must be one of planar, couette");
 }
 
+std::string to_string(RunEnd end) {
+  return end == RunEnd::TEnd ? "t_end" : "decided";
+}
+
+RunEnd parse_run_end(const std::string& text) {
+  if (text == "t_end") return RunEnd::TEnd;
+  if (text == "decided") return RunEnd::Decided;
+  throw std::invalid_argument("spec: 'end_at' = \"" + text +
+                              "\" is invalid: must be one of t_end, decided");
+}
+
 namespace {
 
 // A string value as JSON shows it: "top". (Built by appending: GCC 12 warns on the
@@ -183,6 +194,9 @@ void require_geometry_keys(const ExperimentSpec& spec) {
   }
   if (spec.protocol != defaults.protocol) {
     reject_foreign("protocol", quoted(to_string(spec.protocol)), spec.geometry);
+  }
+  if (spec.end_at != defaults.end_at) {
+    reject_foreign("end_at", quoted(to_string(spec.end_at)), spec.geometry);
   }
 }
 
@@ -275,6 +289,12 @@ void ExperimentSpec::validate() const {
   validate_glass_schedule(*this);
   if (mode == DriveMode::Stress && u != 0.0) {
     reject("u", u, "must be 0 in mode 'stress' (the top wall moves under the applied stress)");
+  }
+  if (end_at == RunEnd::Decided && (mode != DriveMode::Stress || protocol != Protocol::Shear)) {
+    throw std::invalid_argument(
+        "spec: 'end_at' = \"decided\" needs mode 'stress' and protocol 'shear' (a yield run, "
+        "whose outcome decides its end); mode is '" +
+        to_string(mode) + "', protocol '" + to_string(protocol) + "'");
   }
 }
 

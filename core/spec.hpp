@@ -18,6 +18,9 @@ enum class Protocol { Shear, ShearWave, Glass };
 // couette: the paper's 2D Couette cell (Figs. 13, 14): a rough inner ring of radius R_1
 // rotating at Omega inside a still rough outer ring of radius R_2.
 enum class Geometry { Planar, Couette };
+// t_end: the run goes to t_end. decided (mode stress only): it ends as soon as its yield
+// outcome is decided (core/run_end.hpp), at the latest at t_end.
+enum class RunEnd { TEnd, Decided };
 
 std::string to_string(VibratedWall wall);
 std::string to_string(DriveMode mode);
@@ -27,6 +30,8 @@ std::string to_string(Protocol protocol);
 Protocol parse_protocol(const std::string& text);  // throws std::invalid_argument
 std::string to_string(Geometry geometry);
 Geometry parse_geometry(const std::string& text);  // throws std::invalid_argument
+std::string to_string(RunEnd end);
+RunEnd parse_run_end(const std::string& text);  // throws std::invalid_argument
 
 // One experiment: a parameter point of the paper's planar-shear model plus a seed.
 // Plain value type; validate() throws std::invalid_argument naming the key and value.
@@ -65,6 +70,10 @@ struct ExperimentSpec {
   double R_1 = 0.0;    // radius of the inner boundary (the inner ring is r < R_1)
   double R_2 = 0.0;    // radius of the outer boundary (the outer ring is r > R_2)
   double Omega = 0.0;  // the inner ring's angular velocity, counter-clockwise positive
+  // When the run ends (planar, mode stress): at t_end, or once its yield outcome is
+  // decided. Like t_end it says how long to run, not what is run: the aggregates pool
+  // both (parameter_point leaves it out), but a job's id and its checkpoints carry it.
+  RunEnd end_at = RunEnd::TEnd;
 
   void validate() const;
 

@@ -105,6 +105,9 @@ std::vector<SpecField> make_fields() {
       only_in(couette, since(kCouetteCheckpointFormatVersion, number("R_2", &ExperimentSpec::R_2))),
       only_in(couette,
               since(kCouetteCheckpointFormatVersion, number("Omega", &ExperimentSpec::Omega))),
+      only_in(planar,
+              added(kDecidedEndCheckpointFormatVersion,
+                    word<&ExperimentSpec::end_at, parse_run_end>("end_at", {"t_end", "decided"}))),
   };
 }
 

@@ -12,6 +12,9 @@ planar-shear-small-u.json extends planar-shear.json), so it costs only its extra
 steps. CPU-hours = particle-steps / rate / 3600, with the rates of `shearflow bench
 --json` (cpu_particle_steps_per_second and lammps_cpu_particle_steps_per_second)
 from BENCH.json, which should time a spec like the sweeps' (dt, size).
+A job with end_at = decided (the yield runs) ends once its outcome is decided, at a time
+no file states: it costs --decided-share times its t_end steps (default 1, its bound;
+scripts/yield-run-end.py DB measures the share on yield runs that went to t_end).
 """
 import argparse
 import glob
@@ -60,6 +63,8 @@ def main():
     parser.add_argument("sweeps", nargs="*", help="sweep files (default: examples/paper/*.json)")
     parser.add_argument("--bench", required=True, help="JSON output of shearflow bench --json")
     parser.add_argument("--seeds", type=int, default=50, help="seeds per grid point (default 50)")
+    parser.add_argument("--decided-share", type=float, default=1.0,
+                        help="share of t_end that an end_at = decided job runs (default 1)")
     args = parser.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = args.sweeps or sorted(glob.glob(os.path.join(root, "examples", "paper", "*.json")))
@@ -81,12 +86,15 @@ def main():
             paid = reached.get(key, 0.0)
             reached[key] = max(paid, spec["t_end"])
             jobs += 1
-            steps += particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
+            share = args.decided_share if spec.get("end_at") == "decided" else 1.0
+            steps += share * particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
         rows.append((os.path.basename(path), jobs, steps))
 
     def hours(particle_steps, per_second):
         return particle_steps / per_second / 3600.0 if per_second else float("nan")
 
+    if args.decided_share != 1.0:
+        print(f"end_at = decided jobs priced at {args.decided_share:g} of their t_end")
     print(f"rates (particle-steps per CPU-second, {bench.get('system', 'bench')}, "
           f"dt {bench.get('dt')}, {bench.get('particles')} particles): shearflow {rate:.3g}, "
           f"LAMMPS {lammps_rate if lammps_rate is None else format(lammps_rate, '.3g')}")

@@ -182,6 +182,7 @@ ParameterPoint parameter_point(const ExperimentSpec& spec) {
   point.spec = spec_to_json(spec);
   point.spec.erase("seed");
   point.spec.erase("t_end");
+  point.spec.erase("end_at");  // how long a run goes, like t_end: its samples pool
   point.canonical = canonical_values(point.spec);
   point.key = content_id(point.canonical);
   return point;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "aggregate_projection.hpp"
+#include "job_records.hpp"
 #include "json/spec_json.hpp"
 #include "spec.hpp"
 #include "spec_fields.hpp"
@@ -257,7 +258,8 @@ std::vector<JobStrain> read_job_strains(SqliteDatabase& db, const std::string& p
   auto rows = db.prepare(
       "SELECT pj.job_id, pj.seed, pj.t_end, j.state, s.samples, s.last_time, s.last_strain, "
       "s.max_abs_strain, s.late_count, s.late_mean_time, s.late_mean_strain, s.late_m_tt, "
-      "s.late_m_ts, s.late_m_ss FROM point_jobs pj JOIN jobs j ON j.job_id = pj.job_id "
+      "s.late_m_ts, s.late_m_ss, j.samples_stored < j.samples_expected "
+      "FROM point_jobs pj JOIN jobs j ON j.job_id = pj.job_id "
       "LEFT JOIN job_strains s ON s.job_id = pj.job_id WHERE pj.point_key = ? "
       "ORDER BY pj.seed, pj.t_end DESC, pj.job_id");
   rows.bind_all(point_key);
@@ -268,6 +270,7 @@ std::vector<JobStrain> read_job_strains(SqliteDatabase& db, const std::string& p
     job.seed = rows.column_int(1);
     job.t_end = rows.column_double(2);
     job.state = rows.column_text(3);
+    job.ended_early = job.state == to_string(JobState::Completed) && rows.column_int(14) == 1;
     job.run.seed = job.seed;
     job.run.late_start = (1.0 - analysis::kYieldLateFraction) * job.t_end;
     if (!rows.is_null(4)) job_strain_from_row(rows, 4, job.run);

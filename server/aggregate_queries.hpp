@@ -68,6 +68,8 @@ struct JobStrain {
   std::int64_t seed = 0;
   double t_end = 0.0;
   std::string state;  // to_string(JobState)
+  // Completed with fewer samples than its t_end holds: its run ended once decided.
+  bool ended_early = false;
   analysis::YieldRun run;
 };
 

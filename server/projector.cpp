@@ -182,7 +182,14 @@ void finish(SqliteDatabase& db, const Event& event, const char* state,
 
 void project(SqliteDatabase& db, const Event& event, const JobCompleted&) {
   finish(db, event, "completed", std::nullopt);
-  db.prepare("UPDATE jobs SET progress_step = total_steps, progress_time = t_end WHERE job_id = ?")
+  // A run that ended once decided (end_at decided) completed with fewer samples, at the
+  // step of its final checkpoint; every other at its t_end.
+  db.prepare(
+        "UPDATE jobs SET "
+        "progress_step = CASE WHEN samples_stored < samples_expected THEN (SELECT step FROM "
+        "latest_checkpoints c WHERE c.job_id = jobs.job_id) ELSE total_steps END, "
+        "progress_time = CASE WHEN samples_stored < samples_expected THEN (SELECT time FROM "
+        "latest_checkpoints c WHERE c.job_id = jobs.job_id) ELSE t_end END WHERE job_id = ?")
       .bind_all(job_of(event))
       .run();
 }

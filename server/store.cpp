@@ -614,7 +614,7 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
       append({std::nullopt, job_id, attempt, LeaseReleased{true}}, now);
       return;
     }
-    if (job.samples_stored != job.samples_expected) {
+    if (job.samples_stored != job.samples_expected && !ended_decided(job_id, job.samples_stored)) {
       throw ConflictError("samples_missing", "job " + job_id + " has " +
                                                  std::to_string(job.samples_stored) + " of " +
                                                  std::to_string(job.samples_expected) +
@@ -623,6 +623,16 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
     end_lease(job_id);
     append({std::nullopt, job_id, attempt, JobCompleted{}}, now);
   });
+}
+
+bool Store::ended_decided(const std::string& job_id, std::uint64_t samples_stored) {
+  auto row = db_.prepare(
+      "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
+      "WHERE c.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) return false;
+  const CheckpointInfo info = inspect_checkpoint(row.column_blob(0));
+  return info.decision != RunDecision::Open && info.samples_done == samples_stored;
 }
 
 bool Store::extended_during_lease(const std::string& job_id) {

@@ -133,6 +133,9 @@ class Store {
   void give_up_if_exhausted(const std::string& job_id, const std::string& last_reason, double now);
   // Whether the job's t_end was extended after its current lease was granted.
   bool extended_during_lease(const std::string& job_id);
+  // Whether the job's latest checkpoint ends its run before t_end (spec end_at decided,
+  // core/run_end.hpp) after exactly samples_stored samples: then it completes with them.
+  bool ended_decided(const std::string& job_id, std::uint64_t samples_stored);
   void drop_unreferenced_blobs();
 
   StoreOptions options_;

@@ -69,6 +69,15 @@ SeedOutcome classify_seed(const YieldRun& run, const YieldCriterion& criterion) 
                                : (criterion.strain_threshold - std::abs(run.last_strain)) /
                                      (criterion.horizon * run.last_time);
   result.outcome = YieldOutcome::Undecided;
+  result.ended_early = run.ended_early;
+  if (run.finished && run.ended_early) {
+    if (run.max_abs_strain >= RunEndRule{}.flow_strain) {
+      result.outcome = YieldOutcome::Flows;
+    } else if (std::abs(run.last_strain) < criterion.strain_threshold) {
+      result.outcome = YieldOutcome::Stopped;
+    }
+    return result;
+  }
   if (!run.finished || run.late.count < criterion.min_late_samples) return result;
   // The late rate in the direction of the strain (the stress may be applied in -x).
   const double rate = run.last_strain < 0.0 ? -result.late_strain_rate : result.late_strain_rate;

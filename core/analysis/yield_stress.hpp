@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "analysis/statistics.hpp"
+#include "run_end.hpp"
 
 // Yield stress sigma_0 of the static packing (Methods, Fig. 1): "the minimum shear stress
 // above which the shear strain continues to increase beyond gamma = 10", applied as
@@ -25,6 +26,10 @@ struct YieldRun {
   std::int64_t seed = 0;
   double late_start = 0.0;  // (1 - kYieldLateFraction) t_end
   bool finished = false;    // the run has reached its t_end (no job of the seed pending)
+  // The run ended before its t_end, decided by the engine's rule (spec end_at = decided,
+  // core/run_end.hpp): it flowed to RunEndRule::flow_strain or came to rest below the
+  // threshold. Its late window may hold no sample; its last strain says which it was.
+  bool ended_early = false;
   std::size_t samples = 0;
   double last_time = 0.0;
   double last_strain = 0.0;
@@ -61,8 +66,11 @@ std::string to_string(YieldOutcome outcome);
 //  Undecided: neither (running, creeping, or too few late samples). Never counted
 //           stopped or flowing: a running seed past the threshold stays undecided until
 //           its run ends, since it may still come to rest.
+// A run that ended early (end_at decided) was decided by the engine's RunEndRule on every
+// sample: it flows when its |strain| reached the rule's flow_strain, and has stopped when
+// it ended below the threshold (its strain still over the rule's rest window).
 struct YieldCriterion {
-  double strain_threshold = 10.0;
+  double strain_threshold = kYieldStrain;
   double horizon = 10.0;
   std::size_t min_late_samples = 10;
 };
@@ -74,6 +82,7 @@ struct SeedOutcome {
   double late_strain_rate = 0.0;  // slope over the late window (NaN when not fitted)
   double rate_bound = 0.0;        // the Stopped bound on |late_strain_rate| (NaN without samples)
   double flow_rate_bound = 0.0;   // F: a seed past the threshold flows at late_strain_rate >= F
+  bool ended_early = false;       // decided by the engine's RunEndRule (YieldRun::ended_early)
 };
 
 SeedOutcome classify_seed(const YieldRun& run, const YieldCriterion& criterion = {});

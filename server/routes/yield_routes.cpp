@@ -1,4 +1,7 @@
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
 
 #include "aggregate_projection.hpp"
 #include "analysis/seed_groups.hpp"
@@ -50,9 +53,32 @@ std::vector<an::YieldRun> seed_runs(const std::vector<JobStrain>& jobs, double s
     an::YieldRun run = job.run;
     run.stress = stress;
     run.finished = job.state == to_string(JobState::Completed);
+    run.ended_early = job.ended_early;
     runs.push_back(std::move(run));
   }
   return runs;
+}
+
+// The seeds whose runs ended once decided (spec end_at decided): one that came to rest
+// holds its final strain after its end (its strain stayed within 5e-3 over the last
+// 2000 time units, RunEndRule); the mean of the others alone would jump there. One that flowed
+// ends the curve: past its end the mean would lose its fastest seed.
+struct EndedSeeds {
+  double first_flowed = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, double>> rested;  // (end time, final strain)
+};
+
+EndedSeeds ended_seeds(const std::vector<an::YieldRun>& runs) {
+  EndedSeeds ended;
+  for (const auto& run : runs) {
+    if (!run.finished || !run.ended_early) continue;
+    if (std::abs(run.last_strain) < kYieldStrain) {
+      ended.rested.emplace_back(run.last_time, run.last_strain);
+    } else {
+      ended.first_flowed = std::min(ended.first_flowed, run.last_time);
+    }
+  }
+  return ended;
 }
 
 YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const json& wanted) {
@@ -65,16 +91,25 @@ YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const j
     const auto rows = store.read([&](SqliteDatabase& db) { return read_ensemble(db, point.key); });
     // A stress nobody runs or ran (its jobs cancelled before a sample) is not an open one.
     if (rows.empty() && !point.in_progress) continue;
-    for (const auto& row : rows) {
-      const AggregateLayout layout{row.bins};
-      series.time.push_back(row.time);
-      series.strain.push_back(an::mean_from_sums(row.sums[layout.scalar(AggregateScalar::Strain)],
-                                                 static_cast<double>(row.seeds)));
-      series.seeds = std::max(series.seeds, row.seeds);
-    }
     const auto jobs =
         store.read([&](SqliteDatabase& db) { return read_job_strains(db, point.key); });
-    series.outcome = an::classify_stress(series.stress, seed_runs(jobs, series.stress));
+    const std::vector<an::YieldRun> runs = seed_runs(jobs, series.stress);
+    const EndedSeeds ended = ended_seeds(runs);
+    for (const auto& row : rows) {
+      if (row.time > ended.first_flowed) continue;
+      const AggregateLayout layout{row.bins};
+      double sum = row.sums[layout.scalar(AggregateScalar::Strain)];
+      auto seeds = row.seeds;
+      for (const auto& [time, strain] : ended.rested) {
+        if (row.time <= time) continue;
+        sum += strain;
+        ++seeds;
+      }
+      series.time.push_back(row.time);
+      series.strain.push_back(an::mean_from_sums(sum, static_cast<double>(seeds)));
+      series.seeds = std::max(series.seeds, seeds);
+    }
+    series.outcome = an::classify_stress(series.stress, runs);
     outcomes.push_back(series.outcome);
     data.series.push_back(std::move(series));
   }
@@ -150,6 +185,10 @@ Answer strain_route(Store& store, const PointQuery& query) {
                               {"late_fraction", an::kYieldLateFraction},
                               {"horizon", criterion.horizon},
                               {"min_late_samples", criterion.min_late_samples}};
+  const RunEndRule run_end;
+  answer.body["run_end"] = {{"flow_strain", run_end.flow_strain},
+                            {"rest_window", run_end.rest_window},
+                            {"rest_strain", run_end.rest_strain}};
   answer.body["series"] = json::array();
   answer.table = Table({"stress", "seeds", "outcome", "time", "strain", "flows_seeds",
                         "stopped_seeds", "undecided_seeds"});
@@ -163,7 +202,8 @@ Answer strain_route(Store& store, const PointQuery& query) {
                                {"final_strain", number(seed.final_strain)},
                                {"late_strain_rate", number(seed.late_strain_rate)},
                                {"rate_bound", number(seed.rate_bound)},
-                               {"flow_rate_bound", number(seed.flow_rate_bound)}});
+                               {"flow_rate_bound", number(seed.flow_rate_bound)},
+                               {"ended_early", seed.ended_early}});
     }
     const json entry = {{"stress", series.stress},
                         {"key", series.point.key},

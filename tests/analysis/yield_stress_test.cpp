@@ -98,6 +98,26 @@ TEST(YieldSeed, CreepingSlowlyPastTheThresholdIsUndecided) {
   EXPECT_EQ(classify_seed(curve_run(1.6e-3, 1, slow)).outcome, YieldOutcome::Undecided);
 }
 
+TEST(YieldSeed, ARunEndedOnceDecidedIsClassifiedByTheRuleThatEndedIt) {
+  // Ended early (spec end_at decided): flowing at strain 20 (t = 20000 of a longer run),
+  // at rest at strain 2; their late windows hold no sample of the t_end they did not reach.
+  YieldRun flowing = curve_run(2e-3, 1, flow, true, 20000.0);
+  flowing.late_start = 60000.0;
+  flowing.late = {};
+  flowing.ended_early = true;
+  const SeedOutcome flows = classify_seed(flowing);
+  EXPECT_EQ(flows.outcome, YieldOutcome::Flows);
+  EXPECT_TRUE(flows.ended_early);
+  YieldRun resting = curve_run(1e-3, 2, plateau, true, 6000.0);
+  resting.late_start = 60000.0;
+  resting.late = {};
+  resting.ended_early = true;
+  EXPECT_EQ(classify_seed(resting).outcome, YieldOutcome::Stopped);
+  // Still running: undecided, whatever it will be.
+  resting.finished = false;
+  EXPECT_EQ(classify_seed(resting).outcome, YieldOutcome::Undecided);
+}
+
 TEST(YieldSeed, ThresholdIsConfigurable) {
   YieldCriterion criterion;
   criterion.strain_threshold = 25.0;  // flow() reaches 20 at t_end

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 
+#include "../server/decided_yield_sweep.hpp"
 #include "cluster.hpp"
 #include "json/spec_json.hpp"
 #include "simulation.hpp"
@@ -138,6 +139,25 @@ TEST(Service, KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly
   EXPECT_NE(heir.log().find("resumed from checkpoint"), std::string::npos) << heir.log();
   expect_samples_stored_once(cluster, job);
   expect_bit_identical_to_uninterrupted_run(cluster, job_id);
+}
+
+TEST(Service, AYieldRunEndedOnceDecidedCompletesWithItsSamplesBitExactly) {
+  Cluster cluster(test_name());
+  cluster.start_server();
+  const json sweep = decided_yield_sweep({4e-3}, 1);  // strain 20 at t ~ 2500 of 100000
+  const std::string job_id = cluster.submit(sweep).at("job_ids").at(0);
+  ChildProcess& worker = cluster.start_worker("w", flags({"--once"}, kFastUploads));
+  ASSERT_EQ(worker.wait(120.0), 0) << cluster.log_tail(worker);
+  const json job = cluster.job(job_id);
+  EXPECT_EQ(job.at("state"), "completed");
+  const auto stored = job.at("samples_stored").get<std::size_t>();
+  EXPECT_LT(stored, job.at("samples_expected").get<std::size_t>());
+  EXPECT_EQ(job.at("checkpoint").at("samples_done").get<std::size_t>(), stored);
+  EXPECT_LT(job.at("progress").at("time").get<double>(), 100000.0);
+  EXPECT_GE(cluster.samples(job_id).back().at("strain").get<double>(), 20.0);
+  expect_bit_identical_to_uninterrupted_run(cluster, job_id);
+  const json strain = cluster.get("/api/v1/curves/strain?phi=0.9&L_y=16&aspect=0.6&dt=0.04");
+  EXPECT_EQ(strain.at("series").at(0).at("outcome"), "flows");
 }
 
 TEST(Service, SignalledWorkerCheckpointsReleasesAndTheJobFinishesBitExactly) {
