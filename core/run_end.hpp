@@ -15,15 +15,16 @@ namespace shearflow {
 inline constexpr double kYieldStrain = 10.0;
 
 struct RunEndRule {
-  // Flows once |strain| reaches flow_strain. In the reproduction's 128 yield runs to
-  // t_end 80000 (9-10 seeds at each of 13 stresses, dt 0.04) the seeds that came to rest
-  // after passing 10 did so by strain 12.0, and every seed that reached 20 kept flowing.
+  // Flows once |strain| reaches flow_strain: it has gone on past the threshold by as much
+  // again. In the reproduction's 130 yield runs to t_end 80000 (10 seeds at each of 13
+  // stresses, dt 0.04) the 7 seeds that came to rest after passing 10 did so at strain
+  // 10.5-16.1, and every seed that reached 20 kept flowing to t_end.
   double flow_strain = 2.0 * kYieldStrain;
   // Stopped once, below kYieldStrain, the strain has stayed within a band of rest_strain
   // (largest minus smallest sample) over a whole window of rest_window time units, the
   // windows laid end to end from t = 0: a rate of at most 2.5e-6, a fifth of the
   // slowest rate that still counts as flowing over a run of 80000 (1.25e-5). A packing
-  // at rest still jiggles by ~1e-3 in strain. In the same 128 runs no seed that met it
+  // at rest still jiggles by ~1e-3 in strain. In the same 130 runs no seed that met it
   // later left that band, nor passed the threshold (scripts/yield-run-end.py).
   double rest_window = 2000.0;
   double rest_strain = 5e-3;
