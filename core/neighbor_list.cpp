@@ -241,10 +241,20 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
 
   // Half stencil: the cell itself (j after i), east, and the three cells above. The
   // image shift of a neighbouring cell is the same for all its pairs, so it is found
-  // once per cell pair, and i's data is read once per cell pair.
-  is_wall_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) is_wall_[i] = system.is_wall(i);
-  const double* diameter = system.diameter.data();
+  // once per cell pair, and i's data is read once per cell pair. The candidates' data
+  // is read from copies in cell order (what the inner loop reads lies together, with
+  // no index to load first), the same values.
+  cell_x_.resize(n);
+  cell_y_.resize(n);
+  cell_diameter_.resize(n);
+  cell_wall_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t i = cell_particles_[k];
+    cell_x_[k] = x_ref_[i];
+    cell_y_[k] = y_ref_[i];
+    cell_diameter_[k] = system.diameter[i];
+    cell_wall_[k] = system.is_wall(i);
+  }
   // The inside pairs are written at `listed` without a branch on the distance (each
   // candidate is stored, and kept by advancing `listed` when it is near): the same
   // pairs in the same order as appending the near ones, without the mispredictions.
@@ -267,30 +277,30 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     std::int32_t* __restrict first_out = first.data();
     std::int32_t* __restrict second_out = second.data();
     double* __restrict sigma_out = sigma.data();
-    const std::int32_t* particles = cell_particles_.data();
-    const double* __restrict x_ref = x_ref_.data();
-    const double* __restrict y_ref = y_ref_.data();
-    const std::uint8_t* __restrict wall = is_wall_.data();
+    const std::int32_t* __restrict particles = cell_particles_.data();
+    const double* __restrict x_ref = cell_x_.data();
+    const double* __restrict y_ref = cell_y_.data();
+    const double* __restrict diameter = cell_diameter_.data();
+    const std::uint8_t* __restrict wall = cell_wall_.data();
     const double skin = skin_;
     std::size_t count = listed;
     for (int a = cell_start_[c]; a < c_end; ++a) {
       const int i = particles[a];
-      const double xi = x_ref[i] + sx;
-      const double yi = y_ref[i] + sy;
-      const double di = diameter[i];
-      const bool wall_i = wall[i];
+      const double xi = x_ref[a] + sx;
+      const double yi = y_ref[a] + sy;
+      const double di = diameter[a];
+      const std::uint8_t wall_i = wall[a];
       for (int b = o == c ? a + 1 : o_begin; b < o_end; ++b) {
-        const int j = particles[b];
-        const double dx = xi - x_ref[j];
-        const double dy = yi - y_ref[j];
-        const double sij = 0.5 * (di + diameter[j]);
+        const double dx = xi - x_ref[b];
+        const double dy = yi - y_ref[b];
+        const double sij = 0.5 * (di + diameter[b]);
         const double cutoff = sij + skin;
-        const bool near = !(wall_i && wall[j]) && dx * dx + dy * dy < cutoff * cutoff;
+        const bool near = !(wall_i & wall[b]) & (dx * dx + dy * dy < cutoff * cutoff);
         if (shifted) {
-          if (near) wrapped_.push_back({i, j, sx, sy, sij});
+          if (near) wrapped_.push_back({i, particles[b], sx, sy, sij});
         } else {
           first_out[count] = i;
-          second_out[count] = j;
+          second_out[count] = particles[b];
           sigma_out[count] = sij;
           count += near;
         }

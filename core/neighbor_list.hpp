@@ -67,7 +67,6 @@ class NeighborList {
     double shift_x, shift_y, sigma;
   };
   std::vector<WrappedPair> wrapped_;
-  std::vector<std::uint8_t> is_wall_;
 
   double skin_;
   double max_diameter_ = 0.0;
@@ -79,6 +78,9 @@ class NeighborList {
   mutable std::vector<double> band_bounds_;  // per band: min dx, max dx, min dy, max dy
   std::vector<double> x_ref_, y_ref_;
   std::vector<std::int32_t> cell_start_, cell_particles_;
+  // Reference positions, diameters and wall flags in the order of cell_particles_.
+  std::vector<double> cell_x_, cell_y_, cell_diameter_;
+  std::vector<std::uint8_t> cell_wall_;
 };
 
 }  // namespace shearflow
