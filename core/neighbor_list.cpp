@@ -58,16 +58,33 @@ bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
     double min_dx = kInf, max_dx = -kInf, min_dy = kInf, max_dy = -kInf;
 #if defined(__SSE2__)
     // (dx, dy) as one pair, against the band-ordered interleaved reference positions;
-    // _mm_min_pd(d, low) is d < low ? d : low, std::min(low, d), and so for max.
+    // _mm_min_pd(d, low) is d < low ? d : low, std::min(low, d), and so for max. Two
+    // chains of bounds (even and odd members), so that each min and max waits on the
+    // one two members back: the bounds are the same whatever the order (up to the sign
+    // of a zero, which changes no spread).
     const double* reference = band_reference_xy_.data();
     __m128d low = _mm_set1_pd(kInf), high = _mm_set1_pd(-kInf);
-    for (int k = band_start_[b]; k < band_start_[b + 1]; ++k) {
+    __m128d low_odd = low, high_odd = high;
+    auto displacement = [&](int k) {
       const int i = members[k];
-      const __m128d d =
-          _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(x + i), y + i), _mm_loadu_pd(reference + 2 * k));
+      return _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(x + i), y + i), _mm_loadu_pd(reference + 2 * k));
+    };
+    int k = band_start_[b];
+    for (; k + 2 <= band_start_[b + 1]; k += 2) {
+      const __m128d d = displacement(k);
+      const __m128d d_odd = displacement(k + 1);
+      low = _mm_min_pd(d, low);
+      high = _mm_max_pd(d, high);
+      low_odd = _mm_min_pd(d_odd, low_odd);
+      high_odd = _mm_max_pd(d_odd, high_odd);
+    }
+    if (k < band_start_[b + 1]) {
+      const __m128d d = displacement(k);
       low = _mm_min_pd(d, low);
       high = _mm_max_pd(d, high);
     }
+    low = _mm_min_pd(low_odd, low);
+    high = _mm_max_pd(high_odd, high);
     min_dx = _mm_cvtsd_f64(low);
     min_dy = _mm_cvtsd_f64(_mm_unpackhi_pd(low, low));
     max_dx = _mm_cvtsd_f64(high);
@@ -186,12 +203,19 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   const int cells = nx * ny;
   std::vector<std::int32_t> cell_of(n);
   cell_start_.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cx = std::min(nx - 1, static_cast<int>(x_ref_[i] / cell_w));
-    const int cy = std::clamp(static_cast<int>((y_ref_[i] - y_min) / cell_h), 0, ny - 1);
-    cell_of[i] = cy * nx + cx;
-    ++cell_start_[cell_of[i] + 1];
+  // The cells first, in a loop of their own that the compiler vectorises (the same
+  // divisions), then the counts.
+  {
+    const double* __restrict x_ref = x_ref_.data();
+    const double* __restrict y_ref = y_ref_.data();
+    std::int32_t* __restrict cell = cell_of.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const int cx = std::min(nx - 1, static_cast<int>(x_ref[i] / cell_w));
+      const int cy = std::clamp(static_cast<int>((y_ref[i] - y_min) / cell_h), 0, ny - 1);
+      cell[i] = cy * nx + cx;
+    }
   }
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of[i] + 1];
   for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
   std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
