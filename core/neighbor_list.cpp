@@ -58,16 +58,33 @@ bool NeighborList::needs_rebuild(const ParticleSystem& system) const {
     double min_dx = kInf, max_dx = -kInf, min_dy = kInf, max_dy = -kInf;
 #if defined(__SSE2__)
     // (dx, dy) as one pair, against the band-ordered interleaved reference positions;
-    // _mm_min_pd(d, low) is d < low ? d : low, std::min(low, d), and so for max.
+    // _mm_min_pd(d, low) is d < low ? d : low, std::min(low, d), and so for max. Two
+    // chains of bounds (even and odd members), so that each min and max waits on the
+    // one two members back: the bounds are the same whatever the order (up to the sign
+    // of a zero, which changes no spread).
     const double* reference = band_reference_xy_.data();
     __m128d low = _mm_set1_pd(kInf), high = _mm_set1_pd(-kInf);
-    for (int k = band_start_[b]; k < band_start_[b + 1]; ++k) {
+    __m128d low_odd = low, high_odd = high;
+    auto displacement = [&](int k) {
       const int i = members[k];
-      const __m128d d =
-          _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(x + i), y + i), _mm_loadu_pd(reference + 2 * k));
+      return _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(x + i), y + i), _mm_loadu_pd(reference + 2 * k));
+    };
+    int k = band_start_[b];
+    for (; k + 2 <= band_start_[b + 1]; k += 2) {
+      const __m128d d = displacement(k);
+      const __m128d d_odd = displacement(k + 1);
+      low = _mm_min_pd(d, low);
+      high = _mm_max_pd(d, high);
+      low_odd = _mm_min_pd(d_odd, low_odd);
+      high_odd = _mm_max_pd(d_odd, high_odd);
+    }
+    if (k < band_start_[b + 1]) {
+      const __m128d d = displacement(k);
       low = _mm_min_pd(d, low);
       high = _mm_max_pd(d, high);
     }
+    low = _mm_min_pd(low_odd, low);
+    high = _mm_max_pd(high_odd, high);
     min_dx = _mm_cvtsd_f64(low);
     min_dy = _mm_cvtsd_f64(_mm_unpackhi_pd(low, low));
     max_dx = _mm_cvtsd_f64(high);
@@ -186,12 +203,19 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   const int cells = nx * ny;
   std::vector<std::int32_t> cell_of(n);
   cell_start_.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cx = std::min(nx - 1, static_cast<int>(x_ref_[i] / cell_w));
-    const int cy = std::clamp(static_cast<int>((y_ref_[i] - y_min) / cell_h), 0, ny - 1);
-    cell_of[i] = cy * nx + cx;
-    ++cell_start_[cell_of[i] + 1];
+  // The cells first, in a loop of their own that the compiler vectorises (the same
+  // divisions), then the counts.
+  {
+    const double* __restrict x_ref = x_ref_.data();
+    const double* __restrict y_ref = y_ref_.data();
+    std::int32_t* __restrict cell = cell_of.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const int cx = std::min(nx - 1, static_cast<int>(x_ref[i] / cell_w));
+      const int cy = std::clamp(static_cast<int>((y_ref[i] - y_min) / cell_h), 0, ny - 1);
+      cell[i] = cy * nx + cx;
+    }
   }
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of[i] + 1];
   for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
   std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
@@ -241,10 +265,20 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
 
   // Half stencil: the cell itself (j after i), east, and the three cells above. The
   // image shift of a neighbouring cell is the same for all its pairs, so it is found
-  // once per cell pair, and i's data is read once per cell pair.
-  is_wall_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) is_wall_[i] = system.is_wall(i);
-  const double* diameter = system.diameter.data();
+  // once per cell pair, and i's data is read once per cell pair. The candidates' data
+  // is read from copies in cell order (what the inner loop reads lies together, with
+  // no index to load first), the same values.
+  cell_x_.resize(n);
+  cell_y_.resize(n);
+  cell_diameter_.resize(n);
+  cell_wall_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t i = cell_particles_[k];
+    cell_x_[k] = x_ref_[i];
+    cell_y_[k] = y_ref_[i];
+    cell_diameter_[k] = system.diameter[i];
+    cell_wall_[k] = system.is_wall(i);
+  }
   // The inside pairs are written at `listed` without a branch on the distance (each
   // candidate is stored, and kept by advancing `listed` when it is near): the same
   // pairs in the same order as appending the near ones, without the mispredictions.
@@ -267,30 +301,30 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     std::int32_t* __restrict first_out = first.data();
     std::int32_t* __restrict second_out = second.data();
     double* __restrict sigma_out = sigma.data();
-    const std::int32_t* particles = cell_particles_.data();
-    const double* __restrict x_ref = x_ref_.data();
-    const double* __restrict y_ref = y_ref_.data();
-    const std::uint8_t* __restrict wall = is_wall_.data();
+    const std::int32_t* __restrict particles = cell_particles_.data();
+    const double* __restrict x_ref = cell_x_.data();
+    const double* __restrict y_ref = cell_y_.data();
+    const double* __restrict diameter = cell_diameter_.data();
+    const std::uint8_t* __restrict wall = cell_wall_.data();
     const double skin = skin_;
     std::size_t count = listed;
     for (int a = cell_start_[c]; a < c_end; ++a) {
       const int i = particles[a];
-      const double xi = x_ref[i] + sx;
-      const double yi = y_ref[i] + sy;
-      const double di = diameter[i];
-      const bool wall_i = wall[i];
+      const double xi = x_ref[a] + sx;
+      const double yi = y_ref[a] + sy;
+      const double di = diameter[a];
+      const std::uint8_t wall_i = wall[a];
       for (int b = o == c ? a + 1 : o_begin; b < o_end; ++b) {
-        const int j = particles[b];
-        const double dx = xi - x_ref[j];
-        const double dy = yi - y_ref[j];
-        const double sij = 0.5 * (di + diameter[j]);
+        const double dx = xi - x_ref[b];
+        const double dy = yi - y_ref[b];
+        const double sij = 0.5 * (di + diameter[b]);
         const double cutoff = sij + skin;
-        const bool near = !(wall_i && wall[j]) && dx * dx + dy * dy < cutoff * cutoff;
+        const bool near = !(wall_i & wall[b]) & (dx * dx + dy * dy < cutoff * cutoff);
         if (shifted) {
-          if (near) wrapped_.push_back({i, j, sx, sy, sij});
+          if (near) wrapped_.push_back({i, particles[b], sx, sy, sij});
         } else {
           first_out[count] = i;
-          second_out[count] = j;
+          second_out[count] = particles[b];
           sigma_out[count] = sij;
           count += near;
         }
