@@ -29,6 +29,17 @@ constexpr std::size_t kMaxWorkerLength = 200;
 // dashboards at once on a small machine; more readers wait for one to come back.
 constexpr std::size_t kReaderConnections = 4;
 
+// The bytes of the job's latest checkpoint, if it has one.
+std::optional<std::vector<std::uint8_t>> latest_checkpoint_bytes(SqliteDatabase& db,
+                                                                 const std::string& job_id) {
+  auto row = db.prepare(
+      "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
+      "WHERE c.job_id = ?");
+  row.bind_all(job_id);
+  if (!row.step()) return std::nullopt;
+  return row.column_blob(0);
+}
+
 const char* kJobColumns =
     "j.job_id, j.state, j.attempt, j.failed_attempts, j.worker, j.lease_expires_at, j.spec, "
     "j.seed, j.t_end, j.total_steps, j.samples_expected, j.samples_stored, j.progress_step, "
@@ -626,12 +637,9 @@ void Store::complete(const std::string& job_id, std::int64_t attempt) {
 }
 
 bool Store::ended_decided(const std::string& job_id, std::uint64_t samples_stored) {
-  auto row = db_.prepare(
-      "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
-      "WHERE c.job_id = ?");
-  row.bind_all(job_id);
-  if (!row.step()) return false;
-  const CheckpointInfo info = inspect_checkpoint(row.column_blob(0));
+  const auto bytes = latest_checkpoint_bytes(db_, job_id);
+  if (!bytes) return false;
+  const CheckpointInfo info = inspect_checkpoint(*bytes);
   return info.decision != RunDecision::Open && info.samples_done == samples_stored;
 }
 
@@ -864,12 +872,7 @@ std::optional<std::vector<std::uint8_t>> Store::latest_checkpoint(const std::str
   auto reader = readers_.borrow();
   SqliteDatabase& db = reader.db();
   require_job(db, job_id);
-  auto row = db.prepare(
-      "SELECT b.data FROM latest_checkpoints c JOIN checkpoint_blobs b ON b.sha256 = c.sha256 "
-      "WHERE c.job_id = ?");
-  row.bind_all(job_id);
-  if (!row.step()) return std::nullopt;
-  return row.column_blob(0);
+  return latest_checkpoint_bytes(db, job_id);
 }
 
 std::map<std::string, std::int64_t> Store::jobs_by_state() {

@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -59,22 +58,23 @@ std::vector<an::YieldRun> seed_runs(const std::vector<JobStrain>& jobs, double s
   return runs;
 }
 
-// The seeds whose runs ended once decided (spec end_at decided): one that came to rest
-// holds its final strain after its end (its strain stayed within 5e-3 over the last
-// 2000 time units, RunEndRule); the mean of the others alone would jump there. One that flowed
-// ends the curve: past its end the mean would lose its fastest seed.
+// The seeds whose runs ended once decided (spec end_at decided), as the classifier read
+// them: one that stopped holds its final strain after its end (its strain stayed within
+// 5e-3 over the last 2000 time units, RunEndRule); the mean of the others alone would
+// jump there. One that flowed ends the curve: past its end the mean would lose it.
 struct EndedSeeds {
   double first_flowed = std::numeric_limits<double>::infinity();
   std::vector<std::pair<double, double>> rested;  // (end time, final strain)
 };
 
-EndedSeeds ended_seeds(const std::vector<an::YieldRun>& runs) {
+EndedSeeds ended_seeds(const std::vector<an::YieldRun>& runs, const an::StressOutcome& outcome) {
   EndedSeeds ended;
-  for (const auto& run : runs) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {  // outcome.seeds follows runs
+    const an::YieldRun& run = runs[i];
     if (!run.finished || !run.ended_early) continue;
-    if (std::abs(run.last_strain) < kYieldStrain) {
+    if (outcome.seeds[i].outcome == an::YieldOutcome::Stopped) {
       ended.rested.emplace_back(run.last_time, run.last_strain);
-    } else {
+    } else if (outcome.seeds[i].outcome == an::YieldOutcome::Flows) {
       ended.first_flowed = std::min(ended.first_flowed, run.last_time);
     }
   }
@@ -94,7 +94,8 @@ YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const j
     const auto jobs =
         store.read([&](SqliteDatabase& db) { return read_job_strains(db, point.key); });
     const std::vector<an::YieldRun> runs = seed_runs(jobs, series.stress);
-    const EndedSeeds ended = ended_seeds(runs);
+    series.outcome = an::classify_stress(series.stress, runs);
+    const EndedSeeds ended = ended_seeds(runs, series.outcome);
     for (const auto& row : rows) {
       if (row.time > ended.first_flowed) continue;
       const AggregateLayout layout{row.bins};
@@ -109,7 +110,6 @@ YieldData yield_data(Store& store, const std::vector<PointSummary>& all, const j
       series.strain.push_back(an::mean_from_sums(sum, static_cast<double>(seeds)));
       series.seeds = std::max(series.seeds, seeds);
     }
-    series.outcome = an::classify_stress(series.stress, runs);
     outcomes.push_back(series.outcome);
     data.series.push_back(std::move(series));
   }
