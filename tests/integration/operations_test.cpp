@@ -33,6 +33,36 @@ std::size_t count_of(const std::vector<std::string>& types, const std::string& t
   return static_cast<std::size_t>(std::count(types.begin(), types.end(), type));
 }
 
+// The most leases any one job of the cluster has lost so far.
+std::size_t most_lost_leases(const Cluster& cluster) {
+  std::size_t most = 0;
+  for (const json& job : cluster.jobs()) {
+    most = std::max(most, count_of(cluster.event_types(job.at("id")), "lease_expired"));
+  }
+  return most;
+}
+
+// The slot whose worker holds the running job that has lost the most leases (so that the
+// kills gather on one job), or a slot at random when no worker holds one.
+int slot_to_kill(const Cluster& cluster) {
+  std::size_t most = 0;
+  int slot = std::uniform_int_distribution<int>(0, 1)(chance());
+  try {
+    for (const json& job : cluster.jobs()) {
+      if (job.at("state") != "running" || job.at("worker").is_null()) continue;
+      const std::string worker = job.at("worker");
+      const std::size_t lost = count_of(cluster.event_types(job.at("id")), "lease_expired");
+      if (lost >= most && (worker == "slot0" || worker == "slot1")) {
+        most = lost;
+        slot = worker == "slot0" ? 0 : 1;
+      }
+    }
+  } catch (const net::HttpTransportError&) {
+    // The server may be restarting: kill at random.
+  }
+  return slot;
+}
+
 // Runs a command to its end, its output in `log`; returns the exit status and the output.
 std::pair<int, std::string> run_to_end(const std::vector<std::string>& argv,
                                        const std::map<std::string, std::string>& env,
@@ -49,8 +79,10 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
   // each of those attempts stored a new checkpoint or new samples.
   const std::vector<std::string> server_flags = {"--lease-seconds", "1"};
   cluster.start_server(server_flags);
-  // Long enough that, even on an idle machine, each job is killed more often than --max-attempts.
-  const json submitted = cluster.submit(tiny_sweep("preempted", {0.364, 0.727}, 1, 96000.0));
+  // Long enough that, even on an idle machine, one job is killed more often than
+  // --max-attempts before it completes: the kills go on until one has been, and hit the
+  // worker that holds the job nearest to it.
+  const json submitted = cluster.submit(tiny_sweep("preempted", {0.364, 0.727}, 1, 192000.0));
   const auto worker_flags = joined({"--checkpoint-interval", "0.3"}, kFastUploads);
 
   constexpr int kMaxKills = 60;
@@ -67,7 +99,14 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
       return false;
     }
   };
-  while (worker_kills + server_kills < kMaxKills && !done()) {
+  auto proven = [&] {
+    try {
+      return most_lost_leases(cluster) > 5;
+    } catch (const net::HttpTransportError&) {
+      return false;
+    }
+  };
+  while (worker_kills + server_kills < kMaxKills && !done() && !proven()) {
     // Long enough for a fresh worker to lease, resume and store something: a
     // preemption, not a crash loop.
     sleep_seconds(uniform(0.8, 2.0));
@@ -79,7 +118,7 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
       cluster.start_server(server_flags);
       continue;
     }
-    const int slot = std::uniform_int_distribution<int>(0, 1)(chance());
+    const int slot = slot_to_kill(cluster);
     slots[slot]->signal(SIGKILL);
     ASSERT_EQ(slots[slot]->wait(10.0), 128 + SIGKILL);
     ++worker_kills;
@@ -90,19 +129,19 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
   report("preemption_worker_kills", worker_kills);
   report("preemption_server_kills", server_kills);
 
-  std::size_t most_lost_leases = 0;
+  std::size_t most_lost = 0;
   std::int64_t attempts = 0;
   for (const json& job : cluster.jobs()) {
     EXPECT_EQ(job.at("state"), "completed");
     attempts += job.at("attempt").get<std::int64_t>();
     const auto types = cluster.event_types(job.at("id"));
     EXPECT_EQ(count_of(types, "job_failed"), 0u);
-    most_lost_leases = std::max(most_lost_leases, count_of(types, "lease_expired"));
+    most_lost = std::max(most_lost, count_of(types, "lease_expired"));
     expect_samples_stored_once(cluster, job);
   }
   report("preemption_attempts", attempts);
-  report("preemption_most_lost_leases_of_one_job", static_cast<long long>(most_lost_leases));
-  EXPECT_GT(most_lost_leases, 5u)
+  report("preemption_most_lost_leases_of_one_job", static_cast<long long>(most_lost));
+  EXPECT_GT(most_lost, 5u)
       << "no job lost more leases than --max-attempts: the test proves nothing; kill more often";
   for (const json& id : submitted.at("job_ids")) {
     expect_bit_identical_to_uninterrupted_run(cluster, id.get<std::string>());
