@@ -1,5 +1,8 @@
 #include "group_commit.hpp"
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <stdexcept>
 
 #include "sqlite_db.hpp"
@@ -40,32 +43,54 @@ void GroupCommit::settle(const std::vector<Item*>& batch) {
   }
 }
 
+GroupCommit::GroupCommit(SqliteDatabase& db) : db_(db) {
+  writer_ = std::thread([this] {
+    sigset_t all;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, nullptr);
+    write_batches();
+  });
+}
+
+GroupCommit::~GroupCommit() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  queued_or_stopping_.notify_one();
+  writer_.join();
+}
+
 void GroupCommit::submit(Item& item) {
   std::unique_lock lock(mutex_);
+  if (stopping_) throw std::logic_error("GroupCommit::run after the writer stopped");
   queued_.push_back(&item);
-  // Wait for a batch to carry this item, or to lead the next one: the thread ending a
-  // batch wakes the first item queued meanwhile, whose thread then takes the queue.
-  item.wake.wait(lock, [&] { return item.done || !batch_running_; });
-  if (item.done) return;
-  std::vector<Item*> batch;
-  batch.swap(queued_);
-  batch_running_ = true;
-  lock.unlock();
-  run_batch(batch);
-  settle(batch);
-  lock.lock();
-  batch_running_ = false;
-  ++stats_.batches;
-  stats_.commands += batch.size();
-  for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
-    if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
+  if (queued_.size() == 1) queued_or_stopping_.notify_one();
+  item.wake.wait(lock, [&] { return item.done; });
+}
+
+void GroupCommit::write_batches() {
+  std::unique_lock lock(mutex_);
+  while (true) {
+    queued_or_stopping_.wait(lock, [this] { return stopping_ || !queued_.empty(); });
+    if (queued_.empty()) return;  // stopping, nothing left
+    std::vector<Item*> batch;
+    batch.swap(queued_);
+    lock.unlock();
+    run_batch(batch);
+    settle(batch);
+    lock.lock();
+    ++stats_.batches;
+    stats_.commands += batch.size();
+    for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
+      if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
+    }
+    // Under the lock: a waiting thread may return (and its Item end) once it sees `done`.
+    for (Item* done : batch) {
+      done->done = true;
+      done->wake.notify_one();
+    }
   }
-  // Under the lock: a waiting thread may return (and its Item end) once it sees `done`.
-  for (Item* done : batch) {
-    done->done = true;
-    if (done != &item) done->wake.notify_one();
-  }
-  if (!queued_.empty()) queued_.front()->wake.notify_one();
 }
 
 void GroupCommit::run_batch(const std::vector<Item*>& batch) {

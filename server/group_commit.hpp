@@ -7,6 +7,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -24,9 +25,11 @@ struct GroupCommitStats {
 };
 
 // Runs the commands of concurrent threads on the single writer connection, gathered into
-// one transaction (one commit, one WAL write) per batch: a thread that finds no batch
-// running takes every command queued so far and runs them one after the other, while
-// the commands arriving meanwhile queue for the next batch. A command that throws
+// one transaction (one commit, one WAL write) per batch: a writer thread of its own takes
+// every command queued so far and runs them one after the other, while the commands
+// arriving meanwhile queue for the next batch. The writer is the service's one serial
+// stage, so it is a thread that nothing else runs on (the connection threads, many and
+// parallel, yield to it: see HttpApi), rather than whichever caller came first. A command that throws
 // rolls the transaction back and the batch's other commands run again without it, in
 // a new transaction (so a command may run more than once, and only its last run
 // counts: it must not consume what it captures). Each caller returns (or throws) only
@@ -35,7 +38,11 @@ struct GroupCommitStats {
 // command still in the batch gets that error, as none of them is stored.
 class GroupCommit {
  public:
-  explicit GroupCommit(SqliteDatabase& db) : db_(db) {}
+  // Starts the writer thread (with every signal blocked, so that signals go to the
+  // threads that wait for them).
+  explicit GroupCommit(SqliteDatabase& db);
+  // Runs what is queued, then stops the writer.
+  ~GroupCommit();
   GroupCommit(const GroupCommit&) = delete;
   GroupCommit& operator=(const GroupCommit&) = delete;
 
@@ -74,12 +81,14 @@ class GroupCommit {
     std::vector<std::function<void()>> on_commit;    // see on_outcome
     std::vector<std::function<void()>> on_rollback;  // see on_outcome
     bool done = false;
-    // Notified (under mutex_) when the item's batch is committed, or when it is first
-    // in the queue and no batch runs, so that it leads the next one: each waiting
-    // thread wakes once for its answer, not at every batch's end.
+    // Notified (under mutex_) when the item's batch is committed: each waiting thread
+    // wakes once for its answer, not at every batch's end.
     std::condition_variable wake;
   };
+  // Queues `item` and waits until its batch has ended.
   void submit(Item& item);
+  // The writer thread: runs one batch after another until stopped with nothing queued.
+  void write_batches();
   void run_batch(const std::vector<Item*>& batch);
   // Runs the on_rollback hooks of `items`, the last item's first, and drops all hooks.
   static void undo(const std::vector<Item*>& items);
@@ -90,9 +99,11 @@ class GroupCommit {
 
   SqliteDatabase& db_;
   std::mutex mutex_;
+  std::condition_variable queued_or_stopping_;
   std::vector<Item*> queued_;
-  bool batch_running_ = false;
+  bool stopping_ = false;
   GroupCommitStats stats_;
+  std::thread writer_;  // last: it starts once the rest is set up
 };
 
 }  // namespace shearflow
