@@ -18,8 +18,9 @@ void check(LinearizationEstimate& estimate, const NonlinearityResult& full,
   if (!full.curve) return;
   std::optional<TimeWindow> window;
   if (!options.linear_reference) window = full.curve->reference_window;  // else a fixed reference
-  estimate.unresolved = linearization_checks(estimate.t_l, estimate.noise_floor,
-                                             estimate.reference_drift, window, options.threshold);
+  estimate.unresolved =
+      linearization_checks(estimate.t_l, estimate.noise_floor, estimate.reference_drift, window,
+                           options.threshold, estimate.t_l_error);
   if (std::find(estimate.unresolved.begin(), estimate.unresolved.end(),
                 Unresolved::ReferenceWindow) == estimate.unresolved.end()) {
     return;

@@ -201,6 +201,8 @@ const char* unresolved_name(Unresolved reason) {
       return "reference_drift";
     case Unresolved::ReferenceWindow:
       return "reference_window";
+    case Unresolved::SeedSpread:
+      return "seed_spread";
   }
   return "unknown";
 }
@@ -208,7 +210,7 @@ const char* unresolved_name(Unresolved reason) {
 std::vector<Unresolved> linearization_checks(std::optional<double> t_l, double noise_floor,
                                              double reference_drift,
                                              const std::optional<TimeWindow>& reference_window,
-                                             double threshold) {
+                                             double threshold, double t_l_error) {
   const auto too_large = [&](double x) { return !std::isnan(x) && !(x < 0.5 * threshold); };
   std::vector<Unresolved> reasons;
   if (too_large(noise_floor)) reasons.push_back(Unresolved::NoiseFloor);
@@ -216,6 +218,7 @@ std::vector<Unresolved> linearization_checks(std::optional<double> t_l, double n
   if (t_l && reference_window && !(kReferenceSeparation * *t_l <= reference_window->t_start)) {
     reasons.push_back(Unresolved::ReferenceWindow);
   }
+  if (t_l && t_l_error >= *t_l) reasons.push_back(Unresolved::SeedSpread);  // false for NaN
   return reasons;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,18 +117,22 @@ enum class Unresolved {
   NoiseFloor,       // noise_floor >= threshold / 2: t_l set by the noise (an upper bound)
   ReferenceDrift,   // reference_drift >= threshold / 2: the reference itself still moves
   ReferenceWindow,  // t_l > t_start / kReferenceSeparation (see above)
+  SeedSpread,       // t_l_error >= t_l: the seed groups disagree on t_l by more than t_l itself
 };
-// "noise_floor", "reference_drift", "reference_window".
+// "noise_floor", "reference_drift", "reference_window", "seed_spread".
 const char* unresolved_name(Unresolved reason);
 
-// The checks behind one t_l. NaN noise_floor or reference_drift (not measurable, e.g.
-// one seed group or one sample in the window) passes that check; a t_l not reached
-// passes the window check (there is nothing to resolve), and so does one measured
-// against a fixed reference profile (reference_window nullopt).
-std::vector<Unresolved> linearization_checks(std::optional<double> t_l, double noise_floor,
-                                             double reference_drift,
-                                             const std::optional<TimeWindow>& reference_window,
-                                             double threshold);
+// The checks behind one t_l. NaN noise_floor, reference_drift or t_l_error (not
+// measurable, e.g. one seed group or one sample in the window) passes that check; a t_l
+// not reached passes the window check (there is nothing to resolve), and so does one
+// measured against a fixed reference profile (reference_window nullopt). A t_l whose
+// jackknife error is as large as itself is not determined by its seeds (replicates that
+// leave out one group swing from near 0 to many times t_l): on the log scale of Eq. (6)
+// it has no place, and in the fit's own jackknife it would move u_l and beta at will.
+std::vector<Unresolved> linearization_checks(
+    std::optional<double> t_l, double noise_floor, double reference_drift,
+    const std::optional<TimeWindow>& reference_window, double threshold,
+    double t_l_error = std::numeric_limits<double>::quiet_NaN());
 
 // For a t_l that fails the window check: the time of the last sample a run must reach
 // for late_window(times, reference_fraction) to start at or after kReferenceSeparation

@@ -132,6 +132,15 @@ TEST(Nonlinearity, CrossingWellBeforeTheReferenceWindowIsResolved) {
             std::vector<Unresolved>{Unresolved::ReferenceDrift});
   EXPECT_TRUE(
       linearization_checks(990.0, 0.0, 0.0, std::nullopt, 0.05).empty());  // fixed reference
+  // A t_l whose jackknife error reaches its value is not determined by the seeds (u = 0.0364
+  // at 50 seeds: 3063 +- 33146); just below its value, or with no error (one group), it is.
+  EXPECT_EQ(linearization_checks(t_l, 0.0, 0.0, curve.reference_window, 0.05, *t_l),
+            std::vector<Unresolved>{Unresolved::SeedSpread});
+  EXPECT_STREQ(unresolved_name(Unresolved::SeedSpread), "seed_spread");
+  EXPECT_TRUE(
+      linearization_checks(t_l, 0.0, 0.0, curve.reference_window, 0.05, 0.99 * *t_l).empty());
+  EXPECT_TRUE(linearization_checks(std::nullopt, 0.0, 0.0, curve.reference_window, 0.05, 1e9)
+                  .empty());
 }
 
 TEST(MeanSignedNonlinearity, IsPositiveBelowAndNegativeAboveTheReference) {

@@ -170,9 +170,10 @@ TEST(Aggregates, TlTableOfARealSweepEqualsTheOfflineComputationFromItsSamples) {
     }
     const double floor = analysis::nonlinearity_noise_floor(curve.reference_v_x, error, 1);
     expect_same(row.at("noise_floor"), floor, 1e-6, "noise floor at u = " + std::to_string(u));
-    const bool resolved = analysis::linearization_checks(t_l, floor, curve.reference_drift,
-                                                         curve.reference_window, kThreshold)
-                              .empty();
+    const bool resolved =
+        analysis::linearization_checks(t_l, floor, curve.reference_drift, curve.reference_window,
+                                       kThreshold, jackknife_error(replicates))
+            .empty();
     EXPECT_EQ(row.at("resolved").get<bool>(), resolved) << "u = " << u;
     expect_same(row.at("t_l_error"), jackknife_error(replicates), 1e-6,
                 "t_l_error at u = " + std::to_string(u));
