@@ -28,8 +28,8 @@ struct GroupCommitStats {
 // one transaction (one commit, one WAL write) per batch: a writer thread of its own takes
 // every command queued so far and runs them one after the other, while the commands
 // arriving meanwhile queue for the next batch. The writer is the service's one serial
-// stage, so it is a thread that nothing else runs on (the connection threads, many and
-// parallel, yield to it: see HttpApi), rather than whichever caller came first. A command that throws
+// stage, so it is a thread that nothing else runs on, rather than whichever caller came
+// first (which then also parsed requests and answered its own). A command that throws
 // rolls the transaction back and the batch's other commands run again without it, in
 // a new transaction (so a command may run more than once, and only its last run
 // counts: it must not consume what it captures). Each caller returns (or throws) only
