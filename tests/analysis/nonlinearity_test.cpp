@@ -139,8 +139,8 @@ TEST(Nonlinearity, CrossingWellBeforeTheReferenceWindowIsResolved) {
   EXPECT_STREQ(unresolved_name(Unresolved::SeedSpread), "seed_spread");
   EXPECT_TRUE(
       linearization_checks(t_l, 0.0, 0.0, curve.reference_window, 0.05, 0.99 * *t_l).empty());
-  EXPECT_TRUE(linearization_checks(std::nullopt, 0.0, 0.0, curve.reference_window, 0.05, 1e9)
-                  .empty());
+  EXPECT_TRUE(
+      linearization_checks(std::nullopt, 0.0, 0.0, curve.reference_window, 0.05, 1e9).empty());
 }
 
 TEST(MeanSignedNonlinearity, IsPositiveBelowAndNegativeAboveTheReference) {
