@@ -171,6 +171,8 @@ for u in 0.00727 0.0727 0.727; do
     sigma_0=$(awk -F, -v c="$(col "$csv" sigma_0)" 'NR == 2 { print $c }' "$csv")
   fi
   fetch "delta_t_$u" "/api/v1/tables/delta_t?phi=0.9&u=$u&$POINT" || true
+  # At the threshold that reproduces the paper's linear / nonlinear words (REPRODUCTION.md).
+  fetch "delta_t_${u}_threshold0.2" "/api/v1/tables/delta_t?phi=0.9&u=$u&threshold=0.2&$POINT" || true
   if fetch "steady_profiles_u$u" "/api/v1/curves/steady_profiles?phi=0.9&u=$u&vibrated_wall=top&$POINT"; then
     split_by "$OUT/data/steady_profiles_u$u.csv" 1
     csv=$OUT/data/steady_profiles_u$u.csv
