@@ -52,7 +52,7 @@ TEST(Fault, SlowWorkersKilledAtRandomPointsManyTimesStillFinishBitExactly) {
   // Short leases so a killed worker's job is soon free; attempts without limit here,
   // since every kill costs one.
   cluster.start_server({"--lease-seconds", "1", "--max-attempts", "1000"});
-  const json submitted = cluster.submit(tiny_sweep("random kills", {0.364, 0.727}, 1, 20000.0));
+  const json submitted = cluster.submit(tiny_sweep("random kills", {0.364, 0.727}, 1, 40000.0));
   const std::vector<std::string> worker_flags =
       joined({"--checkpoint-interval", "0.3"}, kFastUploads);
 
