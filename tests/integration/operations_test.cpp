@@ -57,8 +57,8 @@ int slot_to_kill(const Cluster& cluster) {
         slot = worker == "slot0" ? 0 : 1;
       }
     }
-  } catch (const net::HttpTransportError&) {
-    // The server may be restarting: kill at random.
+  } catch (const std::runtime_error&) {
+    // The server may be restarting (no connection, or no answer yet): kill at random.
   }
   return slot;
 }
@@ -102,8 +102,8 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
   auto proven = [&] {
     try {
       return most_lost_leases(cluster) > 5;
-    } catch (const net::HttpTransportError&) {
-      return false;
+    } catch (const std::runtime_error&) {
+      return false;  // the server may be restarting; ask after the next kill
     }
   };
   while (worker_kills + server_kills < kMaxKills && !done() && !proven()) {
