@@ -85,7 +85,11 @@ if fetch tl_phi "/api/v1/tables/tl_phi?u=0.364&$POINT"; then
   plot fig5a-tl-phi.png "set xlabel '{/Symbol f}'; set ylabel 't_l'; set logscale y; set title 'Fig. 5a: u = 0.364'; plot '$OUT/data/tl_phi.csv' using 1:4:5 with yerrorlines pt 7 title 't_l'"
 fi
 if fetch tl_bn "/api/v1/tables/tl_bn?u=0.364&phi=0.9&$POINT"; then
-  plot fig5b-tl-bn.png "set xlabel '1 / b_n'; set ylabel 't_l'; set logscale xy; set title 'Fig. 5b: phi = 0.90, u = 0.364'; plot '$OUT/data/tl_bn.csv' using 2:5:6 with yerrorlines pt 7 title 't_l'"
+  # The paper's slope-0.14 line, through our standard point (b_n = 0.0375), for comparison.
+  t0=$(awk -F, -v c="$(col "$OUT/data/tl_bn.csv" t_l)" 'NR > 1 && $1 == 0.0375 { print $c }' "$OUT/data/tl_bn.csv")
+  paper_line=""
+  [ -n "$t0" ] && paper_line=", $t0 * (x * 0.0375)**0.14 with lines dt 2 lc 'black' title 'slope 0.14 (paper)'"
+  plot fig5b-tl-bn.png "set xlabel '1 / b_n'; set ylabel 't_l'; set logscale xy; set key top left; set title 'Fig. 5b: phi = 0.90, u = 0.364'; plot '$OUT/data/tl_bn.csv' using 2:5:6 with yerrorlines pt 7 title 't_l'$paper_line"
 fi
 
 # Fig. 10: <sigma_xy>_t against u, with sigma_0. The wall stress |F_x|/L_x is what the
