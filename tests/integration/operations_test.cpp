@@ -33,12 +33,15 @@ std::size_t count_of(const std::vector<std::string>& types, const std::string& t
   return static_cast<std::size_t>(std::count(types.begin(), types.end(), type));
 }
 
+// How many leases a job has lost so far.
+std::size_t lost_leases(const Cluster& cluster, const json& job) {
+  return count_of(cluster.event_types(job.at("id")), "lease_expired");
+}
+
 // The most leases any one job of the cluster has lost so far.
 std::size_t most_lost_leases(const Cluster& cluster) {
   std::size_t most = 0;
-  for (const json& job : cluster.jobs()) {
-    most = std::max(most, count_of(cluster.event_types(job.at("id")), "lease_expired"));
-  }
+  for (const json& job : cluster.jobs()) most = std::max(most, lost_leases(cluster, job));
   return most;
 }
 
@@ -51,7 +54,7 @@ int slot_to_kill(const Cluster& cluster) {
     for (const json& job : cluster.jobs()) {
       if (job.at("state") != "running" || job.at("worker").is_null()) continue;
       const std::string worker = job.at("worker");
-      const std::size_t lost = count_of(cluster.event_types(job.at("id")), "lease_expired");
+      const std::size_t lost = lost_leases(cluster, job);
       if (lost >= most && (worker == "slot0" || worker == "slot1")) {
         most = lost;
         slot = worker == "slot0" ? 0 : 1;
