@@ -4,7 +4,8 @@
     scripts/paper-cost.py --bench BENCH.json [--seeds 50] [SWEEP.json ...]
 
 Expands each sweep file (default: every examples/paper/*.json) as the service does:
-the grid's cartesian product over the base spec, times the seeds. A job's cost is
+the grid's cartesian product over the base spec (of each grid, when "grid" is a list),
+times the seeds. A job's cost is
 particles x (t_end / dt) particle-steps, with particles from the spec as the engine
 prepares it (phi in the L_x by L_y + 2 w box, w = 2.8, walls counted, even count).
 A job that differs from one of an earlier file only in t_end continues it (as
@@ -44,18 +45,24 @@ def particles(spec):
     return particle_count(spec["phi"], box_x, spec["L_y"] + 2 * WALL_THICKNESS)
 
 
+def grids(sweep):
+    """The sweep's grid objects: "grid" is one, or a list of them (their union)."""
+    grid = sweep.get("grid", {})
+    return grid if isinstance(grid, list) else [grid]
+
+
 def expand(sweep, seeds):
-    """The sweep's jobs: base plus each grid point, for seeds 1..seeds."""
+    """The sweep's jobs: base plus each point of each grid, for seeds 1..seeds."""
     base = dict(DEFAULTS)
     base.update(sweep["base"])
-    grid = sweep.get("grid", {})
-    keys = sorted(grid)
-    for values in itertools.product(*(grid[k] for k in keys)):
-        for seed in range(1, seeds + 1):
-            spec = dict(base)
-            spec.update(zip(keys, values))
-            spec["seed"] = seed
-            yield spec
+    for seed in range(1, seeds + 1):
+        for grid in grids(sweep):
+            keys = sorted(grid)
+            for values in itertools.product(*(grid[k] for k in keys)):
+                spec = dict(base)
+                spec.update(zip(keys, values))
+                spec["seed"] = seed
+                yield spec
 
 
 def main():

@@ -96,28 +96,54 @@ std::vector<std::uint64_t> read_seeds(const json& request, const json& base) {
   return list;
 }
 
-json read_grid(const json& request) {
-  if (!request.contains("grid")) return json::object();
-  const json& grid = request.at("grid");
+// One grid object, validated; `where` names it in errors ("grid" or "grid[k]").
+void check_grid(const json& grid, const std::string& where) {
   if (!grid.is_object()) {
-    throw std::invalid_argument("sweep: 'grid' = " + grid.dump().substr(0, 200) +
+    throw std::invalid_argument("sweep: '" + where + "' = " + grid.dump().substr(0, 200) +
                                 " must be an object of spec key -> list of values");
   }
   for (const auto& item : grid.items()) {
     if (item.key() == "seed") {
-      throw std::invalid_argument("sweep: 'grid.seed' is not allowed; use 'seeds'");
+      throw std::invalid_argument("sweep: '" + where + ".seed' is not allowed; use 'seeds'");
     }
     if (!grid_keys().count(item.key())) {
-      throw std::invalid_argument("sweep: 'grid." + item.key() + "' is not a spec key (value " +
+      throw std::invalid_argument("sweep: '" + where + "." + item.key() +
+                                  "' is not a spec key (value " +
                                   item.value().dump().substr(0, 200) + ")");
     }
     if (!item.value().is_array() || item.value().empty()) {
-      throw std::invalid_argument("sweep: 'grid." + item.key() +
+      throw std::invalid_argument("sweep: '" + where + "." + item.key() +
                                   "' = " + item.value().dump().substr(0, 200) +
                                   " must be a non-empty list of values");
     }
   }
-  return grid;
+}
+
+// The request's grids: one object, or a non-empty list of them (a union of grids,
+// e.g. each with the t_end its points need).
+std::vector<json> read_grids(const json& request) {
+  if (!request.contains("grid")) return {json::object()};
+  const json& grid = request.at("grid");
+  if (!grid.is_array()) {
+    check_grid(grid, "grid");
+    return {grid};
+  }
+  if (grid.empty()) {
+    throw std::invalid_argument("sweep: 'grid' = [] must be an object or a non-empty list");
+  }
+  std::vector<json> grids;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    check_grid(grid[k], "grid[" + std::to_string(k) + "]");
+    grids.push_back(grid[k]);
+  }
+  return grids;
+}
+
+// The points of one grid object: its cartesian product, as the grid keys' values.
+std::size_t point_count(const json& grid) {
+  std::size_t points = 1;
+  for (const auto& item : grid.items()) points *= item.value().size();
+  return points;
 }
 
 }  // namespace
@@ -135,16 +161,30 @@ std::size_t requested_job_count(const json& request) {
       return 0;
     }
   }
-  std::size_t jobs = seeds;
-  if (request.contains("grid") && request.at("grid").is_object()) {
-    for (const auto& item : request.at("grid").items()) {
+  if (!request.contains("grid")) return seeds;
+  const json& grid = request.at("grid");
+  std::vector<json> grids;
+  if (grid.is_object()) {
+    grids.push_back(grid);
+  } else if (grid.is_array()) {
+    grids.assign(grid.begin(), grid.end());
+  } else {
+    return 0;
+  }
+  std::size_t jobs = 0;
+  for (const json& one : grids) {
+    if (!one.is_object()) return 0;
+    std::size_t points = seeds;
+    for (const auto& item : one.items()) {
       if (!item.value().is_array()) return 0;
       const std::size_t values = item.value().size();
       if (values == 0) return 0;
       // Saturates instead of overflowing: anything past the hard limit is too many.
-      if (jobs > (kMaxJobsPerSweep + 1) / values) return kMaxJobsPerSweep + 1;
-      jobs *= values;
+      if (points > (kMaxJobsPerSweep + 1) / values) return kMaxJobsPerSweep + 1;
+      points *= values;
     }
+    jobs += points;
+    if (jobs > kMaxJobsPerSweep) return kMaxJobsPerSweep + 1;
   }
   return jobs;
 }
@@ -173,48 +213,53 @@ ExpandedSweep expand_sweep(const json& request) {
     throw std::invalid_argument("sweep: 'base' = " + base.dump().substr(0, 200) +
                                 " must be a spec object");
   }
-  const json grid = read_grid(request);
+  const std::vector<json> grids = read_grids(request);
   const std::vector<std::uint64_t> seeds = read_seeds(request, base);
 
-  std::size_t points = 1;
-  for (const auto& item : grid.items()) {
-    points *= item.value().size();
-    if (points * seeds.size() > kMaxJobsPerSweep) {
-      throw LimitExceededError("sweep: grid times seeds exceeds the limit of " +
-                               std::to_string(kMaxJobsPerSweep) + " jobs");
-    }
+  std::size_t points = 0;
+  for (const json& grid : grids) points += point_count(grid);
+  if (points * seeds.size() > kMaxJobsPerSweep) {
+    throw LimitExceededError("sweep: grid times seeds exceeds the limit of " +
+                             std::to_string(kMaxJobsPerSweep) + " jobs");
   }
 
   json base_without_seed = base;
   base_without_seed.erase("seed");
-  sweep.request = json{{"base", base_without_seed}, {"grid", grid}, {"seeds", seeds}};
+  // A single grid is stored as the object it is, so that its sweep keeps its id.
+  const json stored_grid = request.contains("grid") ? request.at("grid") : json::object();
+  sweep.request = json{{"base", base_without_seed}, {"grid", stored_grid}, {"seeds", seeds}};
   sweep.id = content_id(json{{"name", sweep.name}, {"request", sweep.request}}.dump());
 
-  std::vector<std::string> keys;
-  for (const auto& item : grid.items()) keys.push_back(item.key());
+  // Every grid's points, in order (the last key of each varies fastest).
+  std::vector<json> point_values;
+  for (const json& grid : grids) {
+    std::vector<std::string> keys;
+    for (const auto& item : grid.items()) keys.push_back(item.key());
+    for (std::size_t point = 0; point < point_count(grid); ++point) {
+      json values = json::object();
+      std::size_t rest = point;
+      for (std::size_t k = keys.size(); k-- > 0;) {
+        const json& list = grid.at(keys[k]);
+        values[keys[k]] = list[rest % list.size()];
+        rest /= list.size();
+      }
+      point_values.push_back(std::move(values));
+    }
+  }
   std::map<std::string, std::size_t> position_of_id;
   for (std::uint64_t seed : seeds) {
-    for (std::size_t point = 0; point < points; ++point) {
+    for (const json& values : point_values) {
       json spec_json = base_without_seed;
-      json point_values = json::object();
-      std::size_t rest = point;
-      // The last grid key varies fastest.
-      for (std::size_t k = keys.size(); k-- > 0;) {
-        const json& values = grid.at(keys[k]);
-        const json& value = values[rest % values.size()];
-        rest /= values.size();
-        spec_json[keys[k]] = value;
-        point_values[keys[k]] = value;
-      }
+      for (const auto& item : values.items()) spec_json[item.key()] = item.value();
       spec_json["seed"] = seed;
       SweepJob job;
       try {
         job.spec = spec_from_json(spec_json);
       } catch (const std::invalid_argument& error) {
-        throw std::invalid_argument("sweep: grid point " + point_values.dump() + " seed " +
+        throw std::invalid_argument("sweep: grid point " + values.dump() + " seed " +
                                     std::to_string(seed) + ": " + error.what());
       } catch (const nlohmann::json::exception& error) {
-        throw std::invalid_argument("sweep: grid point " + point_values.dump() + " seed " +
+        throw std::invalid_argument("sweep: grid point " + values.dump() + " seed " +
                                     std::to_string(seed) + ": " + error.what());
       }
       job.canonical = canonical_spec(job.spec);

@@ -31,9 +31,11 @@ inline constexpr std::size_t kMaxJobsPerSweep = 100000;
 
 // Parses {"name", "base": {spec}, "grid": {"key": [values]}, "seeds": N | [seeds]}:
 // one job per grid point and seed (an empty grid is the base point alone; seeds N
-// means 1..N; grid points that differ only in t_end are one job, at the largest t_end). Seeds vary
-// slowest, so every point gets its first seed early. Grid keys must be spec keys other than seed.
-// Throws std::invalid_argument naming the field and the value.
+// means 1..N; grid points that differ only in t_end are one job, at the largest t_end).
+// "grid" may also be a list of such objects, a union of grids: their points one after
+// the other (so that each group of points can have the t_end it needs). Seeds vary
+// slowest, so every point gets its first seed early. Grid keys must be spec keys other
+// than seed. Throws std::invalid_argument naming the field and the value.
 ExpandedSweep expand_sweep(const nlohmann::json& request);
 
 // How many jobs `request` asks for (grid points times seeds, before duplicates are

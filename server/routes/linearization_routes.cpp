@@ -52,7 +52,7 @@ TlTable tl_table(Store& store, const std::vector<PointSummary>& all, const Point
     table.points.push_back(point);
   }
   if (table.points.empty()) no_match(query.values, {vary});
-  const auto v_x = grouped_v_x(store, table.points);
+  const auto v_x = grouped_v_x(store, table.points, until_option(query));
   for (std::size_t i = 0; i < v_x.size(); ++i) {
     const PointSummary& point = table.points[i];
     table.rows.push_back(
@@ -73,6 +73,7 @@ Answer nonlinearity_route(Store& store, const PointQuery& query) {
   const auto points = select_points(all_points(store), query.values, varied, vary);
   if (points.empty()) no_match(query.values, varied);
   const bool with_wall = varied.contains("vibrated_wall");
+  const double until = until_option(query);
 
   Answer answer;
   answer.body["threshold"] = options.threshold;
@@ -86,7 +87,7 @@ Answer nonlinearity_route(Store& store, const PointQuery& query) {
   }
   Summary summary;
   for (const auto& point : points) {
-    const an::GroupedProfileSeries v_x = grouped_v_x(store, point);
+    const an::GroupedProfileSeries v_x = grouped_v_x(store, point, until);
     const an::NonlinearityResult delta =
         an::nonlinearity_of(v_x.series(), options, point.spec.at("u").get<double>());
     json series = {{vary, point.spec.at(vary)}};

@@ -28,7 +28,8 @@ json numbers(const std::vector<double>& values) {
 }
 
 const std::set<std::string> kAnalysisOptions = {
-    "format", "threshold", "smoothing", "reference_fraction", "excluded_bins", "reference"};
+    "format",        "threshold", "smoothing", "reference_fraction",
+    "excluded_bins", "reference", "until"};
 
 std::set<std::string> with(std::set<std::string> options, std::initializer_list<const char*> more) {
   for (const char* key : more) options.insert(key);
@@ -144,6 +145,15 @@ PointSummary single_point(const std::vector<PointSummary>& all, const json& want
   });
 }
 
+double until_option(const PointQuery& query) {
+  const double until = option_number(query, "until", std::numeric_limits<double>::infinity());
+  if (!(until > 0.0)) {
+    throw std::invalid_argument("query 'until' = " + query.options.at("until").substr(0, 60) +
+                                " must be a positive time");
+  }
+  return until;
+}
+
 namespace {
 template <typename Rows>
 Rows at_midpoints(Rows rows, const PointSummary& point) {
@@ -154,12 +164,19 @@ Rows at_midpoints(Rows rows, const PointSummary& point) {
 }  // namespace
 
 std::vector<an::GroupedProfileSeries> grouped_v_x(Store& store,
-                                                  const std::vector<PointSummary>& points) {
+                                                  const std::vector<PointSummary>& points,
+                                                  double until) {
   auto rows = store.read([&](SqliteDatabase& db) {
     std::vector<std::vector<VxGroupSums>> all_rows;
     for (const auto& point : points) all_rows.push_back(read_vx_groups(db, point.key));
     return all_rows;
   });
+  // A sample ends at a multiple of sample_interval; the tolerance keeps one that ends at
+  // `until` whatever the rounding of its stored time.
+  const double last = until * (1.0 + 1e-12);
+  for (auto& point_rows : rows) {
+    std::erase_if(point_rows, [last](const VxGroupSums& row) { return row.time > last; });
+  }
   // Moved, not copied: a copy of every point's sums at once doubled the peak heap, and
   // its page faults made tables/tl twice as slow as one point at a time.
   std::vector<an::GroupedProfileSeries> series;
@@ -170,8 +187,8 @@ std::vector<an::GroupedProfileSeries> grouped_v_x(Store& store,
   return series;
 }
 
-an::GroupedProfileSeries grouped_v_x(Store& store, const PointSummary& point) {
-  return std::move(grouped_v_x(store, std::vector<PointSummary>{point}).front());
+an::GroupedProfileSeries grouped_v_x(Store& store, const PointSummary& point, double until) {
+  return std::move(grouped_v_x(store, std::vector<PointSummary>{point}, until).front());
 }
 
 std::vector<EnsembleSums> ensemble_at_midpoints(Store& store, const PointSummary& point) {

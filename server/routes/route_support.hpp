@@ -46,6 +46,12 @@ void require_key(const PointQuery& query, const std::string& key);
 // threshold, smoothing, reference_fraction, excluded_bins and reference, validated.
 analysis::LinearizationOptions linearization_options(const PointQuery& query);
 
+// The query's `until`, a time > 0: the routes that measure Delta(t) and t_l then read each
+// run's samples up to it, which a run to t_end = until would have stored (the dynamics do
+// not depend on t_end), so that they tell how long a run a figure needs. Infinity, every
+// sample, when the query has none.
+double until_option(const PointQuery& query);
+
 // The keys a route varies when it varies `key` (omega carries the vibrated wall along).
 std::set<std::string> varied_keys(const PointQuery& query, const std::string& key);
 
@@ -62,12 +68,13 @@ std::vector<PointSummary> all_points(Store& store);
 // the one with most seeds); NotFoundError when none.
 PointSummary single_point(const std::vector<PointSummary>& all, const nlohmann::json& wanted);
 
-// A point's grouped v_x sums, stamped at the middle of their averaging windows
-// (averaging_midpoint): the stored rows carry the end of each sample interval.
-// Several points' sums are read in one transaction.
-analysis::GroupedProfileSeries grouped_v_x(Store& store, const PointSummary& point);
+// A point's grouped v_x sums of the samples that end at or before `until`, stamped at the
+// middle of their averaging windows (averaging_midpoint): the stored rows carry the end of
+// each sample interval. Several points' sums are read in one transaction.
+analysis::GroupedProfileSeries grouped_v_x(Store& store, const PointSummary& point, double until);
 std::vector<analysis::GroupedProfileSeries> grouped_v_x(Store& store,
-                                                        const std::vector<PointSummary>& points);
+                                                        const std::vector<PointSummary>& points,
+                                                        double until);
 std::vector<EnsembleSums> ensemble_at_midpoints(Store& store, const PointSummary& point);
 
 // The top-level seeds (smallest row's) and in_progress (any row's) of a body.

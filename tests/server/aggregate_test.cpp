@@ -295,6 +295,62 @@ TEST_F(AggregateTest, LinearizationTableEqualsTheOfflineComputation) {
   }
 }
 
+// `until` serves what runs to t_end = until would have: the same table as a store whose
+// jobs stopped there (the samples up to until are the same; the dynamics do not depend
+// on t_end), with its reference window and checks moved with it.
+TEST_F(AggregateTest, UntilServesTheTableOfRunsThatEndedThere) {
+  const std::vector<double> us = {0.1, 0.4, 0.8};
+  store->submit_sweep(relaxation_sweep(us, 4));
+  run_jobs();
+  testing::TempDatabase short_file;
+  Store short_runs(short_file.path(), StoreOptions{3600.0, 3}, clock.function());
+  json sweep = relaxation_sweep(us, 4);
+  sweep["base"]["t_end"] = 60.0;
+  short_runs.submit_sweep(sweep);
+  while (const auto lease = short_runs.lease("test:1")) {
+    const ExperimentSpec spec = spec_from_json(lease->spec);
+    json batch = json::array();
+    for (std::uint64_t i = 0; i < 60; ++i) {
+      batch.push_back(sample_to_json(relaxing_sample(spec.u, spec.seed, i)));
+    }
+    short_runs.store_samples(lease->job_id, lease->attempt, batch);
+    short_runs.complete(lease->job_id, lease->attempt);
+  }
+  const QueryParams query = {{"phi", "0.85"},
+                             {"L_y", "8"},
+                             {"aspect", "1"},
+                             {"bin_height", "2"},
+                             {"sample_interval", "1"}};
+  QueryParams until = query;
+  until.emplace("until", "60");
+  const json full = get("tables/tl", query);
+  const json cut = get("tables/tl", until);
+  const json ended = json::parse(answer_aggregate(short_runs, "tables/tl", query).body);
+  ASSERT_EQ(cut["rows"].size(), us.size());
+  EXPECT_EQ(cut["rows"], ended["rows"]);
+  EXPECT_EQ(cut["fit"], ended["fit"]);
+  EXPECT_NE(cut["rows"], full["rows"]);
+  // u = 0.1 stays unresolved at 60 as at 100.
+  EXPECT_FALSE(cut["rows"][0]["resolved"].get<bool>());
+  const json curves = get("curves/nonlinearity", until);
+  ASSERT_EQ(curves["series"].size(), us.size());
+  EXPECT_EQ(curves["series"][0]["time"].size(), 60u);
+  EXPECT_EQ(
+      curves["series"][0]["time"],
+      json::parse(
+          answer_aggregate(short_runs, "curves/nonlinearity", query).body)["series"][0]["time"]);
+  for (const char* bad : {"0", "-5", "abc"}) {
+    QueryParams wrong = query;
+    wrong.emplace("until", bad);
+    try {
+      answer_aggregate(*store, "tables/tl", wrong);
+      ADD_FAILURE() << "no 400 for until = " << bad;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("'until'"), std::string::npos) << error.what();
+    }
+  }
+}
+
 // tl_phi and tl_bn: the same checks on their rows; the b_n slope uses resolved rows.
 TEST_F(AggregateTest, TlAgainstAnotherKeyFlagsRowsMeasuredAgainstAMovingReference) {
   store->submit_sweep(relaxation_sweep({0.1, 0.4}, 2));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -166,6 +167,41 @@ TEST(SweepExpansion, NamesTheGridPointOfAnInvalidSpec) {
   const std::string message = rejection(request);
   EXPECT_NE(message.find("\"u\":42"), std::string::npos) << message;
   EXPECT_NE(message.find("'u'"), std::string::npos) << message;
+}
+
+// A list of grids is their union, each point with its own values (here its own t_end);
+// a point in two grids is one job at the longest t_end.
+TEST(SweepExpansion, AListOfGridsIsTheirUnion) {
+  json request = testing::small_sweep();
+  request["seeds"] = 2u;  // as parsed from text: unsigned
+  auto grid = [](std::vector<double> u, double t_end) {
+    return json{{"u", u}, {"t_end", json::array({t_end})}};
+  };
+  request["grid"] = json::array({grid({0.1, 0.2}, 2.0), grid({0.3}, 5.0), grid({0.2}, 3.0)});
+  EXPECT_EQ(requested_job_count(request), 8u);
+  const ExpandedSweep sweep = expand_sweep(request);
+  ASSERT_EQ(sweep.jobs.size(), 6u);  // u = 0.2 in two grids: one job per seed
+  std::map<double, double> t_end_of_u;
+  for (const auto& job : sweep.jobs) t_end_of_u[job.spec.u] = job.spec.t_end;
+  EXPECT_EQ(t_end_of_u, (std::map<double, double>{{0.1, 2.0}, {0.2, 3.0}, {0.3, 5.0}}));
+  EXPECT_EQ(sweep.request["grid"], request["grid"]);
+  // Seeds vary slowest across the grids too.
+  EXPECT_EQ(sweep.jobs[0].spec.seed, 1u);
+  EXPECT_EQ(sweep.jobs[2].spec.seed, 1u);
+  EXPECT_EQ(sweep.jobs[3].spec.seed, 2u);
+
+  json empty_list = request;
+  empty_list["grid"] = json::array();
+  EXPECT_NE(rejection(empty_list).find("'grid'"), std::string::npos);
+  json bad_member = request;
+  bad_member["grid"][1] = 3;
+  EXPECT_NE(rejection(bad_member).find("grid[1]"), std::string::npos);
+  json empty_values = request;
+  empty_values["grid"][2]["u"] = json::array();
+  EXPECT_NE(rejection(empty_values).find("grid[2].u"), std::string::npos);
+  json not_a_key = request;
+  not_a_key["grid"][0]["colour"] = json::array({1});
+  EXPECT_NE(rejection(not_a_key).find("grid[0].colour"), std::string::npos);
 }
 
 TEST(SweepExpansion, RefusesMalformedRequests) {
