@@ -13,11 +13,12 @@ so the reference window, t_l and every check are the server's own. Per point:
 - T_resolved: the first T from which the row stays resolved up to the file's t_end;
 - z: (t_l(T) - t_l(t_end)) / error(t_end) at T_resolved, how far a shorter run's t_l
   lies from the longest one's;
-- needed: the first T >= T_resolved that is also >= t_end_rule(t_l + 2 sigma_50),
-  where t_end_rule(t) = t / (2 (1 - reference_fraction)) + one sample is the run a row
+- needed: the first T >= T_resolved that is also >= t_end_rule(t_l + 2 sigma_new),
+  where t_end_rule(t) = 2 t / (1 - reference_fraction) + one sample is the run a row
   needs to be resolved (its t_l no later than half the reference window's start) and
-  sigma_50 = error * sqrt(seeds / 50): the margin for a new ensemble of 50 seeds, whose
-  t_l scatters by sigma_50 about this one, to be resolved at least 97 times in 100;
+  sigma_new = error * sqrt(1 + seeds / 50), the scatter of a new ensemble of 50 seeds'
+  t_l about this one (this one's error and the new one's, error * sqrt(seeds / 50)):
+  the margin for such an ensemble to be resolved at least 97 times in 100;
 - unresolved rows (the small u of Fig. 4, where t_l is below the noise floor or spread
   over the seeds) keep the file's t_end: no run length is measured for them.
 
@@ -87,8 +88,9 @@ def row_at(rows, vary, value):
 
 
 def needed_for(t_l, sample_interval):
-    """The t_end at which t_l <= half the start of the reference window (the last 25 %)."""
-    return t_l / (2.0 * (1.0 - REFERENCE_FRACTION)) + sample_interval
+    """The t_end at which t_l <= half the start of the reference window (the last 25 %):
+    t_l <= (1 - f) t_end / 2."""
+    return 2.0 * t_l / (1.0 - REFERENCE_FRACTION) + sample_interval
 
 
 def points_of(sweep):
@@ -133,8 +135,8 @@ def study(api, path, vary, step, seeds_wanted):
                     break
                 first = T
             at = row_at(tables[first], vary, value)
-            sigma_50 = full["t_l_error"] * math.sqrt(full["seeds"] / seeds_wanted)
-            rule = needed_for(full["t_l"] + 2.0 * sigma_50, interval)
+            sigma_new = full["t_l_error"] * math.sqrt(1.0 + full["seeds"] / seeds_wanted)
+            rule = needed_for(full["t_l"] + 2.0 * sigma_new, interval)
             needed = next((T for T in mine if T >= first and T >= rule), t_end)
             row.update(T_resolved=first, t_l_at_T=at["t_l"],
                        z=(at["t_l"] - full["t_l"]) / full["t_l_error"], needed=needed)
