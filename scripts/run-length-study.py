@@ -126,7 +126,8 @@ def study(api, path, vary, step, seeds_wanted):
                "value": value, "t_end": t_end, "seeds": full["seeds"],
                "t_l": full["t_l"], "t_l_error": full["t_l_error"],
                "resolved": full["resolved"], "T_resolved": None, "t_l_at_T": None, "z": None,
-               "needed": t_end}
+               "needed": t_end, "t_l_needed": None, "t_l_needed_error": None,
+               "resolved_needed": None}
         if full["resolved"] and full["t_l"] is not None and full["t_l_error"] is not None:
             first = t_end
             for T in reversed(mine):
@@ -138,8 +139,11 @@ def study(api, path, vary, step, seeds_wanted):
             sigma_new = full["t_l_error"] * math.sqrt(1.0 + full["seeds"] / seeds_wanted)
             rule = needed_for(full["t_l"] + 2.0 * sigma_new, interval)
             needed = next((T for T in mine if T >= first and T >= rule), t_end)
+            there = row_at(tables[needed], vary, value)
             row.update(T_resolved=first, t_l_at_T=at["t_l"],
-                       z=(at["t_l"] - full["t_l"]) / full["t_l_error"], needed=needed)
+                       z=(at["t_l"] - full["t_l"]) / full["t_l_error"], needed=needed,
+                       t_l_needed=there["t_l"], t_l_needed_error=there["t_l_error"],
+                       resolved_needed=there["resolved"])
         out.append(row)
     return out
 
@@ -306,20 +310,22 @@ def main():
         rows += study(api, path, DEFAULT_FILES[name], args.step, args.seeds)
         print(f"{name}: done", file=sys.stderr)
     columns = ["file", "key", "value", "t_end", "seeds", "t_l", "t_l_error", "resolved",
-               "T_resolved", "t_l_at_T", "z", "needed"]
+               "T_resolved", "t_l_at_T", "z", "needed", "t_l_needed", "t_l_needed_error",
+               "resolved_needed"]
     out = args.out or os.path.join(root, "docs", "reproduction", "data", "run_length.csv")
     with open(out, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(columns)
         for row in rows:
             writer.writerow(["" if row[c] is None else row[c] for c in columns])
-    print("| file | point | t_end | seeds | t_l | resolved from T | t_l at T (z) | needed |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| file | point | t_end | seeds | t_l | resolved from T | t_l at T (z) | needed "
+          "| t_l at needed |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['file']} | {r['key']} = {fmt(r['value'])} | {fmt(r['t_end'], 6)} | "
               f"{r['seeds']} | {fmt(r['t_l'])} +- {fmt(r['t_l_error'], 2)} | "
               f"{fmt(r['T_resolved'], 6)} | {fmt(r['t_l_at_T'])} ({fmt(r['z'], 2)}) | "
-              f"{fmt(r['needed'], 6)} |")
+              f"{fmt(r['needed'], 6)} | {fmt(r['t_l_needed'])} +- {fmt(r['t_l_needed_error'], 2)} |")
 
 
 def main_steady(args):

@@ -227,7 +227,8 @@ async function main() {
     const vibratedJobs = [];
     for (const [name, base, grid] of [
       ['web test vibrated', { ...vibrated, u: 0.5 }, { omega: [0.5, 2], vibrated_wall: ['top', 'bottom'] }],
-      ['web test bands', { ...vibrated, u: 0.3, vibrated_wall: 'top' }, { omega: [0.5, 2] }],
+      // A union of grids (each omega its own), as the paper's files give each point its t_end.
+      ['web test bands', { ...vibrated, u: 0.3, vibrated_wall: 'top' }, [{ omega: [0.5] }, { omega: [2] }]],
     ]) {
       const answer = await api('/api/v1/sweeps', {
         method: 'POST',

@@ -69,6 +69,12 @@ function sweepFinished(sweep) {
   return (s.queued ?? 0) === 0 && (s.running ?? 0) === 0;
 }
 
+// The keys a sweep's grid varies: of its one grid, or of every grid of a list (a union).
+export function gridKeysOf(grid) {
+  const grids = Array.isArray(grid) ? grid : [grid || {}];
+  return [...new Set(grids.flatMap((one) => Object.keys(one || {})))];
+}
+
 // The values of the sweep's grid keys for one job: "u=0.364, omega=0".
 function pointLabel(spec, gridKeys) {
   if (!spec) return '';
@@ -190,7 +196,7 @@ export class StatusView {
       return;
     }
     document.getElementById('jobs-sweep-name').textContent = sweep.name;
-    const gridKeys = Object.keys(sweep.request?.grid || {});
+    const gridKeys = gridKeysOf(sweep.request?.grid);
     const body = document.querySelector('#jobs-table tbody');
     body.replaceChildren();
     for (const job of this.jobs) {
