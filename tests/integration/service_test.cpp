@@ -407,7 +407,9 @@ TEST(Service, FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob) {
 TEST(Service, ProjectionsRebuiltFromTheEventsEqualTheLiveOnes) {
   Cluster cluster(test_name());
   cluster.start_server({"--lease-seconds", "3"});
-  cluster.submit(tiny_sweep("rebuild", {0.364, 0.727}, 1, 1500.0));
+  // Jobs of 1.5e6 steps (seconds each): at 1500 a fast machine finished the first before
+  // the second worker had leased the other, and the two were never running at once.
+  cluster.submit(tiny_sweep("rebuild", {0.364, 0.727}, 1, 15000.0));
   // A history with checkpoints, a release and an expired lease, then completion.
   ChildProcess& released =
       cluster.start_worker("released", flags({"--checkpoint-interval", "0.3"}, kFastUploads));
