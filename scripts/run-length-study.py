@@ -18,7 +18,11 @@ so the reference window, t_l and every check are the server's own. Per point:
   needs to be resolved (its t_l no later than half the reference window's start) and
   sigma_new = error * sqrt(1 + seeds / 50), the scatter of a new ensemble of 50 seeds'
   t_l about this one (this one's error and the new one's, error * sqrt(seeds / 50)):
-  the margin for such an ensemble to be resolved at least 97 times in 100;
+  the margin for such an ensemble to be resolved at least 97 times in 100; and from
+  which t_l's error stays within ERROR_GROWTH (1.5) times the longest runs' (the
+  shorter reference window is noisier: a figure's error bars and its fits, Eq. 6 and
+  Fig. 5b's slope, must not pay for the saving; a jackknife error over 10 seed groups
+  is itself uncertain by about a quarter, hence not tighter);
 - unresolved rows (the small u of Fig. 4, where t_l is below the noise floor or spread
   over the seeds) keep the file's t_end: no run length is measured for them.
 
@@ -46,6 +50,7 @@ import urllib.parse
 import urllib.request
 
 REFERENCE_FRACTION = 0.25
+ERROR_GROWTH = 1.5
 # The t_l files of examples/paper/ and the table that serves each: the key it varies.
 DEFAULT_FILES = {
     "planar-shear.json": "u",
@@ -135,10 +140,17 @@ def study(api, path, vary, step, seeds_wanted):
                 if r is None or not r["resolved"]:
                     break
                 first = T
+            precise = t_end
+            for T in reversed(mine):
+                r = row_at(tables[T], vary, value)
+                if (r is None or r["t_l_error"] is None
+                        or r["t_l_error"] > ERROR_GROWTH * full["t_l_error"]):
+                    break
+                precise = T
             at = row_at(tables[first], vary, value)
             sigma_new = full["t_l_error"] * math.sqrt(1.0 + full["seeds"] / seeds_wanted)
             rule = needed_for(full["t_l"] + 2.0 * sigma_new, interval)
-            needed = next((T for T in mine if T >= first and T >= rule), t_end)
+            needed = next((T for T in mine if T >= max(first, precise) and T >= rule), t_end)
             there = row_at(tables[needed], vary, value)
             row.update(T_resolved=first, t_l_at_T=at["t_l"],
                        z=(at["t_l"] - full["t_l"]) / full["t_l_error"], needed=needed,
