@@ -9,6 +9,7 @@
 
 #include "force_compute.hpp"
 #include "neighbor_list.hpp"
+#include "observables.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
 
@@ -86,6 +87,31 @@ void BM_NeedsRebuild(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(list.needs_rebuild(system));
 }
 
+// One observation of the sheared state (the bin profiles, the packing fraction per bin
+// and the stress sums), as the engine adds every observation stride; walls excluded
+// from the bulk as the engine does (the last particles are the walls').
+void BM_Observe(benchmark::State& state) {
+  const int scale = static_cast<int>(state.range(0));
+  const ParticleSystem& system = sheared_system(scale);
+  ExperimentSpec spec;
+  spec.phi = 0.90;
+  spec.u = 0.364;
+  spec.L_y = 72.7 * scale;
+  spec.aspect = 0.25;
+  std::size_t bulk = 0;
+  while (bulk < system.size() && !system.is_wall(bulk)) ++bulk;
+  const SampleAccumulator accumulator(spec, bulk);
+  SampleSums sums;
+  sums.reset(accumulator.bins(), accumulator.phase_bins());
+  const PairObservables pairs;
+  for (auto _ : state) {
+    accumulator.add(sums, system, pairs, 0.0, 0.0, 1.0);
+    benchmark::DoNotOptimize(sums.area.data());
+  }
+  state.counters["particles_per_s"] = benchmark::Counter(
+      static_cast<double>(system.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void kernels_and_sizes(benchmark::internal::Benchmark* b) {
   for (int scale : {1, 4}) {
     for (PairKernel kernel : {PairKernel::Scalar, PairKernel::Avx2, PairKernel::Avx512}) {
@@ -98,6 +124,7 @@ BENCHMARK(BM_PairLoop)->Apply(kernels_and_sizes);
 BENCHMARK(BM_PairLoopObserved)->Apply(kernels_and_sizes);
 BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(4);
 BENCHMARK(BM_NeedsRebuild)->Arg(1)->Arg(4);
+BENCHMARK(BM_Observe)->Arg(1)->Arg(4);
 
 }  // namespace
 }  // namespace shearflow
