@@ -49,6 +49,8 @@ import sys
 import urllib.parse
 import urllib.request
 
+from seed_statistics import mean, standard_error
+
 REFERENCE_FRACTION = 0.25
 ERROR_GROWTH = 1.5
 # The t_l files of examples/paper/ and the table that serves each: the key it varies.
@@ -158,18 +160,6 @@ def study(api, path, vary, step, seeds_wanted):
                        resolved_needed=there["resolved"])
         out.append(row)
     return out
-
-
-def mean(values):
-    return sum(values) / len(values)
-
-
-def standard_error(values):
-    n = len(values)
-    if n < 2:
-        return None
-    m = mean(values)
-    return math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
 STEADY_FILES = ["vibrated.json", "vibrated-bottom.json"]

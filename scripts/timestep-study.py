@@ -28,6 +28,8 @@ import os
 import sys
 import urllib.request
 
+from seed_statistics import mean, standard_error
+
 THRESHOLD = 0.05
 SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
 REFERENCE_FRACTION = 0.25
@@ -36,18 +38,6 @@ REFERENCE_FRACTION = 0.25
 def get(url):
     with urllib.request.urlopen(url, timeout=300) as answer:
         return json.load(answer)
-
-
-def mean(values):
-    return sum(values) / len(values)
-
-
-def standard_error(values):
-    n = len(values)
-    if n < 2:
-        return None
-    m = mean(values)
-    return math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
 def pooled(errors):
