@@ -61,24 +61,12 @@ GroupCommit::~GroupCommit() {
   writer_.join();
 }
 
-GroupCommit::Item::Item(std::function<void()> command_in) : command(std::move(command_in)) {
-  sem_init(&ended, 0, 0);
-}
-
-GroupCommit::Item::~Item() {
-  sem_destroy(&ended);
-}
-
 void GroupCommit::submit(Item& item) {
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_) throw std::logic_error("GroupCommit::run after the writer stopped");
-    queued_.push_back(&item);
-    if (queued_.size() == 1) queued_or_stopping_.notify_one();
-  }
-  while (sem_wait(&item.ended) != 0) {
-    // EINTR: a signal handler ran; the batch has not ended yet.
-  }
+  std::unique_lock lock(mutex_);
+  if (stopping_) throw std::logic_error("GroupCommit::run after the writer stopped");
+  queued_.push_back(&item);
+  if (queued_.size() == 1) queued_or_stopping_.notify_one();
+  item.wake.wait(lock, [&] { return item.done; });
 }
 
 void GroupCommit::write_batches() {
@@ -97,11 +85,11 @@ void GroupCommit::write_batches() {
     for (std::size_t b = 0; b < GroupCommitStats::kBounds.size(); ++b) {
       if (static_cast<double>(batch.size()) <= GroupCommitStats::kBounds[b]) ++stats_.at_most[b];
     }
-    lock.unlock();
-    // Each caller may return (and its Item end) once its semaphore is posted: nothing of
-    // an item is touched after its post.
-    for (Item* ended : batch) sem_post(&ended->ended);
-    lock.lock();
+    // Under the lock: a waiting thread may return (and its Item end) once it sees `done`.
+    for (Item* done : batch) {
+      done->done = true;
+      done->wake.notify_one();
+    }
   }
 }
 

@@ -1,7 +1,5 @@
 #pragma once
 
-#include <semaphore.h>
-
 #include <array>
 #include <condition_variable>
 #include <cstdint>
@@ -77,19 +75,15 @@ class GroupCommit {
 
  private:
   struct Item {
-    explicit Item(std::function<void()> command_in);
-    ~Item();
-    Item(const Item&) = delete;
-    Item& operator=(const Item&) = delete;
+    explicit Item(std::function<void()> command_in) : command(std::move(command_in)) {}
     std::function<void()> command;
     std::exception_ptr error;
     std::vector<std::function<void()>> on_commit;    // see on_outcome
     std::vector<std::function<void()>> on_rollback;  // see on_outcome
-    // Posted once by the writer when the item's batch has ended, without the queue's
-    // mutex: the waiting thread wakes once, and does not queue behind the writer or the
-    // batch's other callers for that mutex. (A POSIX semaphore may be destroyed as soon
-    // as sem_wait returns, even while sem_post is still returning; glibc since 2.21.)
-    sem_t ended;
+    bool done = false;
+    // Notified (under mutex_) when the item's batch is committed: each waiting thread
+    // wakes once for its answer, not at every batch's end.
+    std::condition_variable wake;
   };
   // Queues `item` and waits until its batch has ended.
   void submit(Item& item);
