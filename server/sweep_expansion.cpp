@@ -1,5 +1,6 @@
 #include "sweep_expansion.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -139,10 +140,15 @@ std::vector<json> read_grids(const json& request) {
   return grids;
 }
 
-// The points of one grid object: its cartesian product, as the grid keys' values.
+// The points of one grid object (its cartesian product; every list is non-empty),
+// saturated past the job limit instead of overflowing.
 std::size_t point_count(const json& grid) {
   std::size_t points = 1;
-  for (const auto& item : grid.items()) points *= item.value().size();
+  for (const auto& item : grid.items()) {
+    const std::size_t values = item.value().size();
+    if (points > (kMaxJobsPerSweep + 1) / values) return kMaxJobsPerSweep + 1;
+    points *= values;
+  }
   return points;
 }
 
@@ -217,7 +223,8 @@ ExpandedSweep expand_sweep(const json& request) {
   const std::vector<std::uint64_t> seeds = read_seeds(request, base);
 
   std::size_t points = 0;
-  for (const json& grid : grids) points += point_count(grid);
+  for (const json& grid : grids)
+    points = std::min(points + point_count(grid), kMaxJobsPerSweep + 1);
   if (points * seeds.size() > kMaxJobsPerSweep) {
     throw LimitExceededError("sweep: grid times seeds exceeds the limit of " +
                              std::to_string(kMaxJobsPerSweep) + " jobs");

@@ -10,6 +10,7 @@
 #include "json/spec_json.hpp"
 #include "server_test_support.hpp"
 #include "sha256.hpp"
+#include "store_errors.hpp"
 
 namespace shearflow {
 namespace {
@@ -202,6 +203,19 @@ TEST(SweepExpansion, AListOfGridsIsTheirUnion) {
   json not_a_key = request;
   not_a_key["grid"][0]["colour"] = json::array({1});
   EXPECT_NE(rejection(not_a_key).find("grid[0].colour"), std::string::npos);
+}
+
+// A union whose grids multiply past the job limit (here 3e9 points) is refused at once,
+// as one grid is, without expanding anything.
+TEST(SweepExpansion, AUnionOfGridsPastTheJobLimitIsRefused) {
+  json values = json::array();
+  for (int k = 0; k < 1000; ++k) values.push_back(0.1 + 1e-4 * k);
+  json request = testing::small_sweep();
+  request["seeds"] = 2u;  // as parsed from text: unsigned
+  const json huge = {{"u", values}, {"phi", values}, {"b_n", values}};
+  request["grid"] = json::array({huge, huge, huge});
+  EXPECT_GT(requested_job_count(request), kMaxJobsPerSweep);
+  EXPECT_THROW(expand_sweep(request), LimitExceededError);
 }
 
 TEST(SweepExpansion, RefusesMalformedRequests) {
