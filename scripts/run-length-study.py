@@ -94,6 +94,17 @@ def row_at(rows, vary, value):
     return None
 
 
+def holds_from(ends, holds):
+    """The first T of the sorted `ends` from which holds(T) is true for every later T (the
+    last T when it fails there too)."""
+    first = ends[-1]
+    for T in reversed(ends):
+        if not holds(T):
+            break
+        first = T
+    return first
+
+
 def needed_for(t_l, sample_interval):
     """The t_end at which t_l <= half the start of the reference window (the last 25 %):
     t_l <= (1 - f) t_end / 2."""
@@ -136,19 +147,12 @@ def study(api, path, vary, step, seeds_wanted):
                "needed": t_end, "t_l_needed": None, "t_l_needed_error": None,
                "resolved_needed": None}
         if full["resolved"] and full["t_l"] is not None and full["t_l_error"] is not None:
-            first = t_end
-            for T in reversed(mine):
-                r = row_at(tables[T], vary, value)
-                if r is None or not r["resolved"]:
-                    break
-                first = T
-            precise = t_end
-            for T in reversed(mine):
-                r = row_at(tables[T], vary, value)
-                if (r is None or r["t_l_error"] is None
-                        or r["t_l_error"] > ERROR_GROWTH * full["t_l_error"]):
-                    break
-                precise = T
+            def served(T):
+                return row_at(tables[T], vary, value) or {}
+
+            first = holds_from(mine, lambda T: bool(served(T).get("resolved")))
+            precise = holds_from(mine, lambda T: served(T).get("t_l_error") is not None
+                                 and served(T)["t_l_error"] <= ERROR_GROWTH * full["t_l_error"])
             at = row_at(tables[first], vary, value)
             sigma_new = full["t_l_error"] * math.sqrt(1.0 + full["seeds"] / seeds_wanted)
             rule = needed_for(full["t_l"] + 2.0 * sigma_new, interval)
@@ -266,12 +270,7 @@ def steady_study(api, path, ends):
             for name in STEADY_PROFILES:
                 row[f"{name}_chi2_{tag}"] = chi2[name]
             row[f"agrees_{tag}"] = agrees[T]
-        needed = t_end
-        for T in reversed(ends_here):
-            if not agrees[T]:
-                break
-            needed = T
-        row["needed"] = needed
+        row["needed"] = holds_from(ends_here, lambda T: agrees[T])
         out.append(row)
     return out, sorted(all_ends)
 

@@ -169,28 +169,17 @@ std::size_t requested_job_count(const json& request) {
   }
   if (!request.contains("grid")) return seeds;
   const json& grid = request.at("grid");
-  std::vector<json> grids;
-  if (grid.is_object()) {
-    grids.push_back(grid);
-  } else if (grid.is_array()) {
-    grids.assign(grid.begin(), grid.end());
-  } else {
-    return 0;
-  }
+  if (!grid.is_object() && !grid.is_array()) return 0;
+  // One grid object, or each of a list (their union).
+  const json grids = grid.is_object() ? json::array({grid}) : grid;
   std::size_t jobs = 0;
   for (const json& one : grids) {
     if (!one.is_object()) return 0;
-    std::size_t points = seeds;
     for (const auto& item : one.items()) {
-      if (!item.value().is_array()) return 0;
-      const std::size_t values = item.value().size();
-      if (values == 0) return 0;
-      // Saturates instead of overflowing: anything past the hard limit is too many.
-      if (points > (kMaxJobsPerSweep + 1) / values) return kMaxJobsPerSweep + 1;
-      points *= values;
+      if (!item.value().is_array() || item.value().empty()) return 0;
     }
-    jobs += points;
-    if (jobs > kMaxJobsPerSweep) return kMaxJobsPerSweep + 1;
+    // point_count saturates past the limit, and seeds <= kMaxSeeds + 1: no overflow.
+    jobs = std::min(jobs + seeds * point_count(one), kMaxJobsPerSweep + 1);
   }
   return jobs;
 }
