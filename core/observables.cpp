@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace shearflow {
 
 int vibration_phase_bins(const ExperimentSpec& spec) {
@@ -95,51 +99,87 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
                             double time) const {
   ++sums.observations;
   const VibrationPhase phase = vibration_phase(spec_.omega, time, phase_bins_);
+  add_velocity_sums(sums, system, phase);
+  add_areas(sums, system);
+  add_scalar_sums(sums, system, pairs, top_force, bottom_force);
+}
+
+// The bin of every bulk particle first, in a loop without branches that the compiler
+// vectorises: clamp(int(y / h), 0, bins - 1) equals clamp(floor(y / h), 0, bins - 1) for
+// every y (a negative y / h goes to bin 0 either way). Then the sums, in particle
+// order: the particles are ordered by rows, so consecutive ones mostly share a bin (and
+// so a phase slot, the phase being one per observation), and a run of them is summed
+// in registers and written when the bin changes: the same additions, in the same
+// order, as one add to memory per particle.
+void SampleAccumulator::add_velocity_sums(SampleSums& sums, const ParticleSystem& system,
+                                          const VibrationPhase& phase) const {
+  const std::size_t n = bulk_count_;
+  bin_of_.resize(n);
+  {
+    const double* __restrict y = system.y.data();
+    std::int32_t* __restrict bin = bin_of_.data();
+    const double last = static_cast<double>(bins_ - 1);
+    const double height = bin_height_;
+    for (std::size_t i = 0; i < n; ++i) {
+      bin[i] = static_cast<std::int32_t>(std::min(std::max(y[i] / height, 0.0), last));
+    }
+  }
   const double theta = phase.offset;
-  double mean_vx = 0.0, mean_vy = 0.0, sum_vxvy = 0.0, kinetic = 0.0;
-  // The particles are ordered by rows, so consecutive ones mostly share a bin: a run of
-  // them is summed in registers, in particle order, and written when the bin changes
-  // (the same additions as one add to memory per particle). With one phase bin (theta
-  // = 0) the phase sums are the per-bin sums themselves and the theta sums stay 0.
+  // With one phase bin (theta = 0) the phase sums are the per-bin sums themselves and
+  // the theta sums stay 0.
   const bool phased = phase_bins_ > 1;
+  const double* vx = system.vx.data();
+  const double* vy = system.vy.data();
   int run_bin = -1;
-  double run_count = 0.0, run_vx = 0.0, run_vy = 0.0, run_vy2 = 0.0;
+  std::size_t slot = 0;
+  double count = 0.0, sum_vx = 0.0, sum_vy = 0.0, sum_vy2 = 0.0;
+  double p_count = 0.0, p_theta = 0.0, p_theta2 = 0.0, p_vy = 0.0, p_vy2 = 0.0, p_theta_vy = 0.0;
   auto end_run = [&] {
     if (run_bin < 0) return;
-    sums.count[run_bin] = run_count;
-    sums.sum_vx[run_bin] = run_vx;
-    sums.sum_vy[run_bin] = run_vy;
-    sums.sum_vy2[run_bin] = run_vy2;
+    sums.count[run_bin] = count;
+    sums.sum_vx[run_bin] = sum_vx;
+    sums.sum_vy[run_bin] = sum_vy;
+    sums.sum_vy2[run_bin] = sum_vy2;
+    if (!phased) return;
+    sums.phase_count[slot] = p_count;
+    sums.phase_sum_theta[slot] = p_theta;
+    sums.phase_sum_theta2[slot] = p_theta2;
+    sums.phase_sum_vy[slot] = p_vy;
+    sums.phase_sum_vy2[slot] = p_vy2;
+    sums.phase_sum_theta_vy[slot] = p_theta_vy;
   };
-  for (std::size_t i = 0; i < bulk_count_; ++i) {
-    const double vx = system.vx[i], vy = system.vy[i];
-    const int bin =
-        std::clamp(static_cast<int>(std::floor(system.y[i] / bin_height_)), 0, bins_ - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int bin = bin_of_[i];
     if (bin != run_bin) {
       end_run();
       run_bin = bin;
-      run_count = sums.count[bin];
-      run_vx = sums.sum_vx[bin];
-      run_vy = sums.sum_vy[bin];
-      run_vy2 = sums.sum_vy2[bin];
+      count = sums.count[bin];
+      sum_vx = sums.sum_vx[bin];
+      sum_vy = sums.sum_vy[bin];
+      sum_vy2 = sums.sum_vy2[bin];
+      if (phased) {
+        slot = static_cast<std::size_t>(bin) * phase_bins_ + phase.bin;
+        p_count = sums.phase_count[slot];
+        p_theta = sums.phase_sum_theta[slot];
+        p_theta2 = sums.phase_sum_theta2[slot];
+        p_vy = sums.phase_sum_vy[slot];
+        p_vy2 = sums.phase_sum_vy2[slot];
+        p_theta_vy = sums.phase_sum_theta_vy[slot];
+      }
     }
-    run_count += 1.0;
-    run_vx += vx;
-    run_vy += vy;
-    run_vy2 += vy * vy;
+    const double v = vy[i];
+    count += 1.0;
+    sum_vx += vx[i];
+    sum_vy += v;
+    sum_vy2 += v * v;
     if (phased) {
-      const std::size_t slot = static_cast<std::size_t>(bin) * phase_bins_ + phase.bin;
-      sums.phase_count[slot] += 1.0;
-      sums.phase_sum_theta[slot] += theta;
-      sums.phase_sum_theta2[slot] += theta * theta;
-      sums.phase_sum_vy[slot] += vy;
-      sums.phase_sum_vy2[slot] += vy * vy;
-      sums.phase_sum_theta_vy[slot] += theta * vy;
+      p_count += 1.0;
+      p_theta += theta;
+      p_theta2 += theta * theta;
+      p_vy += v;
+      p_vy2 += v * v;
+      p_theta_vy += theta * v;
     }
-    mean_vx += vx;
-    mean_vy += vy;
-    sum_vxvy += vx * vy;
-    kinetic += 0.5 * (vx * vx + vy * vy);
   }
   end_run();
   if (!phased) {
@@ -147,30 +187,158 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
     sums.phase_sum_vy = sums.sum_vy;
     sums.phase_sum_vy2 = sums.sum_vy2;
   }
-  // Packing fraction: the area of every disk (walls included) inside each bin.
-  for (std::size_t i = 0; i < system.size(); ++i) {
+}
+
+// Packing fraction: the area of every disk (walls included) inside each bin. A disk
+// wholly inside one bin adds pi r^2 to it; one that crosses a single bin edge inside the
+// cell (every bulk disk when bins are at least a diameter high) adds the areas below and
+// above that edge, each the difference of disk_area_below at the bin's two edges; any
+// other disk (partly outside the cell, or across several edges) is cut at every edge.
+// The bins of all disks come first, in a loop without branches; then the parts of the
+// disks that cross one edge, where the asin is, in a loop of their own; then the sums,
+// in particle order: the same values, added in the same order, as cutting each disk in
+// turn.
+void SampleAccumulator::add_areas(SampleSums& sums, const ParticleSystem& system) const {
+  const std::size_t n = system.size();
+  low_of_.resize(n);
+  high_of_.resize(n);
+  {
+    const double* __restrict y = system.y.data();
+    const double* __restrict diameter = system.diameter.data();
+    std::int32_t* __restrict low = low_of_.data();
+    std::int32_t* __restrict high = high_of_.data();
+    const double height = bin_height_;
+    std::size_t i = 0;
+#if defined(__SSE2__)
+    // Two disks at a time: int(v) by cvttpd2dq, and 1 taken off where it lies above v
+    // (the comparison's all-ones lanes, read as -1).
+    const __m128d half = _mm_set1_pd(0.5), h = _mm_set1_pd(height);
+    auto floor_pair = [](__m128d v) {
+      const __m128i truncated = _mm_cvttpd_epi32(v);
+      const __m128d above = _mm_cmpgt_pd(_mm_cvtepi32_pd(truncated), v);
+      return _mm_add_epi32(truncated,
+                           _mm_shuffle_epi32(_mm_castpd_si128(above), _MM_SHUFFLE(3, 3, 2, 0)));
+    };
+    for (; i + 2 <= n; i += 2) {
+      const __m128d yc = _mm_loadu_pd(y + i);
+      const __m128d radius = _mm_mul_pd(half, _mm_loadu_pd(diameter + i));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(low + i),
+                       floor_pair(_mm_div_pd(_mm_sub_pd(yc, radius), h)));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(high + i),
+                       floor_pair(_mm_div_pd(_mm_add_pd(yc, radius), h)));
+    }
+#endif
+    for (; i < n; ++i) {
+      const double radius = 0.5 * diameter[i];
+      // floor(v) as int(v) - (int(v) > v), exact for |v| < 2^31.
+      const double v_low = (y[i] - radius) / height;
+      const double v_high = (y[i] + radius) / height;
+      const std::int32_t t_low = static_cast<std::int32_t>(v_low);
+      const std::int32_t t_high = static_cast<std::int32_t>(v_high);
+      low[i] = t_low - (static_cast<double>(t_low) > v_low);
+      high[i] = t_high - (static_cast<double>(t_high) > v_high);
+    }
+  }
+  // The disks across one edge inside the cell: their two parts.
+  crossing_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t low = low_of_[i];
+    if (low_of_[i] >= 0 && high_of_[i] == low + 1 && low + 1 < bins_) {
+      crossing_.push_back(static_cast<std::int32_t>(i));
+    }
+  }
+  parts_.resize(2 * crossing_.size());
+  for (std::size_t k = 0; k < crossing_.size(); ++k) {
+    const std::int32_t i = crossing_[k];
     const double radius = 0.5 * system.diameter[i];
-    const int low = static_cast<int>(std::floor((system.y[i] - radius) / bin_height_));
-    const int high = static_cast<int>(std::floor((system.y[i] + radius) / bin_height_));
+    const double yc = system.y[i];
+    const int low = low_of_[i];
+    const double below = disk_area_below(yc, radius, low * bin_height_);
+    const double middle = disk_area_below(yc, radius, (low + 1) * bin_height_);
+    const double above = disk_area_below(yc, radius, (low + 2) * bin_height_);
+    parts_[2 * k] = middle - below;
+    parts_[2 * k + 1] = above - middle;
+  }
+  // The sums, in particle order. Consecutive disks mostly lie in the same two bins, so
+  // those two sums are kept in registers (a window of bins `first`, first + 1) and
+  // written when the disks move on: each bin's additions stay in particle order.
+  double* area = sums.area.data();
+  int first = -1;  // the window's lower bin; -1: none
+  double sum_first = 0.0, sum_second = 0.0;
+  auto close_window = [&] {
+    if (first < 0) return;
+    area[first] = sum_first;
+    if (first + 1 < bins_) area[first + 1] = sum_second;
+    first = -1;
+  };
+  auto open_window = [&](int bin) {
+    if (first >= 0 && bin == first + 1) {  // slide up by one bin
+      area[first] = sum_first;
+      sum_first = sum_second;
+    } else {
+      close_window();
+      sum_first = area[bin];
+    }
+    first = bin;
+    sum_second = bin + 1 < bins_ ? area[bin + 1] : 0.0;
+  };
+  std::size_t next_crossing = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int low = low_of_[i];
+    const int high = high_of_[i];
+    if (next_crossing < crossing_.size() &&
+        crossing_[next_crossing] == static_cast<std::int32_t>(i)) {
+      if (low != first) open_window(low);
+      sum_first += parts_[2 * next_crossing];
+      sum_second += parts_[2 * next_crossing + 1];
+      ++next_crossing;
+      continue;
+    }
+    const double radius = 0.5 * system.diameter[i];
     if (high < 0 || low >= bins_) continue;  // wholly outside the cell
     if (low == high) {                       // wholly inside one bin
-      sums.area[low] += M_PI * radius * radius;
+      const double disk = M_PI * radius * radius;
+      if (low == first) {
+        sum_first += disk;
+      } else if (first >= 0 && low == first + 1) {
+        sum_second += disk;
+      } else {
+        open_window(low);
+        sum_first += disk;
+      }
       continue;
     }
     // The area below each bin edge, once per edge.
+    close_window();
     const int first_bin = std::max(low, 0);
     double below = disk_area_below(system.y[i], radius, first_bin * bin_height_);
     for (int bin = first_bin; bin <= std::min(high, bins_ - 1); ++bin) {
       const double above = disk_area_below(system.y[i], radius, (bin + 1) * bin_height_);
-      sums.area[bin] += above - below;
+      area[bin] += above - below;
       below = above;
     }
   }
-  const double n = static_cast<double>(bulk_count_);
+  close_window();
+}
+
+// Eq. (4)'s stress, each part with the paper's sign, sigma_xy = -(1/A)(sum dv_x dv_y +
+// sum r_x F_y), the wall stresses, the energies and the contact number.
+void SampleAccumulator::add_scalar_sums(SampleSums& sums, const ParticleSystem& system,
+                                        const PairObservables& pairs, double top_force,
+                                        double bottom_force) const {
+  const std::size_t bulk = bulk_count_;
+  double mean_vx = 0.0, mean_vy = 0.0, sum_vxvy = 0.0, kinetic = 0.0;
+  for (std::size_t i = 0; i < bulk; ++i) {
+    const double vx = system.vx[i], vy = system.vy[i];
+    mean_vx += vx;
+    mean_vy += vy;
+    sum_vxvy += vx * vy;
+    kinetic += 0.5 * (vx * vx + vy * vy);
+  }
+  const double n = static_cast<double>(bulk);
   mean_vx /= n;
   mean_vy /= n;
   const double area = spec_.L_x() * spec_.L_y;
-  // Eq. (4), each part with the paper's sign: sigma_xy = -(1/A)(sum dv_x dv_y + sum r_x F_y).
   sums.stress_kinetic += -(sum_vxvy - n * mean_vx * mean_vy) / area;
   sums.stress_conservative += -pairs.virial_xy_conservative / area;
   sums.stress_damping += -pairs.virial_xy_damping / area;

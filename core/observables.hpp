@@ -64,11 +64,24 @@ class SampleAccumulator {
   double bin_height() const { return bin_height_; }
 
  private:
+  // The parts of add: the per-bin and per-phase velocity sums, the disks' areas per
+  // bin, and the scalars (stresses, energies, contacts).
+  void add_velocity_sums(SampleSums& sums, const ParticleSystem& system,
+                         const VibrationPhase& phase) const;
+  void add_areas(SampleSums& sums, const ParticleSystem& system) const;
+  void add_scalar_sums(SampleSums& sums, const ParticleSystem& system,
+                       const PairObservables& pairs, double top_force, double bottom_force) const;
+
   ExperimentSpec spec_;
   std::size_t bulk_count_;
   int bins_;
   int phase_bins_;
   double bin_height_;
+  // Scratch of add (sized on first use, so one accumulator serves one thread at a time):
+  // each particle's bin, each disk's lowest and highest bin, the disks across one edge
+  // and their two parts.
+  mutable std::vector<std::int32_t> bin_of_, low_of_, high_of_, crossing_;
+  mutable std::vector<double> parts_;
 };
 
 // j_perp(k_n) = sum_l v_l,y exp(-i k_n x_l) for k_n = 2 pi n / L_x, n = 1..modes, over
