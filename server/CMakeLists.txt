@@ -57,3 +57,15 @@ target_link_libraries(shearflow-server PRIVATE shearflow_server)
 # Latency of the aggregate routes at the paper's sweep size (not a test; see README).
 add_executable(shearflow-aggregate-bench bench/aggregate_bench.cpp)
 target_link_libraries(shearflow-aggregate-bench PRIVATE shearflow_server)
+
+# jemalloc as the server's allocator: every request allocates (its JSON, its strings)
+# on one of hundreds of connection threads, where glibc's malloc took a sixth of the
+# server's CPU at 500 workers (docs/RELIABILITY.md). Not with a sanitizer, which brings
+# its own allocator.
+option(SHEARFLOW_JEMALLOC "Link the server with jemalloc (Debian's libjemalloc-dev)" ON)
+if(SHEARFLOW_JEMALLOC AND NOT SHEARFLOW_SANITIZE AND NOT SHEARFLOW_TSAN)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  foreach(program shearflow-server shearflow-aggregate-bench)
+    target_link_libraries(${program} PRIVATE PkgConfig::JEMALLOC)
+  endforeach()
+endif()

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sample.hpp"
@@ -15,9 +16,13 @@ class SqliteDatabase;
 // (sample_to_json), keyed by job and index. Part of the log, like the events that name
 // the rows (samples_stored): written with the event, never changed or cleared.
 
-// Writes one row per sample of the job.
+// The text of a sample's row, sample_to_json(sample).dump(): made by the caller, before
+// the command that stores it, so that the writer thread only copies it.
+std::string sample_row_text(const Sample& sample);
+
+// Writes one row per sample of the job, texts[k] being sample_row_text(samples[k]).
 void insert_sample_rows(SqliteDatabase& db, const std::string& job_id,
-                        std::span<const Sample> samples);
+                        std::span<const Sample> samples, std::span<const std::string_view> texts);
 
 // The job's samples first .. first + count - 1, parsed; throws std::runtime_error when
 // one of them is not stored.

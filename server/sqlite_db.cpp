@@ -55,7 +55,7 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
   // aggregate and sample rows (2-3 kB each) then share pages instead of taking a 4 KiB
   // page (and overflow pages) each, so a batch writes a few large WAL frames rather
   // than hundreds of small ones. An existing file keeps its page size.
-  exec("PRAGMA page_size = 65536");
+  exec("PRAGMA page_size = 16384");
   auto mode = prepare("PRAGMA journal_mode=WAL");
   if (!mode.step() || mode.column_text(0) != "wal") {
     throw std::runtime_error("sqlite: cannot switch '" + path + "' to WAL journal mode");

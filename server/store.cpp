@@ -520,6 +520,11 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
       throw std::invalid_argument("samples[" + std::to_string(i) + "]: " + error.what());
     }
   }
+  // The rows' texts here, on the caller's thread: the writer, the one serial stage, only
+  // copies them.
+  std::vector<std::string> texts;
+  texts.reserve(parsed.size());
+  for (const Sample& sample : parsed) texts.push_back(sample_row_text(sample));
   return writes_.run([&]() -> SampleUploadResult {
     const double now = clock_();
     const LeasedJob job = require_current_lease(job_id, attempt, now);
@@ -527,6 +532,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
     SampleUploadResult result;
     std::uint64_t next = job.samples_stored;
     SamplesStored fresh{job.samples_stored, 0, {}};
+    std::vector<std::string_view> fresh_texts;
     for (std::size_t i = 0; i < parsed.size(); ++i) {
       const std::uint64_t index = parsed[i].index;
       if (i > 0 && index <= parsed[i - 1].index) {
@@ -553,6 +559,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
       }
       check_sample_fits_job(parsed[i], job_spec, i);
       fresh.samples.push_back(parsed[i]);  // a copy: the command may run again
+      fresh_texts.push_back(texts[i]);
       ++next;
     }
     fresh.count = fresh.samples.size();
@@ -560,7 +567,7 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
     if (fresh.count > 0) {
       // The bytes once, in their rows; the event names them and hands the parsed values
       // to the projector.
-      insert_sample_rows(db_, job_id, fresh.samples);
+      insert_sample_rows(db_, job_id, fresh.samples, fresh_texts);
       append({std::nullopt, job_id, attempt, std::move(fresh)}, now);
     }
     return result;

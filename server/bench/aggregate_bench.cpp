@@ -114,31 +114,47 @@ double fill(shearflow::Store& store, const Options& options, int seeds) {
   const auto submitted = store.submit_sweep(sweep);
   std::printf("sweep %s: %lld jobs, %d samples each\n", submitted.sweep_id.c_str(),
               static_cast<long long>(submitted.created + submitted.existing), options.samples);
-  const auto start = Clock::now();
+  // The clock runs only while the store works: the lease, the parse of each upload's
+  // body (the text a worker sends) and its storage, the completion. Making up the
+  // synthetic samples and writing them as text is the workers' part, timed apart.
+  double store_seconds = 0.0, worker_seconds = 0.0;
+  auto timed = [](double& seconds, auto&& work) {
+    const auto start = Clock::now();
+    auto result = work();
+    seconds += std::chrono::duration<double>(Clock::now() - start).count();
+    return result;
+  };
   std::size_t stored = 0, jobs = 0;
-  while (const auto lease = store.lease("bench:1")) {
+  while (const auto lease = timed(store_seconds, [&] { return store.lease("bench:1"); })) {
     const shearflow::ExperimentSpec spec = shearflow::spec_from_json(lease->spec);
     const auto total = static_cast<std::uint64_t>(options.samples);
     for (std::uint64_t first = lease->samples_stored; first < total; first += 250) {
-      json batch = json::array();
-      for (std::uint64_t i = first; i < std::min(total, first + 250); ++i) {
-        batch.push_back(shearflow::sample_to_json(synthetic_sample(spec, i)));
-      }
-      stored += static_cast<std::size_t>(
-          store.store_samples(lease->job_id, lease->attempt, batch).stored);
+      const std::string body = timed(worker_seconds, [&] {
+        json batch = json::array();
+        for (std::uint64_t i = first; i < std::min(total, first + 250); ++i) {
+          batch.push_back(shearflow::sample_to_json(synthetic_sample(spec, i)));
+        }
+        return batch.dump();
+      });
+      stored += static_cast<std::size_t>(timed(store_seconds, [&] {
+        return store.store_samples(lease->job_id, lease->attempt, json::parse(body)).stored;
+      }));
     }
-    store.complete(lease->job_id, lease->attempt);
+    timed(store_seconds, [&] {
+      store.complete(lease->job_id, lease->attempt);
+      return 0;
+    });
     if (++jobs % 50 == 0) {
-      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
       std::printf("  %zu jobs, %zu samples stored (%.0f samples/s)\n", jobs, stored,
-                  stored / seconds);
+                  stored / store_seconds);
       std::fflush(stdout);
     }
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  std::printf("ingest: %zu samples in %.1f s (%.0f samples/s, aggregates included)\n", stored,
-              seconds, stored / seconds);
-  return stored / seconds;
+  std::printf(
+      "ingest: %zu samples in %.1f s of the store's time (%.0f samples/s, aggregates and the "
+      "parse of the uploads included; making them up took the workers' part %.1f s more)\n",
+      stored, store_seconds, stored / store_seconds, worker_seconds);
+  return stored / store_seconds;
 }
 
 struct Timing {
