@@ -11,8 +11,9 @@ PACKAGES=(
   cmake g++ make pkg-config      # the build
   libeigen3-dev                  # core: small fixed-size vector algebra in the analysis fits
   libsqlite3-dev sqlite3         # server: the embedded event store (sqlite3 CLI for tests)
-  libjemalloc-dev                # server: its allocator (hundreds of connection threads)
+  libgoogle-perftools-dev        # server: tcmalloc, its allocator (hundreds of connection threads)
   nlohmann-json3-dev             # JSON at the edges (specs, samples, HTTP bodies)
+  libsimdjson-dev                # server: the sample uploads, its hottest input, read fast
   libcpp-httplib-dev             # HTTP server and client (server, worker, CLI)
   libssl-dev openssl             # HTTPS between hosts (OpenSSL); the CLI makes certificates (tests)
   libgtest-dev libgmock-dev      # unit and integration tests

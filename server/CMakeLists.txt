@@ -6,6 +6,9 @@ find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is a compiled library; its .pc file carries the defines
 # (OpenSSL, zlib, brotli support) that its ABI was built with.
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# simdjson: the sample uploads, the hottest input, read about ten times faster than by
+# nlohmann (server/sample_upload.hpp).
+pkg_check_modules(SIMDJSON REQUIRED IMPORTED_TARGET simdjson)
 
 add_library(shearflow_server STATIC
   aggregate_projection.cpp
@@ -20,6 +23,7 @@ add_library(shearflow_server STATIC
   keep_alive_server.cpp
   lease_table.cpp
   sample_rows.cpp
+  sample_upload.cpp
   routes/couette_routes.cpp
   routes/glass_routes.cpp
   routes/linearization_routes.cpp
@@ -49,7 +53,7 @@ target_include_directories(shearflow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shearflow_server
   PUBLIC shearflow_core shearflow_core_json shearflow_analysis shearflow_protocol shearflow_schema nlohmann_json::nlohmann_json
          Threads::Threads
-  PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto)
+  PRIVATE SQLite::SQLite3 PkgConfig::CPP_HTTPLIB PkgConfig::SIMDJSON OpenSSL::SSL OpenSSL::Crypto)
 
 add_executable(shearflow-server main.cpp)
 target_link_libraries(shearflow-server PRIVATE shearflow_server)
@@ -58,14 +62,15 @@ target_link_libraries(shearflow-server PRIVATE shearflow_server)
 add_executable(shearflow-aggregate-bench bench/aggregate_bench.cpp)
 target_link_libraries(shearflow-aggregate-bench PRIVATE shearflow_server)
 
-# jemalloc as the server's allocator: every request allocates (its JSON, its strings)
-# on one of hundreds of connection threads, where glibc's malloc took a sixth of the
-# server's CPU at 500 workers (docs/RELIABILITY.md). Not with a sanitizer, which brings
-# its own allocator.
-option(SHEARFLOW_JEMALLOC "Link the server with jemalloc (Debian's libjemalloc-dev)" ON)
-if(SHEARFLOW_JEMALLOC AND NOT SHEARFLOW_SANITIZE AND NOT SHEARFLOW_TSAN)
-  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+# tcmalloc (gperftools' minimal one) as the server's allocator: every request allocates
+# (its JSON, its strings) on one of hundreds of connection threads, where glibc's malloc
+# took a sixth of the server's CPU at 500 workers; jemalloc did as well there but made
+# the t_l table's large vectors 2.3 times slower (docs/RELIABILITY.md). Not with a
+# sanitizer, which brings its own allocator.
+option(SHEARFLOW_TCMALLOC "Link the server with tcmalloc (Debian's libgoogle-perftools-dev)" ON)
+if(SHEARFLOW_TCMALLOC AND NOT SHEARFLOW_SANITIZE AND NOT SHEARFLOW_TSAN)
+  pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
   foreach(program shearflow-server shearflow-aggregate-bench)
-    target_link_libraries(${program} PRIVATE PkgConfig::JEMALLOC)
+    target_link_libraries(${program} PRIVATE PkgConfig::TCMALLOC)
   endforeach()
 endif()

@@ -23,6 +23,7 @@
 #include "json/spec_json.hpp"
 #include "keep_alive_server.hpp"
 #include "progress_meter.hpp"
+#include "sample_upload.hpp"
 #include "request_metrics.hpp"
 #include "status_report.hpp"
 #include "store.hpp"
@@ -503,6 +504,20 @@ struct HttpApi::Impl {
     server.Post(
         jobs + "/samples", wrap([this](const auto& req, auto& res) {
           require(req, TokenScope::Worker);
+          // The common upload by the fast reader; anything else, bad input included, by
+          // the general one, which names what is wrong.
+          if (const auto upload =
+                  read_sample_upload(req.body, options.limits.max_samples_per_batch)) {
+            const SampleUploadResult result =
+                store.store_samples(req.matches[1], upload->attempt, upload->samples, upload->texts);
+            if (!upload->samples.empty()) {
+              meter.record(req.matches[1], upload->attempt, upload->samples.back().step,
+                           upload->samples.back().time, store.now());
+            }
+            send_json(res, 200,
+                      json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+            return;
+          }
           const json body = parse_body(req);
           const std::int64_t attempt = require_attempt(body);
           if (!body.contains("samples")) throw std::invalid_argument("'samples' is required");

@@ -525,6 +525,16 @@ SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t 
   std::vector<std::string> texts;
   texts.reserve(parsed.size());
   for (const Sample& sample : parsed) texts.push_back(sample_row_text(sample));
+  return store_samples(job_id, attempt, parsed, texts);
+}
+
+SampleUploadResult Store::store_samples(const std::string& job_id, std::int64_t attempt,
+                                        const std::vector<Sample>& parsed,
+                                        const std::vector<std::string>& texts) {
+  if (texts.size() != parsed.size()) {
+    throw std::logic_error("store_samples: " + std::to_string(texts.size()) + " texts for " +
+                           std::to_string(parsed.size()) + " samples");
+  }
   return writes_.run([&]() -> SampleUploadResult {
     const double now = clock_();
     const LeasedJob job = require_current_lease(job_id, attempt, now);

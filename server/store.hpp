@@ -55,6 +55,11 @@ class Store {
                    double time);  // returns the new lease expiry
   SampleUploadResult store_samples(const std::string& job_id, std::int64_t attempt,
                                    const nlohmann::json& samples);
+  // The same for samples already read, texts[k] being the row text of samples[k]
+  // (sample_row_text, or the upload's own text of it: read_sample_upload).
+  SampleUploadResult store_samples(const std::string& job_id, std::int64_t attempt,
+                                   const std::vector<Sample>& samples,
+                                   const std::vector<std::string>& texts);
   CheckpointUploadResult store_checkpoint(const std::string& job_id, std::int64_t attempt,
                                           std::span<const std::uint8_t> bytes);
   void complete(const std::string& job_id, std::int64_t attempt);

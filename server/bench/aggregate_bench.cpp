@@ -21,6 +21,7 @@
 
 #include "aggregate_routes.hpp"
 #include "json/spec_json.hpp"
+#include "sample_upload.hpp"
 #include "store.hpp"
 
 namespace {
@@ -134,10 +135,14 @@ double fill(shearflow::Store& store, const Options& options, int seeds) {
         for (std::uint64_t i = first; i < std::min(total, first + 250); ++i) {
           batch.push_back(shearflow::sample_to_json(synthetic_sample(spec, i)));
         }
-        return batch.dump();
+        return json{{"attempt", lease->attempt}, {"samples", batch}}.dump();
       });
+      // As the samples route reads a worker's upload.
       stored += static_cast<std::size_t>(timed(store_seconds, [&] {
-        return store.store_samples(lease->job_id, lease->attempt, json::parse(body)).stored;
+        const auto upload = shearflow::read_sample_upload(body, 250);
+        if (!upload) throw std::logic_error("the bench's upload did not take the fast path");
+        return store.store_samples(lease->job_id, upload->attempt, upload->samples, upload->texts)
+            .stored;
       }));
     }
     timed(store_seconds, [&] {
