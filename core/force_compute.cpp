@@ -17,6 +17,7 @@ namespace {
 template <bool kObserve, bool kShifted>
 void pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std::size_t begin,
                std::size_t end, PairObservables& observed) {
+  ObservedLanes lanes;
   double* __restrict fx = a.fx;
   double* __restrict fy = a.fy;
   const double* __restrict x = a.x;
@@ -40,13 +41,10 @@ void pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std::size_
     fx[j] -= f.fx;
     fy[j] -= f.fy;
     if constexpr (kObserve) {
-      // Eq. (4): r_ij,x F_ij,y, split into the spring and damping parts of F_ij.
-      observed.virial_xy_conservative += dx * f.spring * f.ny;
-      observed.virial_xy_damping += dx * f.damping * f.ny;
-      observed.potential_energy += HarmonicDampedContact::energy(f.r, s);
-      observed.bulk_contacts += (a.role[i] == 0) + (a.role[j] == 0);
+      observe_pair(lanes, p - begin, dx, f.spring, f.damping, f.r, f.ny, s, a.bulk_ends[p]);
     }
   }
+  if constexpr (kObserve) lanes.finish(observed);
 }
 
 void scalar_pair_loop(const PairArrays& a, const HarmonicDampedContact& law, std::size_t begin,
@@ -129,6 +127,7 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
                     list.shift_y.data(),
                     list.sigma.data(),
                     list.stiffness.data(),
+                    list.bulk_ends.data(),
                     nullptr,
                     nullptr,
                     list.first_xy.data(),

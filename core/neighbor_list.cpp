@@ -148,6 +148,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   wrapped_begin = 0;
   if (n == 0) {
     first_xy.clear();
+    bulk_ends.clear();
     second_xy.clear();
     cell_particles_.clear();
     incidence.build(first, second, cell_particles_);
@@ -259,7 +260,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) try_pair(static_cast<int>(i), static_cast<int>(j));
     }
-    finish_list();
+    finish_list(system);
     return;
   }
 
@@ -362,12 +363,12 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
   first.resize(listed);
   second.resize(listed);
   sigma.resize(listed);
-  finish_list();
+  finish_list(system);
 }
 
 // Appends the pairs that cross a periodic edge after the others, fills the shift and
 // stiffness arrays and sees the pairs from each particle, in cell order.
-void NeighborList::finish_list() {
+void NeighborList::finish_list(const ParticleSystem& system) {
   wrapped_begin = first.size();
   shift_x.assign(wrapped_begin, 0.0);
   shift_y.assign(wrapped_begin, 0.0);
@@ -381,6 +382,10 @@ void NeighborList::finish_list() {
   stiffness.resize(sigma.size());
   for (std::size_t p = 0; p < sigma.size(); ++p)
     stiffness[p] = HarmonicDampedContact::stiffness(sigma[p]);
+  bulk_ends.resize(first.size());
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    bulk_ends[p] = static_cast<double>(!system.is_wall(first[p])) + !system.is_wall(second[p]);
+  }
   first_xy.resize(first.size());
   second_xy.resize(second.size());
   for (std::size_t p = 0; p < first.size(); ++p) {

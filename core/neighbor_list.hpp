@@ -52,6 +52,7 @@ class NeighborList {
   std::vector<std::int32_t> first, second;
   std::vector<double> shift_x, shift_y;
   std::vector<double> sigma, stiffness;
+  std::vector<double> bulk_ends;  // how many of the pair's two particles are bulk ones
   std::size_t wrapped_begin = 0;
   // For the SIMD force loop: first and second as the offsets 2i, 2j into interleaved
   // (x, y) arrays, and the same pairs seen from each particle.
@@ -60,7 +61,7 @@ class NeighborList {
 
  private:
   void list_pairs(const ParticleSystem& system);
-  void finish_list();
+  void finish_list(const ParticleSystem& system);
 
   struct WrappedPair {
     std::int32_t i, j;

@@ -19,6 +19,31 @@ struct PairObservables {
   std::uint64_t bulk_contacts = 0;      // overlapping pairs counted once per bulk member
 };
 
+// The observables' sums of one pair loop in kLanes interleaved partial sums: the pair
+// at position k from the loop's begin adds to lane k % kLanes, and the lanes are added
+// to PairObservables in order 0 .. kLanes - 1 at the end. The scalar loop and both SIMD
+// kernels (kLanes = one AVX-512 vector, two AVX2 ones) keep this order, so every kernel
+// gives the same bits, and a SIMD batch adds its terms in one vector add per sum rather
+// than lane by lane. The bulk-contact count is an integer, the same in any order.
+struct ObservedLanes {
+  static constexpr int kLanes = 8;
+  alignas(64) double conservative[kLanes] = {};
+  alignas(64) double damping[kLanes] = {};
+  alignas(64) double energy[kLanes] = {};
+  alignas(64) double contacts[kLanes] = {};  // whole numbers, exact below 2^53
+
+  void finish(PairObservables& observed) const {
+    double count = 0.0;
+    for (int lane = 0; lane < kLanes; ++lane) {
+      observed.virial_xy_conservative += conservative[lane];
+      observed.virial_xy_damping += damping[lane];
+      observed.potential_energy += energy[lane];
+      count += contacts[lane];
+    }
+    observed.bulk_contacts += static_cast<std::uint64_t>(count);
+  }
+};
+
 // What a pair loop reads and writes: the particles' arrays and the list's.
 struct PairArrays {
   double* fx;
@@ -34,6 +59,7 @@ struct PairArrays {
   const double* shift_y;
   const double* sigma;
   const double* stiffness;
+  const double* bulk_ends;  // per pair, how many of its two particles are bulk ones
   // The SIMD kernels read positions and velocities as interleaved (x, y) pairs: one
   // 16-byte access per particle instead of two 8-byte ones, at the offsets 2i and 2j
   // of each pair's particles (unsigned, so that they need no sign extension).
@@ -80,15 +106,16 @@ void sum_signed_forces_avx512(const IncidenceArrays& incidence, const double* si
 void interleave_avx2(const double* x, const double* y, std::size_t n, double* xy);
 void interleave_avx512(const double* x, const double* y, std::size_t n, double* xy);
 
-// Adds the sums of the observables for one touching pair (as the scalar loop does).
-SHEARFLOW_ALWAYS_INLINE void observe_pair(PairObservables& observed, double dx, double spring,
-                                          double damping, double r, double ny, double sigma,
-                                          std::uint8_t role_i, std::uint8_t role_j) {
+// Adds the observables' terms of one touching pair, the k-th from the loop's begin.
+SHEARFLOW_ALWAYS_INLINE void observe_pair(ObservedLanes& lanes, std::size_t k, double dx,
+                                          double spring, double damping, double r, double ny,
+                                          double sigma, double bulk_ends) {
+  const std::size_t lane = k % ObservedLanes::kLanes;
   // Eq. (4): r_ij,x F_ij,y, split into the spring and damping parts of F_ij.
-  observed.virial_xy_conservative += dx * spring * ny;
-  observed.virial_xy_damping += dx * damping * ny;
-  observed.potential_energy += HarmonicDampedContact::energy(r, sigma);
-  observed.bulk_contacts += (role_i == 0) + (role_j == 0);
+  lanes.conservative[lane] += dx * spring * ny;
+  lanes.damping[lane] += dx * damping * ny;
+  lanes.energy[lane] += HarmonicDampedContact::energy(r, sigma);
+  lanes.contacts[lane] += bulk_ends;
 }
 
 // The body of both SIMD kernels, for a vector type V of V::kWidth doubles with
@@ -107,7 +134,15 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
                                             std::size_t begin, std::size_t end,
                                             PairObservables& observed) {
   constexpr int kWidth = V::kWidth;
-  alignas(64) double conservative_lanes[kWidth], damping_lanes[kWidth], energy_lanes[kWidth];
+  static_assert(ObservedLanes::kLanes % kWidth == 0, "a batch fills whole lanes");
+  ObservedLanes sums;
+  // The lanes' sums in registers while the batches run: kSets vectors of each (one with
+  // AVX-512, two alternating with AVX2), into sums before the last pairs.
+  constexpr int kSets = ObservedLanes::kLanes / kWidth;
+  V conservative[kSets], damping[kSets], energy[kSets], contacts[kSets];
+  for (int set = 0; set < kSets; ++set) {
+    conservative[set] = damping[set] = energy[set] = contacts[set] = V(0.0);
+  }
   // The arrays in locals, so that the stores of the forces do not make the compiler
   // reload them.
   const double* __restrict xy = a.xy;
@@ -146,19 +181,23 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
     V::store_signed(V::zero_unless(touching, f.fx), V::zero_unless(touching, f.fy),
                     signed_forces + 4 * p);
     if constexpr (kObserve) {
-      // observe_pair's terms on all lanes at once, added lane by lane in list order.
-      (dx * f.spring * f.ny).store(conservative_lanes);
-      (dx * f.damping * f.ny).store(damping_lanes);
-      HarmonicDampedContact::energy(f.r, s).store(energy_lanes);
-      while (lanes) {
-        const int lane = __builtin_ctz(lanes);
-        lanes &= lanes - 1;
-        observed.virial_xy_conservative += conservative_lanes[lane];
-        observed.virial_xy_damping += damping_lanes[lane];
-        observed.potential_energy += energy_lanes[lane];
-        observed.bulk_contacts +=
-            (a.role[a.first[p + lane]] == 0) + (a.role[a.second[p + lane]] == 0);
-      }
+      // observe_pair's terms on all W lanes at once, lanes (p - begin) % 8 onwards; an
+      // untouching lane adds +0.0, which changes no sum (none is -0.0).
+      const int set = kSets == 1 ? 0 : static_cast<int>((p - begin) / kWidth % kSets);
+      conservative[set] = conservative[set] + V::zero_unless(touching, dx * f.spring * f.ny);
+      damping[set] = damping[set] + V::zero_unless(touching, dx * f.damping * f.ny);
+      energy[set] = energy[set] + V::zero_unless(touching, HarmonicDampedContact::energy(f.r, s));
+      contacts[set] = contacts[set] + V::zero_unless(touching, V::load(a.bulk_ends + p));
+    }
+  }
+  if constexpr (kObserve) {
+    // The batches covered lanes 0 .. 7 in turn from begin, so the last pairs go on at
+    // lane (p - begin) % 8 (observe_pair).
+    for (int set = 0; set < kSets; ++set) {
+      conservative[set].store(sums.conservative + set * kWidth);
+      damping[set].store(sums.damping + set * kWidth);
+      energy[set].store(sums.energy + set * kWidth);
+      contacts[set].store(sums.contacts + set * kWidth);
     }
   }
   // The last pairs, one at a time.
@@ -185,9 +224,10 @@ SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicD
     out[2] = -f.fx;
     out[3] = -f.fy;
     if constexpr (kObserve) {
-      observe_pair(observed, dx, f.spring, f.damping, f.r, f.ny, s, a.role[i], a.role[j]);
+      observe_pair(sums, p - begin, dx, f.spring, f.damping, f.r, f.ny, s, a.bulk_ends[p]);
     }
   }
+  if constexpr (kObserve) sums.finish(observed);
 }
 
 // The body of interleave_avx2 and interleave_avx512, for V with load and interleave.
