@@ -69,8 +69,8 @@ class SampleAccumulator {
   void add_velocity_sums(SampleSums& sums, const ParticleSystem& system,
                          const VibrationPhase& phase) const;
   void add_areas(SampleSums& sums, const ParticleSystem& system) const;
-  void add_scalar_sums(SampleSums& sums, const ParticleSystem& system,
-                       const PairObservables& pairs, double top_force, double bottom_force) const;
+  void add_scalar_sums(SampleSums& sums, const ParticleSystem& system, const PairObservables& pairs,
+                       double top_force, double bottom_force) const;
 
   ExperimentSpec spec_;
   std::size_t bulk_count_;

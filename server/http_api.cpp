@@ -23,8 +23,8 @@
 #include "json/spec_json.hpp"
 #include "keep_alive_server.hpp"
 #include "progress_meter.hpp"
-#include "sample_upload.hpp"
 #include "request_metrics.hpp"
+#include "sample_upload.hpp"
 #include "status_report.hpp"
 #include "store.hpp"
 #include "store_errors.hpp"
@@ -508,14 +508,13 @@ struct HttpApi::Impl {
           // the general one, which names what is wrong.
           if (const auto upload =
                   read_sample_upload(req.body, options.limits.max_samples_per_batch)) {
-            const SampleUploadResult result =
-                store.store_samples(req.matches[1], upload->attempt, upload->samples, upload->texts);
+            const SampleUploadResult result = store.store_samples(req.matches[1], upload->attempt,
+                                                                  upload->samples, upload->texts);
             if (!upload->samples.empty()) {
               meter.record(req.matches[1], upload->attempt, upload->samples.back().step,
                            upload->samples.back().time, store.now());
             }
-            send_json(res, 200,
-                      json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+            send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
             return;
           }
           const json body = parse_body(req);

@@ -24,13 +24,15 @@ std::int64_t clamped(std::uint64_t value) {
 
 }  // namespace
 
-std::string sample_row_text(const Sample& sample) { return sample_to_json(sample).dump(); }
+std::string sample_row_text(const Sample& sample) {
+  return sample_to_json(sample).dump();
+}
 
 void insert_sample_rows(SqliteDatabase& db, const std::string& job_id,
                         std::span<const Sample> samples, std::span<const std::string_view> texts) {
   if (texts.size() != samples.size()) {
-    throw std::logic_error("insert_sample_rows: " + std::to_string(texts.size()) +
-                           " texts for " + std::to_string(samples.size()) + " samples");
+    throw std::logic_error("insert_sample_rows: " + std::to_string(texts.size()) + " texts for " +
+                           std::to_string(samples.size()) + " samples");
   }
   auto insert = db.prepare(
       "INSERT INTO samples (job_id, sample_index, step, time, data) VALUES (?, ?, ?, ?, ?)");

@@ -149,16 +149,16 @@ TEST(SampleUpload, LeavesEveryOtherBodyToTheGeneralPath) {
       "",
       "not json",
       "[]",
-      "{\"samples\": []}",                                   // no attempt
-      "{\"attempt\": 1}",                                    // no samples
-      "{\"attempt\": 0, \"samples\": []}",                   // attempt < 1
-      "{\"attempt\": 1.0, \"samples\": []}",                 // not an integer
-      "{\"attempt\": \"1\", \"samples\": []}",               // not a number
-      "{\"attempt\": 9223372036854775808, \"samples\": []}",  // past int64
-      "{\"attempt\": 1, \"samples\": {}}",                   // not a list
+      "{\"samples\": []}",                                     // no attempt
+      "{\"attempt\": 1}",                                      // no samples
+      "{\"attempt\": 0, \"samples\": []}",                     // attempt < 1
+      "{\"attempt\": 1.0, \"samples\": []}",                   // not an integer
+      "{\"attempt\": \"1\", \"samples\": []}",                 // not a number
+      "{\"attempt\": 9223372036854775808, \"samples\": []}",   // past int64
+      "{\"attempt\": 1, \"samples\": {}}",                     // not a list
       "{\"attempt\": 1, \"samples\": [], \"worker\": \"w\"}",  // a key more
-      "{\"attempt\": 1, \"attempt\": 2, \"samples\": []}",   // said twice (nlohmann: last)
-      "{\"attempt\": 1, \"samples\": [1]}",                  // a sample not an object
+      "{\"attempt\": 1, \"attempt\": 2, \"samples\": []}",     // said twice (nlohmann: last)
+      "{\"attempt\": 1, \"samples\": [1]}",                    // a sample not an object
       "{\"attempt\": 1, \"samples\": [" + good_text + "," + good_text + "," + good_text + "]}",
       with("index", -1),
       with("index", 1.0),
@@ -174,8 +174,8 @@ TEST(SampleUpload, LeavesEveryOtherBodyToTheGeneralPath) {
       without("index"),
       without("contact_number"),
       "{\"attempt\": 1, \"samples\": [" + good_text.substr(0, good_text.size() - 1) +
-          ",\"time\": 3}]}",                                   // a key twice
-      "{\"attempt\": 1, \"samples\": [" + good_text + "]",    // cut short
+          ",\"time\": 3}]}",                                 // a key twice
+      "{\"attempt\": 1, \"samples\": [" + good_text + "]",   // cut short
       "{\"attempt\": 1, \"samples\": [{\"time\": 1e999}]}",  // out of range
   };
   for (const std::string& text : refused) {
