@@ -18,13 +18,14 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$SANITIZERS" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DSHEARFLOW_SERVICE=OFF -DSHEARFLOW_FUZZ=ON >/dev/null
-cmake --build "$BUILD_DIR" -j"$JOBS" --target fuzz_spec_json fuzz_checkpoint make_checkpoint_seed
+cmake --build "$BUILD_DIR" -j"$JOBS" --target fuzz_spec_json fuzz_checkpoint fuzz_sample_upload make_checkpoint_seed
 
 BIN="$BUILD_DIR/bin"
 WORK="$BUILD_DIR/fuzz-work"
 ARTIFACTS="$BUILD_DIR/fuzz-artifacts"
-mkdir -p "$WORK/spec" "$WORK/checkpoint" "$ARTIFACTS"
+mkdir -p "$WORK/spec" "$WORK/checkpoint" "$WORK/sample_upload" "$ARTIFACTS"
 cp tests/fuzz/corpus/spec/* "$WORK/spec/"
+cp tests/fuzz/corpus/sample_upload/* "$WORK/sample_upload/"
 ls "$WORK/checkpoint" | grep -q . || "$BIN/make_checkpoint_seed" "$WORK/checkpoint"
 
 status=0
@@ -43,4 +44,5 @@ run() {  # target corpus extra-flags...
 }
 run fuzz_spec_json "$WORK/spec" -dict=tests/fuzz/spec.dict -max_len=4096
 run fuzz_checkpoint "$WORK/checkpoint" -max_len=65536
+run fuzz_sample_upload "$WORK/sample_upload" -max_len=16384
 exit $status

@@ -1,4 +1,5 @@
-# libFuzzer targets (clang only): the spec/sweep JSON parser and the checkpoint decoder.
+# libFuzzer targets (clang only): the spec/sweep JSON parser, the checkpoint decoder and
+# the fast reader of sample uploads.
 # Built by scripts/fuzz.sh; not part of the default build and not ctest entries.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(WARNING "SHEARFLOW_FUZZ needs clang (libFuzzer); the fuzz targets are skipped")
@@ -23,6 +24,15 @@ target_link_libraries(fuzz_spec_json PRIVATE shearflow_core_json)
 
 shearflow_fuzz_target(fuzz_checkpoint fuzz_checkpoint.cpp)
 target_link_libraries(fuzz_checkpoint PRIVATE shearflow_core)
+
+# The server's simdjson reader of sample uploads against the general path; the one file
+# compiled in, as above.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SIMDJSON REQUIRED IMPORTED_TARGET simdjson)
+shearflow_fuzz_target(fuzz_sample_upload fuzz_sample_upload.cpp
+  ${PROJECT_SOURCE_DIR}/server/sample_upload.cpp)
+target_include_directories(fuzz_sample_upload PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(fuzz_sample_upload PRIVATE shearflow_core_json PkgConfig::SIMDJSON)
 
 add_executable(make_checkpoint_seed make_checkpoint_seed.cpp)
 target_link_libraries(make_checkpoint_seed PRIVATE shearflow_core)
