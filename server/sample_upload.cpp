@@ -133,8 +133,13 @@ bool read_sample(dom::element element, Sample& sample) {
 }  // namespace
 
 std::optional<SampleUpload> read_sample_upload(std::string_view body, std::size_t max_samples) {
-  // One parser per connection thread: it keeps its buffers from one upload to the next.
-  thread_local dom::parser parser;
+  // One parser per connection thread, which keeps its buffers from one upload to the
+  // next; a rare large upload (a spool caught up) gets a parser of its own, so that no
+  // thread holds on to its buffers.
+  constexpr std::size_t kKeptBufferBytes = 1 << 20;
+  thread_local dom::parser kept;
+  std::optional<dom::parser> own;
+  dom::parser& parser = body.size() <= kKeptBufferBytes ? kept : own.emplace();
   dom::element document;
   if (parser.parse(body.data(), body.size()).get(document)) return std::nullopt;
   dom::object object;

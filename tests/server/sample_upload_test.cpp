@@ -187,6 +187,23 @@ TEST(SampleUpload, LeavesEveryOtherBodyToTheGeneralPath) {
   EXPECT_TRUE(read_sample_upload("{\"samples\": [], \"attempt\": 3}", 2));
 }
 
+TEST(SampleUpload, ALargeUploadIsReadAsWell) {
+  // Past the 1 MiB a connection thread's parser keeps: read by a parser of its own.
+  std::mt19937_64 rng(13);
+  json samples = json::array();
+  for (std::uint64_t i = 0; i < 600; ++i) samples.push_back(sample_to_json(planar_sample(i, rng)));
+  const std::string body = json{{"attempt", 1}, {"samples", samples}}.dump();
+  ASSERT_GT(body.size(), std::size_t{1} << 20);
+  const auto upload = read_sample_upload(body, 10000);
+  ASSERT_TRUE(upload);
+  const std::vector<Sample> expected = general(body);
+  ASSERT_EQ(upload->samples.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); k += 97)
+    expect_same(upload->samples[k], expected[k]);
+  // And a small one after it, by the thread's own parser again.
+  EXPECT_TRUE(read_sample_upload("{\"attempt\": 1, \"samples\": []}", 2));
+}
+
 TEST(SampleUpload, EveryKeyOfAPlanarSampleIsRead) {
   // A key that sample_to_json gains must be read here too, or every upload that has it
   // takes the slow path: a sample with every planar field set is taken.
