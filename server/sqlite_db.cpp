@@ -51,10 +51,12 @@ SqliteDatabase::SqliteDatabase(const std::string& path, SqliteAccess access) : p
     exec("PRAGMA query_only=ON;");
     return;
   }
-  // A new file gets 64 KiB pages (set before WAL, which fixes the page size): the
+  // A new file gets 16 KiB pages (set before WAL, which fixes the page size): the
   // aggregate and sample rows (2-3 kB each) then share pages instead of taking a 4 KiB
-  // page (and overflow pages) each, so a batch writes a few large WAL frames rather
-  // than hundreds of small ones. An existing file keeps its page size.
+  // page (and overflow pages) each, while a batch that touches a few rows of many
+  // pages writes 16 KiB frames rather than 64 KiB ones (docs/RELIABILITY.md, "500
+  // workers: the allocator, the page size and the sample reader"). An existing file
+  // keeps its page size.
   exec("PRAGMA page_size = 16384");
   auto mode = prepare("PRAGMA journal_mode=WAL");
   if (!mode.step() || mode.column_text(0) != "wal") {
