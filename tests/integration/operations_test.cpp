@@ -154,7 +154,9 @@ TEST(Operations, SlowPreemptedOftenWithTheDefaultMaxAttemptsEveryJobStillComplet
 TEST(Operations, ACancelledJobIsRetriedWithTheCliAndResumesFromItsCheckpointBitExactly) {
   Cluster cluster(current_test_name());
   cluster.start_server({"--lease-seconds", "5"});
-  const json sweep = tiny_sweep("retry", {0.364}, 1, 3000.0);
+  // Long enough (2-3 s of one core) that the job is still running when the first
+  // checkpoint has arrived and the test cancels it: at t_end 3000 it could complete first.
+  const json sweep = tiny_sweep("retry", {0.364}, 1, 20000.0);
   const std::string job_id = cluster.submit(sweep).at("job_ids").at(0);
   ChildProcess& first =
       cluster.start_worker("first", joined({"--checkpoint-interval", "0.3"}, kFastUploads));

@@ -110,7 +110,7 @@ TEST(Service, KilledWorkersLeaseExpiresAndAnotherResumesFromCheckpointBitExactly
   // Leases short enough for a quick test, long enough that a worker on a loaded
   // machine (three heartbeats per lease) never loses one by being slow.
   cluster.start_server({"--lease-seconds", "3"});
-  const json submitted = cluster.submit(tiny_sweep("kill a worker", {0.364}, 1, 4000.0));
+  const json submitted = cluster.submit(tiny_sweep("kill a worker", {0.364}, 1, 16000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
 
   ChildProcess& doomed = cluster.start_worker(
@@ -163,7 +163,7 @@ TEST(Service, AYieldRunEndedOnceDecidedCompletesWithItsSamplesBitExactly) {
 TEST(Service, SignalledWorkerCheckpointsReleasesAndTheJobFinishesBitExactly) {
   Cluster cluster(test_name());
   cluster.start_server();
-  const json submitted = cluster.submit(tiny_sweep("signal a worker", {0.727}, 1, 3000.0));
+  const json submitted = cluster.submit(tiny_sweep("signal a worker", {0.727}, 1, 12000.0));
   const std::string job_id = submitted.at("job_ids").at(0);
 
   // A long checkpoint interval: the only checkpoint is the one the signal asks for.
@@ -256,7 +256,7 @@ TEST(Service, ExtendedWhileRunningTheJobRunsOnToTheLaterTEndBitExactly) {
 TEST(Service, KilledServerLosesNothingAcknowledgedAndWorkersCarryOn) {
   Cluster cluster(test_name());
   cluster.start_server();
-  const json submitted = cluster.submit(tiny_sweep("kill the server", {0.364, 0.727}, 1, 3000.0));
+  const json submitted = cluster.submit(tiny_sweep("kill the server", {0.364, 0.727}, 1, 12000.0));
   ChildProcess& a =
       cluster.start_worker("a", flags({"--once", "--checkpoint-interval", "0.5"}, kFastUploads));
   ChildProcess& b =
@@ -381,7 +381,7 @@ TEST(Service, FrozenWorkerLosesItsLeaseGets409AndAbandonsTheJob) {
   Cluster cluster(test_name());
   cluster.start_server({"--lease-seconds", "3"});
   const std::string job_id =
-      cluster.submit(tiny_sweep("freeze a worker", {0.364}, 1, 3000.0)).at("job_ids").at(0);
+      cluster.submit(tiny_sweep("freeze a worker", {0.364}, 1, 12000.0)).at("job_ids").at(0);
   ChildProcess& frozen = cluster.start_worker(
       "frozen", flags({"--once", "--checkpoint-interval", "0.3"}, kFastUploads));
   ASSERT_TRUE(wait_until([&] { return cluster.job(job_id).at("checkpoint").is_object(); }, 60.0))
