@@ -14,8 +14,9 @@ class SqliteDatabase;
 
 // The samples table (schema/0006): each stored sample once, as its JSON text (the
 // upload's own text of it, minified, when read_sample_upload took the upload; else
-// sample_to_json's; both read back as the same values), keyed by job and index. Part of the log, like the events that name
-// the rows (samples_stored): written with the event, never changed or cleared.
+// sample_to_json's; both read back as the same values), keyed by job and index. Part of the log,
+// like the events that name the rows (samples_stored): written with the event, never changed or
+// cleared.
 
 // The text of a sample's row, sample_to_json(sample).dump(): made by the caller, before
 // the command that stores it, so that the writer thread only copies it.
