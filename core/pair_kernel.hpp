@@ -128,7 +128,8 @@ SHEARFLOW_ALWAYS_INLINE void observe_pair(ObservedLanes& lanes, std::size_t k, d
 // (and its negative -0.0), and adding either changes no sum (a sum that starts at +0.0
 // never becomes -0.0), so once ForceCompute has added each particle's pairs in
 // list order every value and every sum is the scalar loop's, which skips such pairs.
-// The observables' sums, every few steps only, are added for touching lanes.
+// The observables' sums, every few steps only, are added a batch at a time into the
+// lanes of ObservedLanes, in the scalar loop's order of lanes.
 template <class V, bool kShifted, bool kObserve>
 SHEARFLOW_ALWAYS_INLINE void simd_pair_loop(const PairArrays& a, const HarmonicDampedContact& law,
                                             std::size_t begin, std::size_t end,
