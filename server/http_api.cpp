@@ -504,18 +504,21 @@ struct HttpApi::Impl {
     server.Post(
         jobs + "/samples", wrap([this](const auto& req, auto& res) {
           require(req, TokenScope::Worker);
+          // What either reader ends with: the progress meter (the last sample's step and
+          // time) and the answer.
+          using Last = std::optional<std::pair<std::uint64_t, double>>;
+          auto answer = [&](std::int64_t attempt, const SampleUploadResult& result, Last last) {
+            if (last) meter.record(req.matches[1], attempt, last->first, last->second, store.now());
+            send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+          };
           // The common upload by the fast reader; anything else, bad input included, by
           // the general one, which names what is wrong.
           if (const auto upload =
                   read_sample_upload(req.body, options.limits.max_samples_per_batch)) {
             const SampleUploadResult result = store.store_samples(req.matches[1], upload->attempt,
                                                                   upload->samples, upload->texts);
-            if (!upload->samples.empty()) {
-              meter.record(req.matches[1], upload->attempt, upload->samples.back().step,
-                           upload->samples.back().time, store.now());
-            }
-            send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
-            return;
+            const Sample* last = upload->samples.empty() ? nullptr : &upload->samples.back();
+            return answer(upload->attempt, result, last ? Last{{last->step, last->time}} : Last{});
           }
           const json body = parse_body(req);
           const std::int64_t attempt = require_attempt(body);
@@ -527,12 +530,12 @@ struct HttpApi::Impl {
           const SampleUploadResult result =
               store.store_samples(req.matches[1], attempt, body.at("samples"));
           const json& samples = body.at("samples");
-          if (!samples.empty() && samples.back().contains("step") &&
-              samples.back().contains("time")) {
-            meter.record(req.matches[1], attempt, samples.back().at("step").get<std::uint64_t>(),
-                         samples.back().at("time").get<double>(), store.now());
-          }
-          send_json(res, 200, json{{"stored", result.stored}, {"duplicates", result.duplicates}});
+          const bool timed = !samples.empty() && samples.back().contains("step") &&
+                             samples.back().contains("time");
+          answer(attempt, result,
+                 timed ? Last{{samples.back().at("step").get<std::uint64_t>(),
+                               samples.back().at("time").get<double>()}}
+                       : Last{});
         }));
     server.Put(jobs + "/checkpoint", wrap([this](const auto& req, auto& res) {
                  require(req, TokenScope::Worker);
