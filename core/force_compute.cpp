@@ -7,8 +7,6 @@
 
 namespace shearflow {
 
-static_assert(static_cast<std::uint8_t>(ParticleRole::Bulk) == 0, "PairArrays::role");
-
 namespace {
 
 // The pair loop over pairs [begin, end), one pair at a time. kShifted: the pairs
@@ -120,7 +118,6 @@ PairObservables ForceCompute::loop(ParticleSystem& system, const NeighborList& l
                     system.y.data(),
                     system.vx.data(),
                     system.vy.data(),
-                    reinterpret_cast<const std::uint8_t*>(system.role.data()),
                     list.first.data(),
                     list.second.data(),
                     list.shift_x.data(),

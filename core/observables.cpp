@@ -243,7 +243,7 @@ void SampleAccumulator::add_areas(SampleSums& sums, const ParticleSystem& system
   crossing_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t low = low_of_[i];
-    if (low_of_[i] >= 0 && high_of_[i] == low + 1 && low + 1 < bins_) {
+    if (low >= 0 && high_of_[i] == low + 1 && low + 1 < bins_) {
       crossing_.push_back(static_cast<std::int32_t>(i));
     }
   }

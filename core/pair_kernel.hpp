@@ -52,7 +52,6 @@ struct PairArrays {
   const double* y;
   const double* vx;
   const double* vy;
-  const std::uint8_t* role;  // ParticleRole as its underlying value (Bulk = 0)
   const std::int32_t* first;
   const std::int32_t* second;
   const double* shift_x;
