@@ -23,6 +23,9 @@ constexpr std::size_t kTrailerBytes = 8;
 // (one byte), a list as its length and doubles, as checkpoint_format_version(spec) has them.
 std::uint32_t checkpoint_format_version(const ExperimentSpec& spec) {
   if (spec.geometry == Geometry::Couette) return kCouetteCheckpointFormatVersion;
+  if (spec.observation_interval != ExperimentSpec{}.observation_interval) {
+    return kObservationIntervalCheckpointFormatVersion;
+  }
   if (spec.end_at == RunEnd::Decided) return kDecidedEndCheckpointFormatVersion;
   return kCheckpointFormatVersion;
 }
@@ -77,11 +80,14 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
         break;
     }
   }
-  // Version 4 is the Couette cell's only, version 5 a planar run's that ends once decided.
+  // Version 4 is the Couette cell's only, version 5 a planar run's that ends once decided,
+  // version 6 a planar run's that observes at another interval than the default.
   const bool couette = spec.geometry == Geometry::Couette;
+  const bool observed_otherwise = spec.observation_interval != ExperimentSpec{}.observation_interval;
   if ((version == kCouetteCheckpointFormatVersion) != couette ||
-      (version == kDecidedEndCheckpointFormatVersion && spec.end_at != RunEnd::Decided)) {
-    throw std::invalid_argument("checkpoint: bad geometry or end_at code for format version " +
+      (version == kDecidedEndCheckpointFormatVersion && spec.end_at != RunEnd::Decided) ||
+      (version == kObservationIntervalCheckpointFormatVersion) != observed_otherwise) {
+    throw std::invalid_argument("checkpoint: bad geometry, end_at or observation_interval for format version " +
                                 std::to_string(version));
   }
   try {
@@ -178,7 +184,7 @@ std::vector<std::uint8_t> encode_checkpoint(const SimulationState& state) {
   payload.put(state.step);
   payload.put(state.samples_done);
   const std::uint32_t version = checkpoint_format_version(state.spec);
-  if (version == kDecidedEndCheckpointFormatVersion) put_run_end(payload, state.run_end);
+  if (version >= kDecidedEndCheckpointFormatVersion) put_run_end(payload, state.run_end);
   payload.put(state.rng_state);
   payload.put(state.shear_modulus);
   const ParticleSystem& s = state.system;

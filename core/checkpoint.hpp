@@ -46,12 +46,15 @@ struct SimulationState {
 // Version 5 is a planar run with end_at = decided: the spec of version 4 (geometry
 // planar, R_1 = R_2 = Omega = 0) plus end_at, and after samples_done its RunEndState
 // (decision as one byte, window_time, window_min, window_max); the rest as version 3. Every other
-// planar run still writes version 3, byte for byte as before.
+// planar run still writes version 3, byte for byte as before. Version 6 is a planar run
+// whose observation_interval is not the default 0.2: version 5's layout (its run-end
+// state too, whatever end_at is) with observation_interval after end_at.
 inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::uint32_t kCouetteCheckpointFormatVersion = 4;
 inline constexpr std::uint32_t kDecidedEndCheckpointFormatVersion = 5;
+inline constexpr std::uint32_t kObservationIntervalCheckpointFormatVersion = 6;
 inline constexpr std::uint32_t kOldestCheckpointFormatVersion = 1;
-inline constexpr std::uint32_t kNewestCheckpointFormatVersion = 5;
+inline constexpr std::uint32_t kNewestCheckpointFormatVersion = 6;
 
 // The version a run of `spec` writes (3, 4 or 5, as above).
 std::uint32_t checkpoint_format_version(const ExperimentSpec& spec);

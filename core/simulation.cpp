@@ -19,15 +19,6 @@
 namespace shearflow {
 namespace {
 
-// Observables are accumulated every ~0.2 time units (a divisor of the sample
-// interval), ten times per collision time (~2.2 for small-small pairs).
-std::uint64_t observation_stride(const ExperimentSpec& spec) {
-  const std::uint64_t per_sample = spec.steps_per_sample();
-  std::uint64_t stride = std::max<std::uint64_t>(1, std::llround(0.2 / spec.dt));
-  while (per_sample % stride != 0) --stride;
-  return stride;
-}
-
 // Names the first key in which two specs differ (for a mismatched checkpoint).
 std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
   auto number = [](double v) { return std::to_string(v); };
@@ -56,6 +47,8 @@ std::string first_difference(const ExperimentSpec& a, const ExperimentSpec& b) {
       {"b_t", a.b_t != b.b_t, number(a.b_t), number(b.b_t)},
       {"bulk_temperature", a.bulk_temperature != b.bulk_temperature, number(a.bulk_temperature),
        number(b.bulk_temperature)},
+      {"observation_interval", a.observation_interval != b.observation_interval,
+       number(a.observation_interval), number(b.observation_interval)},
       {"temperatures", a.temperatures != b.temperatures,
        std::to_string(a.temperatures.size()) + " values",
        std::to_string(b.temperatures.size()) + " values"},
@@ -111,7 +104,7 @@ struct Simulation::Impl {
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),
         integrator(state.spec.dt),
-        stride(observation_stride(state.spec)),
+        stride(state.spec.steps_per_observation()),
         rotating(state.spec.b_t > 0.0),
         thermostat(state.spec, walls.bulk_count()),
         thermostatted(state.spec.bulk_temperature > 0.0) {

@@ -256,6 +256,7 @@ void ExperimentSpec::validate() const {
   require_range("sample_interval", sample_interval, 0.0, inf, false, false);
   if (sample_interval < dt) reject("sample_interval", sample_interval, "must be at least dt");
   require_range("bin_height", bin_height, 0.5, L_y, true, true);
+  require_range("observation_interval", observation_interval, 0.0, 1e9, false, true);
   if (vibrated_wall != VibratedWall::None && omega == 0.0) {
     reject("omega", omega, "must be positive when vibrated_wall is top or bottom");
   }
@@ -305,6 +306,14 @@ std::uint64_t ExperimentSpec::total_steps() const {
 std::uint64_t ExperimentSpec::steps_per_sample() const {
   const auto steps = static_cast<std::uint64_t>(std::llround(sample_interval / dt));
   return steps == 0 ? 1 : steps;
+}
+
+std::uint64_t ExperimentSpec::steps_per_observation() const {
+  const std::uint64_t per_sample = steps_per_sample();
+  auto stride = static_cast<std::uint64_t>(std::max(1LL, std::llround(observation_interval / dt)));
+  stride = std::min(stride, per_sample);
+  while (per_sample % stride != 0) --stride;
+  return stride;
 }
 
 int ExperimentSpec::bin_count() const {

@@ -74,12 +74,21 @@ struct ExperimentSpec {
   // decided. Like t_end it says how long to run, not what is run: the aggregates pool
   // both (parameter_point leaves it out), but a job's id and its checkpoints carry it.
   RunEnd end_at = RunEnd::TEnd;
+  // Planar: the time between the observations that each sample averages (its profiles,
+  // stresses, energies), rounded to whole steps (at least one) and down to a divisor of
+  // the sample's steps. How often the run is looked at, not what is run: the trajectory
+  // is the same at any value. 0.2, ten observations per small-small collision time,
+  // unless a spec says otherwise; the paper's sweeps observe every 1.0 (README, "The
+  // time step and what a sweep costs": the spread this adds to a sample is under 1 % of
+  // the spread between seeds).
+  double observation_interval = 0.2;
 
   void validate() const;
 
   double L_x() const { return aspect * L_y; }
   std::uint64_t total_steps() const;       // steps to reach t_end
-  std::uint64_t steps_per_sample() const;  // steps in one sample interval
+  std::uint64_t steps_per_sample() const;       // steps in one sample interval
+  std::uint64_t steps_per_observation() const;  // steps between observations (planar)
   int bin_count() const;  // bins of height about bin_height across L_y (R_2 - R_1 for couette)
 };
 

@@ -108,6 +108,8 @@ std::vector<SpecField> make_fields() {
       only_in(planar,
               added(kDecidedEndCheckpointFormatVersion,
                     word<&ExperimentSpec::end_at, parse_run_end>("end_at", {"t_end", "decided"}))),
+      only_in(planar, added(kObservationIntervalCheckpointFormatVersion,
+                            number("observation_interval", &ExperimentSpec::observation_interval))),
   };
 }
 

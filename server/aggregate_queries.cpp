@@ -111,9 +111,11 @@ PointQuery parse_point_query(const QueryParams& params, const std::set<std::stri
     query.given[key] = value;
     query.values[key] = value;
   }
-  // How often samples are taken does not make another experiment: unless the query
-  // names it, any sample_interval matches.
+  // How often samples are taken, or observations made, does not make another
+  // experiment: unless the query names it, any sample_interval (observation_interval)
+  // matches.
   if (!query.has("sample_interval")) query.values.erase("sample_interval");
+  if (!query.has("observation_interval")) query.values.erase("observation_interval");
   return query;
 }
 
