@@ -834,6 +834,7 @@ int bench_command(int argc, char** argv) {
          timed_steps ? 1000.0 * static_cast<double>(result.neighbor_builds) / timed_steps : 0.0},
         {"force_kernel", to_string(ForceCompute::best_kernel())},
         {"sample_interval", spec.sample_interval},
+        {"observation_interval", spec.observation_interval},
         {"samples_per_timed_run", result.samples},
         {"seed", spec.seed},
         {"prepare_seconds", result.prepare_seconds},

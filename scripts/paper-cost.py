@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The cost in CPU-hours of the paper's sweeps, from the sweep files and a measured rate.
 
-    scripts/paper-cost.py --bench BENCH.json [--seeds 50] [SWEEP.json ...]
+    scripts/paper-cost.py --bench BENCH.json [--bench BENCH2.json] [--seeds 50] [SWEEP.json ...]
 
 Expands each sweep file (default: every examples/paper/*.json) as the service does:
 the grid's cartesian product over the base spec (of each grid, when "grid" is a list),
@@ -12,7 +12,10 @@ A job that differs from one of an earlier file only in t_end continues it (as
 planar-shear-small-u.json extends planar-shear.json), so it costs only its extra
 steps. CPU-hours = particle-steps / rate / 3600, with the rates of `shearflow bench
 --json` (cpu_particle_steps_per_second and lammps_cpu_particle_steps_per_second)
-from BENCH.json, which should time a spec like the sweeps' (dt, size).
+from BENCH.json, which should time a spec like the sweeps' (dt, size). Each job is priced
+at the rate of the bench whose spec observes as often as the job (observation_interval,
+0.2 unless a spec says otherwise: the observables are a fifth of a run observed every
+0.2); give one --bench per interval the files use.
 A job with end_at = decided (the yield runs) ends once its outcome is decided, at a time
 no file states: it costs --decided-share times its t_end steps (default 1, its bound;
 scripts/yield-run-end.py DB measures the share on yield runs that went to t_end).
@@ -28,7 +31,7 @@ import sys
 # core/spec.hpp defaults and constants.
 DEFAULTS = {"u": 0.0, "b_n": 0.0375, "omega": 0.0, "vibrated_wall": "none", "amplitude": 0.2,
             "mode": "velocity", "stress": 0.0, "L_y": 72.7, "aspect": 0.25, "dt": 0.01,
-            "sample_interval": 10.0, "bin_height": 2.8, "protocol": "shear"}
+            "sample_interval": 10.0, "bin_height": 2.8, "protocol": "shear", "observation_interval": 0.2}
 WALL_THICKNESS = 2.8
 SMALL, LARGE = 1.0, 1.4
 
@@ -65,10 +68,15 @@ def expand(sweep, seeds):
                 yield spec
 
 
+def hours(particle_steps, per_second):
+    return particle_steps / per_second / 3600.0 if per_second else float("nan")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("sweeps", nargs="*", help="sweep files (default: examples/paper/*.json)")
-    parser.add_argument("--bench", required=True, help="JSON output of shearflow bench --json")
+    parser.add_argument("--bench", required=True, action="append",
+                        help="JSON output of shearflow bench --json (one per observation_interval)")
     parser.add_argument("--seeds", type=int, default=50, help="seeds per grid point (default 50)")
     parser.add_argument("--decided-share", type=float, default=1.0,
                         help="share of t_end that an end_at = decided job runs (default 1)")
@@ -77,44 +85,53 @@ def main():
     files = args.sweeps or sorted(glob.glob(os.path.join(root, "examples", "paper", "*.json")))
     # planar-shear.json before the file that extends it.
     files.sort(key=lambda f: (os.path.basename(f) != "planar-shear.json", f))
-    with open(args.bench) as f:
-        bench = json.load(f)
-    rate = bench["cpu_particle_steps_per_second"]
-    lammps_rate = bench.get("lammps_cpu_particle_steps_per_second")
+    benches = {}  # observation_interval -> bench JSON
+    for path in args.bench:
+        with open(path) as f:
+            bench = json.load(f)
+        benches[bench.get("observation_interval", DEFAULTS["observation_interval"])] = bench
+
+    def bench_for(spec):
+        interval = spec["observation_interval"]
+        if interval not in benches:
+            sys.exit(f"paper-cost: no --bench observes every {interval:g} (as a job of "
+                     f"{path} does); give one whose spec has observation_interval {interval:g}")
+        return benches[interval]
 
     reached = {}  # trajectory (spec without t_end) -> t_end already paid for
     rows = []
     for path in files:
         with open(path) as f:
             sweep = json.load(f)
-        jobs, steps = 0, 0.0
+        jobs, steps, hours_ours, hours_lammps = 0, 0.0, 0.0, 0.0
         for spec in expand(sweep, args.seeds):
             key = json.dumps({k: v for k, v in spec.items() if k != "t_end"}, sort_keys=True)
             paid = reached.get(key, 0.0)
             reached[key] = max(paid, spec["t_end"])
             jobs += 1
             share = args.decided_share if spec.get("end_at") == "decided" else 1.0
-            steps += share * particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
-        rows.append((os.path.basename(path), jobs, steps))
-
-    def hours(particle_steps, per_second):
-        return particle_steps / per_second / 3600.0 if per_second else float("nan")
+            job_steps = share * particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
+            bench = bench_for(spec)
+            steps += job_steps
+            hours_ours += hours(job_steps, bench["cpu_particle_steps_per_second"])
+            hours_lammps += hours(job_steps, bench.get("lammps_cpu_particle_steps_per_second"))
+        rows.append((os.path.basename(path), jobs, steps, hours_ours, hours_lammps))
 
     if args.decided_share != 1.0:
         print(f"end_at = decided jobs priced at {args.decided_share:g} of their t_end")
-    print(f"rates (particle-steps per CPU-second, {bench.get('system', 'bench')}, "
-          f"dt {bench.get('dt')}, {bench.get('particles')} particles): shearflow {rate:.3g}, "
-          f"LAMMPS {lammps_rate if lammps_rate is None else format(lammps_rate, '.3g')}")
+    for interval, bench in sorted(benches.items()):
+        lammps_rate = bench.get("lammps_cpu_particle_steps_per_second")
+        print(f"rates observing every {interval:g} (particle-steps per CPU-second, "
+              f"{bench.get('system', 'bench')}, dt {bench.get('dt')}, {bench.get('particles')} "
+              f"particles): shearflow {bench['cpu_particle_steps_per_second']:.3g}, LAMMPS "
+              f"{lammps_rate if lammps_rate is None else format(lammps_rate, '.3g')}")
     print(f"{'sweep':34} {'jobs':>5} {'particle-steps':>15} {'shearflow CPU-h':>16} "
           f"{'LAMMPS CPU-h':>13}")
-    total_jobs, total_steps = 0, 0.0
-    for name, jobs, steps in rows:
-        total_jobs += jobs
-        total_steps += steps
-        print(f"{name:34} {jobs:5d} {steps:15.3e} {hours(steps, rate):16.2f} "
-              f"{hours(steps, lammps_rate):13.2f}")
-    print(f"{'all':34} {total_jobs:5d} {total_steps:15.3e} {hours(total_steps, rate):16.2f} "
-          f"{hours(total_steps, lammps_rate):13.2f}")
+    total = [0, 0.0, 0.0, 0.0]
+    for name, jobs, steps, ours, lammps in rows:
+        total = [total[0] + jobs, total[1] + steps, total[2] + ours, total[3] + lammps]
+        print(f"{name:34} {jobs:5d} {steps:15.3e} {ours:16.2f} {lammps:13.2f}")
+    print(f"{'all':34} {total[0]:5d} {total[1]:15.3e} {total[2]:16.2f} {total[3]:13.2f}")
 
 
 if __name__ == "__main__":
