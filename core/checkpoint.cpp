@@ -83,12 +83,14 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   // Version 4 is the Couette cell's only, version 5 a planar run's that ends once decided,
   // version 6 a planar run's that observes at another interval than the default.
   const bool couette = spec.geometry == Geometry::Couette;
-  const bool observed_otherwise = spec.observation_interval != ExperimentSpec{}.observation_interval;
+  const bool observed_otherwise =
+      spec.observation_interval != ExperimentSpec{}.observation_interval;
   if ((version == kCouetteCheckpointFormatVersion) != couette ||
       (version == kDecidedEndCheckpointFormatVersion && spec.end_at != RunEnd::Decided) ||
       (version == kObservationIntervalCheckpointFormatVersion) != observed_otherwise) {
-    throw std::invalid_argument("checkpoint: bad geometry, end_at or observation_interval for format version " +
-                                std::to_string(version));
+    throw std::invalid_argument(
+        "checkpoint: bad geometry, end_at or observation_interval for format version " +
+        std::to_string(version));
   }
   try {
     spec.validate();

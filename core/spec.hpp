@@ -86,7 +86,7 @@ struct ExperimentSpec {
   void validate() const;
 
   double L_x() const { return aspect * L_y; }
-  std::uint64_t total_steps() const;       // steps to reach t_end
+  std::uint64_t total_steps() const;            // steps to reach t_end
   std::uint64_t steps_per_sample() const;       // steps in one sample interval
   std::uint64_t steps_per_observation() const;  // steps between observations (planar)
   int bin_count() const;  // bins of height about bin_height across L_y (R_2 - R_1 for couette)

@@ -63,8 +63,8 @@ TEST(ObservationInterval, ABadValueIsRefusedByName) {
           << error.what();
     }
   }
-  EXPECT_THROW(spec_from_json({{"phi", 0.9}, {"seed", 1}, {"t_end", 10.0},
-                               {"observation_interval", "often"}}),
+  EXPECT_THROW(spec_from_json(
+                   {{"phi", 0.9}, {"seed", 1}, {"t_end", 10.0}, {"observation_interval", "often"}}),
                std::invalid_argument);
 }
 
