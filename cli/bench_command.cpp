@@ -30,6 +30,7 @@
 #include "commands.hpp"
 #include "export.hpp"
 #include "force_compute.hpp"
+#include "json/spec_json.hpp"
 #include "neighbor_list.hpp"
 #include "particle_system.hpp"
 #include "simulation.hpp"
@@ -192,6 +193,7 @@ ExperimentSpec bench_spec(const BenchOptions& options) {
 // Why LAMMPS cannot run `spec` with the bench's input (which drives the top wall at
 // fixed velocity), or nullopt when it can.
 std::optional<std::string> lammps_unsupported(const ExperimentSpec& spec) {
+  if (spec.geometry != Geometry::Planar) return "'geometry' is " + to_string(spec.geometry);
   if (spec.protocol != Protocol::Shear) return "'protocol' is " + to_string(spec.protocol);
   if (spec.mode != DriveMode::Velocity) return "'mode' is " + to_string(spec.mode);
   if (spec.vibrated_wall != VibratedWall::None) {
@@ -835,6 +837,7 @@ int bench_command(int argc, char** argv) {
         {"force_kernel", to_string(ForceCompute::best_kernel())},
         {"sample_interval", spec.sample_interval},
         {"observation_interval", spec.observation_interval},
+        {"spec", spec_to_json(spec)},
         {"samples_per_timed_run", result.samples},
         {"seed", spec.seed},
         {"prepare_seconds", result.prepare_seconds},

@@ -41,6 +41,7 @@ class BulkThermostat {
   double noise_amplitude_;  // sqrt(2 gamma T / dt)
   std::vector<int> bin_of_;
   std::vector<double> noise_x_, noise_y_;
+  // Per bin: the disks, and the sums of v and of the noise (then their means).
   std::vector<double> count_, sum_vx_, sum_vy_, sum_noise_x_, sum_noise_y_;
 };
 

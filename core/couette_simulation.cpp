@@ -178,6 +178,9 @@ const ExperimentSpec& CouetteSimulation::spec() const {
 const ParticleSystem& CouetteSimulation::system() const {
   return impl_->state.system;
 }
+std::uint64_t CouetteSimulation::neighbor_builds() const {
+  return impl_->list.builds();
+}
 const std::vector<std::int32_t>& CouetteSimulation::tracers() const {
   return impl_->state.tracers;
 }

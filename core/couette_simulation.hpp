@@ -34,6 +34,7 @@ class CouetteSimulation {
   std::uint64_t samples_done() const;
   const ExperimentSpec& spec() const;
   const ParticleSystem& system() const;
+  std::uint64_t neighbor_builds() const;  // list builds so far (for the bench)
   const std::vector<std::int32_t>& tracers() const;
 
   std::vector<std::uint8_t> checkpoint() const;

@@ -100,7 +100,7 @@ WaveVectors half_plane_wave_vectors(double box_x, double box_y, double max_k) {
 std::vector<double> density_modes(const ParticleSystem& system, const WaveVectors& vectors) {
   using Complex = std::complex<double>;
   const std::size_t count = vectors.n.size();
-  std::vector<Complex> rho(count, Complex(0.0, 0.0));
+  std::vector<double> re(count, 0.0), im(count, 0.0);  // rho_v
   if (count == 0) return {};
   const int n_max = *std::max_element(vectors.n.begin(), vectors.n.end());
   int m_max = 0;
@@ -122,12 +122,18 @@ std::vector<double> density_modes(const ParticleSystem& system, const WaveVector
           m % 8 == 0 ? std::polar(1.0, -ay * m * system.y[l]) : ey[m_max + m - 1] * step_y;
       ey[m_max - m] = std::conj(ey[m_max + m]);
     }
-    for (std::size_t v = 0; v < count; ++v) rho[v] += ex[vectors.n[v]] * ey[m_max + vectors.m[v]];
+    // rho_v += ex_n ey_m, the product written out (std::complex's operator* checks its
+    // result for NaN, a branch in the innermost loop; finite factors give the same bits).
+    for (std::size_t v = 0; v < count; ++v) {
+      const Complex a = ex[vectors.n[v]], b = ey[m_max + vectors.m[v]];
+      re[v] += a.real() * b.real() - a.imag() * b.imag();
+      im[v] += a.real() * b.imag() + a.imag() * b.real();
+    }
   }
   std::vector<double> pairs(2 * count);
   for (std::size_t v = 0; v < count; ++v) {
-    pairs[2 * v] = rho[v].real();
-    pairs[2 * v + 1] = rho[v].imag();
+    pairs[2 * v] = re[v];
+    pairs[2 * v + 1] = im[v];
   }
   return pairs;
 }

@@ -263,6 +263,7 @@ const ParticleSystem& Simulation::system() const {
 }
 
 std::uint64_t Simulation::neighbor_builds() const {
+  if (couette_) return couette_->neighbor_builds();
   return impl_->list.builds();
 }
 

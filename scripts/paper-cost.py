@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The cost in CPU-hours of the paper's sweeps, from the sweep files and a measured rate.
 
-    scripts/paper-cost.py --bench BENCH.json [--bench BENCH2.json] [--seeds 50] [SWEEP.json ...]
+    scripts/paper-cost.py --bench BENCH.json [--bench BENCH2.json ...] [--seeds 50] [SWEEP.json ...]
 
 Expands each sweep file (default: every examples/paper/*.json) as the service does:
 the grid's cartesian product over the base spec (of each grid, when "grid" is a list),
@@ -12,10 +12,15 @@ A job that differs from one of an earlier file only in t_end continues it (as
 planar-shear-small-u.json extends planar-shear.json), so it costs only its extra
 steps. CPU-hours = particle-steps / rate / 3600, with the rates of `shearflow bench
 --json` (cpu_particle_steps_per_second and lammps_cpu_particle_steps_per_second)
-from BENCH.json, which should time a spec like the sweeps' (dt, size). Each job is priced
-at the rate of the bench whose spec observes as often as the job (observation_interval,
-0.2 unless a spec says otherwise: the observables are a fifth of a run observed every
-0.2); give one --bench per interval the files use.
+of the bench most like the job: each BENCH.json records its spec, and a job is priced
+by the bench with the same observation_interval (0.2 unless a spec says otherwise; a
+run observed every 0.2 spends a fifth of its time on the observables) that shares most
+of what sets the cost of a step (geometry, protocol, mode, a vibrated wall, friction,
+a bulk thermostat; then the cell's size), the rate per particle-step of a small cell
+or of a thermostat being up to three times the standard one's. A Couette job has the
+particles of its bench. LAMMPS is priced by the most alike bench that ran it (it
+cannot run the vibrated wall, stress mode, glass, shear waves or the Couette cell with
+the bench's input). Each file's row names the benches that priced it.
 A job with end_at = decided (the yield runs) ends once its outcome is decided, at a time
 no file states: it costs --decided-share times its t_end steps (default 1, its bound;
 scripts/yield-run-end.py DB measures the share on yield runs that went to t_end).
@@ -85,53 +90,78 @@ def main():
     files = args.sweeps or sorted(glob.glob(os.path.join(root, "examples", "paper", "*.json")))
     # planar-shear.json before the file that extends it.
     files.sort(key=lambda f: (os.path.basename(f) != "planar-shear.json", f))
-    benches = {}  # observation_interval -> bench JSON
-    for path in args.bench:
-        with open(path) as f:
+    benches = []  # (name, bench JSON, its spec with the defaults)
+    for bench_path in args.bench:
+        with open(bench_path) as f:
             bench = json.load(f)
-        benches[bench.get("observation_interval", DEFAULTS["observation_interval"])] = bench
+        spec = dict(DEFAULTS)
+        spec.update(bench.get("spec", {"observation_interval": bench.get("observation_interval",
+                                                                       DEFAULTS["observation_interval"])}))
+        benches.append((os.path.basename(bench_path), bench, spec))
 
-    def bench_for(spec):
-        interval = spec["observation_interval"]
-        if interval not in benches:
-            sys.exit(f"paper-cost: no --bench observes every {interval:g} (as a job of "
-                     f"{path} does); give one whose spec has observation_interval {interval:g}")
-        return benches[interval]
+    def likeness(job, bench_spec):
+        """How much of what sets a step's cost the two specs share (cell size last)."""
+        kinds = [lambda s: s.get("geometry", "planar"), lambda s: s["protocol"], lambda s: s["mode"],
+                 lambda s: s["vibrated_wall"] != "none", lambda s: s.get("b_t", 0) > 0,
+                 lambda s: s.get("bulk_temperature", 0) > 0]
+        score = 10 * sum(kind(job) == kind(bench_spec) for kind in kinds)
+        return score + (job["L_y"] == bench_spec["L_y"]) + (job["aspect"] == bench_spec["aspect"])
+
+    def bench_for(job, lammps=False):
+        same_interval = [b for b in benches if b[2]["observation_interval"] == job["observation_interval"]
+                         or lammps]
+        if lammps:
+            same_interval = [b for b in same_interval
+                             if b[1].get("lammps_cpu_particle_steps_per_second")]
+        if not same_interval:
+            if lammps:
+                return None
+            sys.exit(f"paper-cost: no --bench observes every {job['observation_interval']:g} (as a "
+                     f"job of {path} does); give one whose spec has that observation_interval")
+        return max(same_interval, key=lambda b: likeness(job, b[2]))
 
     reached = {}  # trajectory (spec without t_end) -> t_end already paid for
     rows = []
     for path in files:
         with open(path) as f:
             sweep = json.load(f)
-        jobs, steps, hours_ours, hours_lammps = 0, 0.0, 0.0, 0.0
+        jobs, steps, hours_ours, hours_lammps, used = 0, 0.0, 0.0, 0.0, set()
         for spec in expand(sweep, args.seeds):
             key = json.dumps({k: v for k, v in spec.items() if k != "t_end"}, sort_keys=True)
             paid = reached.get(key, 0.0)
             reached[key] = max(paid, spec["t_end"])
             jobs += 1
             share = args.decided_share if spec.get("end_at") == "decided" else 1.0
-            job_steps = share * particles(spec) * max(0.0, spec["t_end"] - paid) / spec["dt"]
-            bench = bench_for(spec)
+            name, bench, _ = bench_for(spec)
+            used.add(name)
+            couette = spec.get("geometry") == "couette"
+            if couette and bench.get("spec", {}).get("geometry") != "couette":
+                sys.exit(f"paper-cost: {path} has Couette jobs: give a --bench of the Couette cell "
+                         "(its particle count prices them)")
+            count = bench["particles"] if couette else particles(spec)
+            job_steps = share * count * max(0.0, spec["t_end"] - paid) / spec["dt"]
             steps += job_steps
             hours_ours += hours(job_steps, bench["cpu_particle_steps_per_second"])
-            hours_lammps += hours(job_steps, bench.get("lammps_cpu_particle_steps_per_second"))
-        rows.append((os.path.basename(path), jobs, steps, hours_ours, hours_lammps))
+            peer = bench_for(spec, lammps=True)
+            hours_lammps += hours(job_steps, peer[1]["lammps_cpu_particle_steps_per_second"]
+                                  if peer else None)
+        rows.append((os.path.basename(path), jobs, steps, hours_ours, hours_lammps, sorted(used)))
 
     if args.decided_share != 1.0:
         print(f"end_at = decided jobs priced at {args.decided_share:g} of their t_end")
-    for interval, bench in sorted(benches.items()):
+    print("rates (particle-steps per CPU-second):")
+    for name, bench, spec in benches:
         lammps_rate = bench.get("lammps_cpu_particle_steps_per_second")
-        print(f"rates observing every {interval:g} (particle-steps per CPU-second, "
-              f"{bench.get('system', 'bench')}, dt {bench.get('dt')}, {bench.get('particles')} "
-              f"particles): shearflow {bench['cpu_particle_steps_per_second']:.3g}, LAMMPS "
-              f"{lammps_rate if lammps_rate is None else format(lammps_rate, '.3g')}")
-    print(f"{'sweep':34} {'jobs':>5} {'particle-steps':>15} {'shearflow CPU-h':>16} "
-          f"{'LAMMPS CPU-h':>13}")
+        print(f"  {name}: {bench.get('particles')} particles, dt {bench.get('dt')}, observed every "
+              f"{spec['observation_interval']:g}: shearflow {bench['cpu_particle_steps_per_second']:.3g}, "
+              f"LAMMPS {'-' if lammps_rate is None else format(lammps_rate, '.3g')}")
+    print(f"{'sweep':38} {'jobs':>5} {'particle-steps':>15} {'shearflow CPU-h':>16} "
+          f"{'LAMMPS CPU-h':>13}  priced by")
     total = [0, 0.0, 0.0, 0.0]
-    for name, jobs, steps, ours, lammps in rows:
+    for name, jobs, steps, ours, lammps, used in rows:
         total = [total[0] + jobs, total[1] + steps, total[2] + ours, total[3] + lammps]
-        print(f"{name:34} {jobs:5d} {steps:15.3e} {ours:16.2f} {lammps:13.2f}")
-    print(f"{'all':34} {total[0]:5d} {total[1]:15.3e} {total[2]:16.2f} {total[3]:13.2f}")
+        print(f"{name:38} {jobs:5d} {steps:15.3e} {ours:16.2f} {lammps:13.2f}  {', '.join(used)}")
+    print(f"{'all':38} {total[0]:5d} {total[1]:15.3e} {total[2]:16.2f} {total[3]:13.2f}")
 
 
 if __name__ == "__main__":

@@ -50,3 +50,13 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
   add_subdirectory(web)
 endif()
+
+# `shearflow bench --spec` times any spec: the Couette cell's too (it once crashed),
+# without LAMMPS, whose bench input has no Couette cell, and says so.
+if(TARGET shearflow)
+  add_test(NAME cli.BenchTimesACouetteSpecAndSaysWhyLammpsDoesNot
+           COMMAND sh -c "\"$1\" bench --spec \"$2\" --json --seconds 0.2 | grep -q \"'geometry' is couette\""
+                   bench_test $<TARGET_FILE:shearflow>
+                   ${PROJECT_SOURCE_DIR}/examples/bench/couette-dt0.04.json)
+  set_tests_properties(cli.BenchTimesACouetteSpecAndSaysWhyLammpsDoesNot PROPERTIES LABELS cli)
+endif()
