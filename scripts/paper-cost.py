@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The cost in CPU-hours of the paper's sweeps, from the sweep files and a measured rate.
 
-    scripts/paper-cost.py --bench BENCH.json [--bench BENCH2.json ...] [--seeds 50] [SWEEP.json ...]
+    scripts/paper-cost.py --bench BENCH.json [BENCH2.json ...] [--seeds 50] [--] [SWEEP.json ...]
 
 Expands each sweep file (default: every examples/paper/*.json) as the service does:
 the grid's cartesian product over the base spec (of each grid, when "grid" is a list),
@@ -80,8 +80,8 @@ def hours(particle_steps, per_second):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("sweeps", nargs="*", help="sweep files (default: examples/paper/*.json)")
-    parser.add_argument("--bench", required=True, action="append",
-                        help="JSON output of shearflow bench --json (one per observation_interval)")
+    parser.add_argument("--bench", required=True, action="extend", nargs="+",
+                        help="JSON outputs of shearflow bench --json (any number)")
     parser.add_argument("--seeds", type=int, default=50, help="seeds per grid point (default 50)")
     parser.add_argument("--decided-share", type=float, default=1.0,
                         help="share of t_end that an end_at = decided job runs (default 1)")
