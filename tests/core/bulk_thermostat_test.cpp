@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "simulation.hpp"
 #include "spec.hpp"
@@ -86,6 +88,63 @@ TEST(BulkThermostat, ExertsNoForceOnAnyBinsMeanFlow) {
     EXPECT_NEAR(force_y[bin], 0.0, 1e-12 * scale[bin]) << "bin " << bin;
   }
   for (std::size_t i = bulk; i < system.size(); ++i) EXPECT_EQ(system.fx[i], 0.0);
+}
+
+// The definition, disk by disk, as the first engine computed it: the bins, the noise
+// (x then y a disk), the bin sums in disk order, each force with its bin's means.
+void reference_apply(const ExperimentSpec& spec, std::size_t bulk, ParticleSystem& system,
+                     Rng& rng) {
+  const int bins = spec.bin_count();
+  const double height = spec.L_y / bins;
+  const double scale =
+      std::sqrt(2.0 * kBulkThermostatRate * spec.bulk_temperature / spec.dt) * std::sqrt(12.0);
+  std::vector<int> bin_of(bulk);
+  std::vector<double> nx(bulk), ny(bulk), count(bins), svx(bins), svy(bins), snx(bins), sny(bins);
+  for (std::size_t i = 0; i < bulk; ++i) {
+    const int bin = std::clamp(static_cast<int>(std::floor(system.y[i] / height)), 0, bins - 1);
+    bin_of[i] = bin;
+    nx[i] = scale * (rng.uniform() - 0.5);
+    ny[i] = scale * (rng.uniform() - 0.5);
+    count[bin] += 1.0;
+    svx[bin] += system.vx[i];
+    svy[bin] += system.vy[i];
+    snx[bin] += nx[i];
+    sny[bin] += ny[i];
+  }
+  for (std::size_t i = 0; i < bulk; ++i) {
+    const int bin = bin_of[i];
+    const double n = count[bin];
+    system.fx[i] += -kBulkThermostatRate * (system.vx[i] - svx[bin] / n) + (nx[i] - snx[bin] / n);
+    system.fy[i] += -kBulkThermostatRate * (system.vy[i] - svy[bin] / n) + (ny[i] - sny[bin] / n);
+  }
+}
+
+TEST(BulkThermostat, TheForcesEqualThePlainPerDiskDefinitionToTheBit) {
+  const ExperimentSpec spec = small_cell(0.364, 0.0375, 2e-3, 10.0);
+  Simulation simulation(spec);
+  ParticleSystem system = simulation.system();
+  const std::size_t bulk = system.count(ParticleRole::Bulk);
+  // Some disks out of row order and some outside the cell, so that runs of one bin are
+  // short and the clamps are reached.
+  std::swap(system.y[3], system.y[bulk - 4]);
+  system.y[5] = -0.7;
+  system.y[6] = spec.L_y + 0.9;
+  for (std::size_t i = 0; i < bulk; ++i) {
+    system.vx[i] = spec.u * system.y[i] / spec.L_y + 0.01 * std::sin(3.0 * i);
+    system.vy[i] = 0.01 * std::cos(5.0 * i);
+    system.fx[i] = 1e-3 * std::sin(7.0 * i);
+    system.fy[i] = 1e-3 * std::cos(11.0 * i);
+  }
+  ParticleSystem expected = system;
+  BulkThermostat thermostat(spec, bulk);
+  Rng rng(42), reference_rng(42);
+  for (int step = 0; step < 3; ++step) {  // the sums start from zero each step
+    thermostat.apply(system, rng);
+    reference_apply(spec, bulk, expected, reference_rng);
+  }
+  EXPECT_EQ(system.fx, expected.fx);
+  EXPECT_EQ(system.fy, expected.fy);
+  EXPECT_EQ(rng.state(), reference_rng.state());
 }
 
 TEST(BulkThermostat, UnshearedElasticBulkRelaxesToTheSetTemperature) {
