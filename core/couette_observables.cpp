@@ -32,9 +32,11 @@ void CouetteAccumulator::add(CouetteSums& sums, const ParticleSystem& system,
                              const CouettePairSums& pairs) const {
   ++sums.observations;
   double kinetic = 0.0;
+  radius_of_.resize(bulk_count_);
   for (std::size_t i = 0; i < bulk_count_; ++i) {
     const double x = system.x[i], y = system.y[i], vx = system.vx[i], vy = system.vy[i];
     const double r = std::hypot(x, y);
+    radius_of_[i] = r;
     const double v_theta = (x * vy - y * vx) / r;
     const double v_r = (x * vx + y * vy) / r;
     const int bin = bin_of(r);
@@ -47,9 +49,10 @@ void CouetteAccumulator::add(CouetteSums& sums, const ParticleSystem& system,
   // Packing fraction: the area of every disk (rings included) between each bin's circles,
   // the circles taken as straight across a disk (disk_area_below in r; radius <= 0.7
   // against R_1 >= 2.8, the curvature's share of a disk's area is below 1e-2 of it).
+  // Each circle between two bins is cut once, the area below it serving both.
   for (std::size_t i = 0; i < system.size(); ++i) {
     const double radius = 0.5 * system.diameter[i];
-    const double r = std::hypot(system.x[i], system.y[i]);
+    const double r = i < bulk_count_ ? radius_of_[i] : std::hypot(system.x[i], system.y[i]);
     const int low = static_cast<int>(std::floor((r - radius - spec_.R_1) / bin_width_));
     const int high = static_cast<int>(std::floor((r + radius - spec_.R_1) / bin_width_));
     if (high < 0 || low >= bins_) continue;
@@ -57,9 +60,12 @@ void CouetteAccumulator::add(CouetteSums& sums, const ParticleSystem& system,
       sums.area[low] += M_PI * radius * radius;
       continue;
     }
-    for (int bin = std::max(low, 0); bin <= std::min(high, bins_ - 1); ++bin) {
-      sums.area[bin] += disk_area_below(r, radius, spec_.R_1 + (bin + 1) * bin_width_) -
-                        disk_area_below(r, radius, spec_.R_1 + bin * bin_width_);
+    const int first = std::max(low, 0), last = std::min(high, bins_ - 1);
+    double below = disk_area_below(r, radius, spec_.R_1 + first * bin_width_);
+    for (int bin = first; bin <= last; ++bin) {
+      const double above = disk_area_below(r, radius, spec_.R_1 + (bin + 1) * bin_width_);
+      sums.area[bin] += above - below;
+      below = above;
     }
   }
   const double n = static_cast<double>(bulk_count_);

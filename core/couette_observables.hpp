@@ -45,6 +45,7 @@ class CouetteAccumulator {
   std::size_t bulk_count_;
   int bins_;
   double bin_width_;
+  mutable std::vector<double> radius_of_;  // add's scratch: each bulk disk's r
 };
 
 // Rotations of the inner ring at time t: Omega t / 2 pi.
