@@ -1,5 +1,7 @@
 // Writes seed inputs for fuzz_checkpoint: real checkpoints of small runs (the first
-// byte is the target's envelope flag), one per protocol and drive mode.
+// byte is the target's envelope flag), one per protocol and drive mode, and one of each
+// later planar format: a yield run that ends once decided (5), a run observed at another
+// interval than the default (6).
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -36,8 +38,12 @@ int main(int argc, char** argv) {
   glass.temperatures = {0.01, 0.005};
   glass.temperature_interval = 0.5;
   glass.equilibration_time = 0.25;
+  shearflow::ExperimentSpec decided = stress;
+  decided.end_at = shearflow::RunEnd::Decided;
+  shearflow::ExperimentSpec observed = shear;
+  observed.observation_interval = 0.5;
   int count = 0;
-  for (const auto& spec : {shear, vibrated, stress, wave, glass}) {
+  for (const auto& spec : {shear, vibrated, stress, wave, glass, decided, observed}) {
     shearflow::Simulation simulation(spec);
     simulation.advance(37, {});  // mid-interval: the running sums are not empty
     const auto bytes = simulation.checkpoint();
