@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "observables.hpp"
+
 namespace shearflow {
 
 BulkThermostat::BulkThermostat(const ExperimentSpec& spec, std::size_t bulk_count)
@@ -20,23 +22,13 @@ BulkThermostat::BulkThermostat(const ExperimentSpec& spec, std::size_t bulk_coun
       sum_noise_y_(bins_) {}
 
 // In four passes, each a loop of one kind, with the arithmetic of the plain per-disk
-// definition: the bins (branch-free; clamp(int(y / h), 0, bins - 1) equals
-// clamp(floor(y / h), 0, bins - 1) for every y, a negative y / h going to bin 0 either
-// way); the noise (the generator's numbers in the same order, x then y a disk); the bin
-// sums, in disk order, each run of disks in one bin summed in registers (the disks are
-// ordered by rows, so neighbours mostly share a bin; the same additions in the same
-// order as one add to memory per disk); the forces, with each bin's means divided once.
+// definition: the bins (the samples' bins, disk_bins); the noise (the generator's numbers in the
+// same order, x then y a disk); the bin sums, in disk order, each run of disks in one bin summed in
+// registers (the disks are ordered by rows, so neighbours mostly share a bin; the same additions in
+// the same order as one add to memory per disk); the forces, with each bin's means divided once.
 void BulkThermostat::apply(ParticleSystem& system, Rng& rng) {
   const std::size_t n = bulk_count_;
-  {
-    const double* __restrict y = system.y.data();
-    int* __restrict bin = bin_of_.data();
-    const double last = static_cast<double>(bins_ - 1);
-    const double height = bin_height_;
-    for (std::size_t i = 0; i < n; ++i) {
-      bin[i] = static_cast<int>(std::min(std::max(y[i] / height, 0.0), last));
-    }
-  }
+  disk_bins(system, n, bin_height_, bins_, bin_of_);
   // Uniform noise of unit variance: sqrt(12) (U - 1/2).
   const double scale = noise_amplitude_ * std::sqrt(12.0);
   for (std::size_t i = 0; i < n; ++i) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "particle_system.hpp"
@@ -39,7 +40,7 @@ class BulkThermostat {
   int bins_;
   double bin_height_;
   double noise_amplitude_;  // sqrt(2 gamma T / dt)
-  std::vector<int> bin_of_;
+  std::vector<std::int32_t> bin_of_;
   std::vector<double> noise_x_, noise_y_;
   // Per bin: the disks, and the sums of v and of the noise (then their means).
   std::vector<double> count_, sum_vx_, sum_vy_, sum_noise_x_, sum_noise_y_;

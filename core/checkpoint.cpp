@@ -23,9 +23,7 @@ constexpr std::size_t kTrailerBytes = 8;
 // (one byte), a list as its length and doubles, as checkpoint_format_version(spec) has them.
 std::uint32_t checkpoint_format_version(const ExperimentSpec& spec) {
   if (spec.geometry == Geometry::Couette) return kCouetteCheckpointFormatVersion;
-  if (spec.observation_interval != ExperimentSpec{}.observation_interval) {
-    return kObservationIntervalCheckpointFormatVersion;
-  }
+  if (!spec.observes_at_default()) return kObservationIntervalCheckpointFormatVersion;
   if (spec.end_at == RunEnd::Decided) return kDecidedEndCheckpointFormatVersion;
   return kCheckpointFormatVersion;
 }
@@ -83,11 +81,9 @@ ExperimentSpec get_spec(ByteReader& in, std::uint32_t version) {
   // Version 4 is the Couette cell's only, version 5 a planar run's that ends once decided,
   // version 6 a planar run's that observes at another interval than the default.
   const bool couette = spec.geometry == Geometry::Couette;
-  const bool observed_otherwise =
-      spec.observation_interval != ExperimentSpec{}.observation_interval;
   if ((version == kCouetteCheckpointFormatVersion) != couette ||
       (version == kDecidedEndCheckpointFormatVersion && spec.end_at != RunEnd::Decided) ||
-      (version == kObservationIntervalCheckpointFormatVersion) != observed_otherwise) {
+      (version == kObservationIntervalCheckpointFormatVersion) == spec.observes_at_default()) {
     throw std::invalid_argument(
         "checkpoint: bad geometry, end_at or observation_interval for format version " +
         std::to_string(version));

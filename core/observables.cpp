@@ -104,9 +104,18 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
   add_scalar_sums(sums, system, pairs, top_force, bottom_force);
 }
 
-// The bin of every bulk particle first, in a loop without branches that the compiler
-// vectorises: clamp(int(y / h), 0, bins - 1) equals clamp(floor(y / h), 0, bins - 1) for
-// every y (a negative y / h goes to bin 0 either way). Then the sums, in particle
+void disk_bins(const ParticleSystem& system, std::size_t n, double height, int bins,
+               std::vector<std::int32_t>& bin_of) {
+  bin_of.resize(n);
+  const double* __restrict y = system.y.data();
+  std::int32_t* __restrict bin = bin_of.data();
+  const double last = static_cast<double>(bins - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    bin[i] = static_cast<std::int32_t>(std::min(std::max(y[i] / height, 0.0), last));
+  }
+}
+
+// The bin of every bulk particle first (disk_bins). Then the sums, in particle
 // order: the particles are ordered by rows, so consecutive ones mostly share a bin (and
 // so a phase slot, the phase being one per observation), and a run of them is summed
 // in registers and written when the bin changes: the same additions, in the same
@@ -114,16 +123,7 @@ void SampleAccumulator::add(SampleSums& sums, const ParticleSystem& system,
 void SampleAccumulator::add_velocity_sums(SampleSums& sums, const ParticleSystem& system,
                                           const VibrationPhase& phase) const {
   const std::size_t n = bulk_count_;
-  bin_of_.resize(n);
-  {
-    const double* __restrict y = system.y.data();
-    std::int32_t* __restrict bin = bin_of_.data();
-    const double last = static_cast<double>(bins_ - 1);
-    const double height = bin_height_;
-    for (std::size_t i = 0; i < n; ++i) {
-      bin[i] = static_cast<std::int32_t>(std::min(std::max(y[i] / height, 0.0), last));
-    }
-  }
+  disk_bins(system, n, bin_height_, bins_, bin_of_);
   const double theta = phase.offset;
   // With one phase bin (theta = 0) the phase sums are the per-bin sums themselves and
   // the theta sums stay 0.

@@ -14,6 +14,12 @@ namespace shearflow {
 // in kVibrationPhaseBins equal parts when a wall vibrates, one bin otherwise.
 inline constexpr int kVibrationPhaseBins = 16;
 int vibration_phase_bins(const ExperimentSpec& spec);
+// The bin of each of the first n disks, clamp(floor(y / height), 0, bins - 1), in a loop
+// without branches that the compiler vectorises: clamp(int(y / h), 0, bins - 1) equals
+// it for every y (a negative y / h goes to bin 0 either way). The samples' bins, and
+// the bulk thermostat's.
+void disk_bins(const ParticleSystem& system, std::size_t n, double height, int bins,
+               std::vector<std::int32_t>& bin_of);
 // The phase bin of time t, floor((omega t mod 2 pi) / (2 pi / phase_bins)), and the
 // phase offset inside it in radians, in [0, 2 pi / phase_bins); (0, 0) for one bin.
 struct VibrationPhase {

@@ -35,6 +35,10 @@ RunEnd parse_run_end(const std::string& text);  // throws std::invalid_argument
 
 // One experiment: a parameter point of the paper's planar-shear model plus a seed.
 // Plain value type; validate() throws std::invalid_argument naming the key and value.
+// Planar: the time between the observations a sample averages, unless a spec sets it
+// (ExperimentSpec::observation_interval).
+inline constexpr double kDefaultObservationInterval = 0.2;
+
 struct ExperimentSpec {
   double phi = 0.0;        // packing fraction (required)
   double u = 0.0;          // top-wall velocity in velocity mode
@@ -81,7 +85,8 @@ struct ExperimentSpec {
   // unless a spec says otherwise; the paper's sweeps observe every 1.0 (README, "The
   // time step and what a sweep costs": the spread this adds to a sample is under 1 % of
   // the spread between seeds).
-  double observation_interval = 0.2;
+  double observation_interval = kDefaultObservationInterval;
+  bool observes_at_default() const { return observation_interval == kDefaultObservationInterval; }
 
   void validate() const;
 

@@ -107,18 +107,19 @@ def main():
         score = 10 * sum(kind(job) == kind(bench_spec) for kind in kinds)
         return score + (job["L_y"] == bench_spec["L_y"]) + (job["aspect"] == bench_spec["aspect"])
 
-    def bench_for(job, lammps=False):
-        same_interval = [b for b in benches if b[2]["observation_interval"] == job["observation_interval"]
-                         or lammps]
-        if lammps:
-            same_interval = [b for b in same_interval
-                             if b[1].get("lammps_cpu_particle_steps_per_second")]
+    def bench_for(job):
+        """The bench most like the job among those observing as often as it does."""
+        same_interval = [b for b in benches
+                         if b[2]["observation_interval"] == job["observation_interval"]]
         if not same_interval:
-            if lammps:
-                return None
             sys.exit(f"paper-cost: no --bench observes every {job['observation_interval']:g} (as a "
                      f"job of {path} does); give one whose spec has that observation_interval")
         return max(same_interval, key=lambda b: likeness(job, b[2]))
+
+    def lammps_bench_for(job):
+        """The bench most like the job that ran LAMMPS (which does not observe), or None."""
+        ran = [b for b in benches if b[1].get("lammps_cpu_particle_steps_per_second")]
+        return max(ran, key=lambda b: likeness(job, b[2])) if ran else None
 
     reached = {}  # trajectory (spec without t_end) -> t_end already paid for
     rows = []
@@ -142,7 +143,7 @@ def main():
             job_steps = share * count * max(0.0, spec["t_end"] - paid) / spec["dt"]
             steps += job_steps
             hours_ours += hours(job_steps, bench["cpu_particle_steps_per_second"])
-            peer = bench_for(spec, lammps=True)
+            peer = lammps_bench_for(spec)
             hours_lammps += hours(job_steps, peer[1]["lammps_cpu_particle_steps_per_second"]
                                   if peer else None)
         rows.append((os.path.basename(path), jobs, steps, hours_ours, hours_lammps, sorted(used)))
