@@ -231,7 +231,7 @@ void ExperimentSpec::validate() const {
   require_geometry_keys(*this);
   if (geometry == Geometry::Couette) {
     require_range("b_n", b_n, 0.0, 10.0, true, true);
-    require_range("dt", dt, 0.0, 0.05, false, true);
+    require_range("dt", dt, 0.0, kMaxDt, false, true);
     require_range("t_end", t_end, 0.0, 1e9, false, true);
     require_range("sample_interval", sample_interval, 0.0, inf, false, false);
     if (sample_interval < dt) reject("sample_interval", sample_interval, "must be at least dt");
@@ -251,7 +251,7 @@ void ExperimentSpec::validate() const {
   if (L_x() < 4.0 * (kLargeDiameter + 0.5)) {
     reject("aspect", aspect, "L_x = aspect * L_y must be at least 7.6 (four neighbour cells)");
   }
-  require_range("dt", dt, 0.0, 0.05, false, true);
+  require_range("dt", dt, 0.0, kMaxDt, false, true);
   require_range("t_end", t_end, 0.0, 1e9, false, true);
   require_range("sample_interval", sample_interval, 0.0, inf, false, false);
   if (sample_interval < dt) reject("sample_interval", sample_interval, "must be at least dt");

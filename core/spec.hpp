@@ -38,6 +38,10 @@ RunEnd parse_run_end(const std::string& text);  // throws std::invalid_argument
 // Planar: the time between the observations a sample averages, unless a spec sets it
 // (ExperimentSpec::observation_interval).
 inline constexpr double kDefaultObservationInterval = 0.2;
+// The largest time step a spec may ask for: a small-small collision (t_c = pi / omega_d =
+// 2.22, the stiffest pair) still spans 22 steps. Which dt a sweep uses is the timestep
+// study's choice (README, "The time step"), not this bound's.
+inline constexpr double kMaxDt = 0.1;
 
 struct ExperimentSpec {
   double phi = 0.0;        // packing fraction (required)

@@ -1,15 +1,18 @@
 #!/usr/bin/env python3
 """The timestep study (docs/REPRODUCTION.md, "The time step"), read from a shearflow server.
 
-Usage: scripts/timestep-study.py URL OUT_DIR [--sweep ID]
+Usage: scripts/timestep-study.py URL OUT_DIR [--sweep ID] [--name NAME]
 
-Reads the jobs of the study's sweep (examples/studies/timestep.json; by default the sweep
-of that name) and each job's samples up to the sweep's t_end, so that a job extended
+Reads the jobs of the study's sweep (examples/studies/timestep.json, or
+examples/studies/timestep-large.json with --sweep; by default the sweep named "timestep
+study...") and each job's samples up to the sweep's t_end, so that a job extended
 later by another sweep (the ensemble at the chosen dt shares its trajectories) is
-compared over the same run length as the others. Per dt and u, over the seeds:
+compared over the same run length as the others. Per dt and case (u, and the vibrated
+wall with its omega where one vibrates), over the seeds:
 - the steady <sigma_xy>_t (virial, Eq. 4) and wall stress |F_x| / L_x (mean of the two
   walls), each seed's average over t >= t_end / 2, as the server's steady state;
-- the steady profiles v_x/u, phi and <dv_y^2> over the same window;
+- the steady profiles v_x/u, phi and <dv_y^2> over the same window, and for a vibrated
+  wall <dv_y^2> about the mean at the same phase (dvy2_phase, the Delta T of Figs. 8, 9);
 - t_l: the last time <Delta(t)>_y of the ensemble profile, averaged over t +- 15 % (the
   server's default smoothing), is above 0.05, against the reference of the last 25 % of
   the run, one bin left out at each wall; its error is a leave-one-seed-out jackknife.
@@ -19,7 +22,8 @@ study's dt (the root mean square of each dt's error): the seed scatter is the ph
 the same at every dt, and six seeds estimate it better pooled. A dt agrees when every
 |z| < 3 and every chi^2 / bin < 2: the study makes about 30 comparisons, and at |z| < 2
 a dt that has converged would fail one by chance three times in four.
-Writes OUT_DIR/timestep.csv and prints the table in Markdown. Standard library only.
+Writes OUT_DIR/NAME.csv (default timestep.csv) and prints the table in Markdown. Standard
+library only.
 """
 import argparse
 import json
@@ -31,6 +35,7 @@ import urllib.request
 from seed_statistics import mean, standard_error
 
 THRESHOLD = 0.05
+PROFILES = ("v_x_over_u", "phi", "dvy2", "dvy2_phase")  # dvy2_phase: vibrated cases only
 SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
 REFERENCE_FRACTION = 0.25
 
@@ -90,6 +95,7 @@ def main():
     parser.add_argument("url")
     parser.add_argument("out")
     parser.add_argument("--sweep", help="sweep id (default: the sweep named 'timestep study...')")
+    parser.add_argument("--name", default="timestep", help="the CSV's name in OUT_DIR, without .csv")
     args = parser.parse_args()
     api = f"{args.url.rstrip('/')}/api/v1"
     sweeps = get(f"{api}/sweeps")["sweeps"]
@@ -100,7 +106,7 @@ def main():
     t_end = (t_end.get("request") or {}).get("base", {}).get("t_end") or 20000.0
     jobs = get(f"{api}/jobs?sweep={sweep_id}&limit=1000")["jobs"]
 
-    runs = {}  # (dt, u) -> list of per-seed dicts
+    runs = {}  # (dt, case) -> list of per-seed dicts
     for job in jobs:
         spec = job["spec"]
         samples = get(f"{api}/jobs/{job['id']}/samples?from=0&to=100000")["samples"]
@@ -109,6 +115,8 @@ def main():
             continue  # not run to the study's t_end yet
         steady = [s for s in samples if s["time"] >= 0.5 * t_end]
         u = spec["u"]
+        wall = spec.get("vibrated_wall", "none")
+        case = f"{u:g}" if wall == "none" else f"{u:g} {wall} omega {spec['omega']:g}"
         seed = {
             "stress": mean([s["shear_stress"] for s in steady]),
             "wall_stress": mean([0.5 * (abs(s["wall_stress_top"]) + abs(s["wall_stress_bottom"]))
@@ -118,17 +126,22 @@ def main():
             "dvy2": [mean([s["dvy2"][b] for s in steady]) for b in range(len(steady[0]["dvy2"]))],
             "curve": [(s["time"] - 0.5 * spec["sample_interval"], s["v_x"]) for s in samples],
         }
-        runs.setdefault((spec["dt"], u), []).append(seed)
+        if wall != "none":
+            seed["dvy2_phase"] = [mean([s["dvy2_phase"][b] for s in steady])
+                                  for b in range(len(steady[0]["dvy2_phase"]))]
+        runs.setdefault((spec["dt"], case), []).append(seed)
 
     dts = sorted({dt for dt, _ in runs})
-    us = sorted({u for _, u in runs})
+    us = sorted({u for _, u in runs}, key=lambda c: (len(c), c))
     table = {}
     for key, seeds in runs.items():
         row = {"seeds": len(seeds)}
         for name in ("stress", "wall_stress"):
             values = [s[name] for s in seeds]
             row[name], row[name + "_error"] = mean(values), standard_error(values)
-        for name in ("v_x_over_u", "phi", "dvy2"):
+        for name in PROFILES:
+            if name not in seeds[0]:
+                continue
             bins = len(seeds[0][name])
             row[name] = [mean([s[name][b] for s in seeds]) for b in range(bins)]
             row[name + "_error"] = [standard_error([s[name][b] for s in seeds]) for b in range(bins)]
@@ -150,7 +163,9 @@ def main():
                 z[name] = (None if row[name] is None or ref[name] is None or not error
                            else (row[name] - ref[name]) / (math.sqrt(2) * error))
             chi2 = {}
-            for name in ("v_x_over_u", "phi", "dvy2"):
+            for name in PROFILES:
+                if name not in row:
+                    continue
                 terms = []
                 for b in range(1, len(row[name]) - 1):
                     error = pooled([table[(d, u)][name + "_error"][b] for d in dts if (d, u) in table])
@@ -163,26 +178,29 @@ def main():
             rows.append((dt, u, row, z, chi2, agrees))
 
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "timestep.csv"), "w") as out:
-        out.write("dt,u,seeds,stress,stress_error,stress_z,wall_stress,wall_stress_error,"
+    with open(os.path.join(args.out, args.name + ".csv"), "w") as out:
+        out.write("dt,case,seeds,stress,stress_error,stress_z,wall_stress,wall_stress_error,"
                   "wall_stress_z,t_l,t_l_error,t_l_z,v_x_chi2_per_bin,phi_chi2_per_bin,"
-                  "dvy2_chi2_per_bin,agrees\n")
+                  "dvy2_chi2_per_bin,dvy2_phase_chi2_per_bin,agrees\n")
         for dt, u, row, z, chi2, agrees in rows:
             values = [dt, u, row["seeds"], row["stress"], row["stress_error"], z["stress"],
                       row["wall_stress"], row["wall_stress_error"], z["wall_stress"], row["t_l"],
-                      row["t_l_error"], z["t_l"], chi2["v_x_over_u"], chi2["phi"], chi2["dvy2"]]
+                      row["t_l_error"], z["t_l"], chi2["v_x_over_u"], chi2["phi"], chi2["dvy2"],
+                      chi2.get("dvy2_phase")]
             out.write(",".join(fmt(v, 7) if isinstance(v, float) else ("" if v is None else str(v))
                                for v in values) + f",{'yes' if agrees else 'no'}\n")
     print(f"sweep {sweep_id}, samples up to t = {t_end:g}")
-    print("| dt | u | seeds | <sigma_xy>_t (virial) | z | wall stress | z | t_l | z "
-          f"| chi2/bin v_x, phi, dvy2 | agrees with dt = {reference_dt:g} |")
+    print("| dt | case (u) | seeds | <sigma_xy>_t (virial) | z | wall stress | z | t_l | z "
+          f"| chi2/bin v_x, phi, dvy2 (, dvy2_phase) | agrees with dt = {reference_dt:g} |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for dt, u, row, z, chi2, agrees in rows:
-        print(f"| {dt:g} | {u:g} | {row['seeds']} | {fmt(row['stress'])} +- {fmt(row['stress_error'], 2)} "
+        print(f"| {dt:g} | {u} | {row['seeds']} | {fmt(row['stress'])} +- {fmt(row['stress_error'], 2)} "
               f"| {fmt(z['stress'], 2)} | {fmt(row['wall_stress'])} +- {fmt(row['wall_stress_error'], 2)} "
               f"| {fmt(z['wall_stress'], 2)} | {fmt(row['t_l'])} +- {fmt(row['t_l_error'], 2)} "
               f"| {fmt(z['t_l'], 2)} | {fmt(chi2['v_x_over_u'], 2)}, {fmt(chi2['phi'], 2)}, "
-              f"{fmt(chi2['dvy2'], 2)} | {'yes' if agrees else 'no'} |")
+              f"{fmt(chi2['dvy2'], 2)}"
+              + (f", {fmt(chi2['dvy2_phase'], 2)}" if "dvy2_phase" in chi2 else "")
+              + f" | {'yes' if agrees else 'no'} |")
     chosen = reference_dt
     for dt in dts:
         if all(verdict.get((d, u), False) for d in dts if d <= dt for u in us):
