@@ -64,9 +64,19 @@ TEST(SpecValidation, RefusesBadValuesOfEveryKey) {
   expect_refused("stress", json(5.0), json{{"mode", "stress"}});
   expect_refused("L_y", json(1.0));
   for (const json& bad : {json(0.0), json(-1.0), json(0.01)}) expect_refused("aspect", bad);
-  for (const json& bad : {json(0.0), json(0.5)}) expect_refused("dt", bad);
+  for (const json& bad : {json(0.0), json(0.5), json(0.11)}) expect_refused("dt", bad);
   for (const json& bad : {json(0.0), json(0.001)}) expect_refused("sample_interval", bad);
   for (const json& bad : {json(0.1), json(100.0)}) expect_refused("bin_height", bad);
+}
+
+TEST(SpecValidation, AcceptsEveryDtUpToTheLargest) {
+  for (double dt : {0.005, 0.04, 0.05, 0.08, kMaxDt}) {
+    json spec = valid_spec();
+    spec["dt"] = dt;
+    spec["t_end"] = 1000.0;
+    spec["sample_interval"] = 20.0;
+    EXPECT_EQ(spec_from_json(spec).dt, dt);
+  }
 }
 
 TEST(SpecValidation, RefusesATypoInsteadOfRunningWithTheDefault) {
