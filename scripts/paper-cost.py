@@ -15,8 +15,8 @@ steps. CPU-hours = particle-steps / rate / 3600, with the rates of `shearflow be
 of the bench most like the job: each BENCH.json records its spec, and a job is priced
 by the bench with the same observation_interval (0.2 unless a spec says otherwise; a
 run observed every 0.2 spends a fifth of its time on the observables) that shares most
-of what sets the cost of a step (geometry, protocol, mode, a vibrated wall, friction,
-a bulk thermostat; then the cell's size), the rate per particle-step of a small cell
+of what sets the cost of a step (the time step, then geometry, protocol, mode, a
+vibrated wall, friction, a bulk thermostat; then the cell's size), the rate per particle-step of a small cell
 or of a thermostat being up to three times the standard one's. A Couette job has the
 particles of its bench. LAMMPS is priced by the most alike bench that ran it (it
 cannot run the vibrated wall, stress mode, glass, shear waves or the Couette cell with
@@ -100,11 +100,14 @@ def main():
         benches.append((os.path.basename(bench_path), bench, spec))
 
     def likeness(job, bench_spec):
-        """How much of what sets a step's cost the two specs share (cell size last)."""
+        """How much of what sets a step's cost the two specs share: the time step first (a
+        step at a larger dt moves the disks further, so more of its steps rebuild the
+        neighbour list), then the kind of system, the cell's size last."""
         kinds = [lambda s: s.get("geometry", "planar"), lambda s: s["protocol"], lambda s: s["mode"],
                  lambda s: s["vibrated_wall"] != "none", lambda s: s.get("b_t", 0) > 0,
                  lambda s: s.get("bulk_temperature", 0) > 0]
-        score = 10 * sum(kind(job) == kind(bench_spec) for kind in kinds)
+        score = 100 * (job["dt"] == bench_spec["dt"])
+        score += 10 * sum(kind(job) == kind(bench_spec) for kind in kinds)
         return score + (job["L_y"] == bench_spec["L_y"]) + (job["aspect"] == bench_spec["aspect"])
 
     def bench_for(job):
