@@ -55,17 +55,21 @@ SteadyStress steady_stress(double dt) {
   return result;
 }
 
-// The timestep study's stress comparison (README, "The time step"): the paper's sweeps
-// run at dt = 0.04; its steady stress agrees with dt = 0.005's within 3 combined errors.
+// The timestep studies' stress comparison (README, "The time step"): the planar and
+// vibrated sweeps run at dt = 0.1, the others at 0.04; the steady stress at either
+// agrees with dt = 0.005's within 3 combined errors.
 TEST(SlowTimestep, SteadyStressAtTheChosenDtAgreesWithTheSmallestDt) {
   const SteadyStress fine = steady_stress(0.005);
-  const SteadyStress chosen = steady_stress(0.04);
-  EXPECT_NEAR(chosen.wall, fine.wall, 3.0 * std::hypot(chosen.wall_error, fine.wall_error))
-      << "wall stress at dt 0.04 " << chosen.wall << " +- " << chosen.wall_error << ", at 0.005 "
-      << fine.wall << " +- " << fine.wall_error;
-  EXPECT_NEAR(chosen.virial, fine.virial, 3.0 * std::hypot(chosen.virial_error, fine.virial_error))
-      << "virial stress at dt 0.04 " << chosen.virial << " +- " << chosen.virial_error
-      << ", at 0.005 " << fine.virial << " +- " << fine.virial_error;
+  for (double dt : {0.04, 0.1}) {
+    const SteadyStress chosen = steady_stress(dt);
+    EXPECT_NEAR(chosen.wall, fine.wall, 3.0 * std::hypot(chosen.wall_error, fine.wall_error))
+        << "wall stress at dt " << dt << " " << chosen.wall << " +- " << chosen.wall_error
+        << ", at 0.005 " << fine.wall << " +- " << fine.wall_error;
+    EXPECT_NEAR(chosen.virial, fine.virial,
+                3.0 * std::hypot(chosen.virial_error, fine.virial_error))
+        << "virial stress at dt " << dt << " " << chosen.virial << " +- " << chosen.virial_error
+        << ", at 0.005 " << fine.virial << " +- " << fine.virial_error;
+  }
 }
 
 }  // namespace
