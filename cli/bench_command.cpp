@@ -687,7 +687,7 @@ int bench_command(int argc, char** argv) {
     out.close();
     if (!out) throw std::runtime_error("cannot write the LAMMPS data file");
   }
-  LammpsRunSpec lammps_run{data_file, spec.u, spec.b_n, spec.dt, NeighborList::kDefaultSkin,
+  LammpsRunSpec lammps_run{data_file, spec.u, spec.b_n, spec.dt, NeighborList::skin_for(spec.dt),
                            {},        0,      spec.b_t};
   const SampleSink count_samples = [&](const Sample&) { ++result.samples; };
 
@@ -830,7 +830,7 @@ int bench_command(int argc, char** argv) {
         {"lammps_steps_each", result.lammps.steps},
         {"warmup_steps", options.warmup},
         {"dt", spec.dt},
-        {"neighbor_skin", NeighborList::kDefaultSkin},
+        {"neighbor_skin", NeighborList::skin_for(spec.dt)},
         {"b_t", spec.b_t},
         {"neighbor_builds_per_1000_steps",
          timed_steps ? 1000.0 * static_cast<double>(result.neighbor_builds) / timed_steps : 0.0},
@@ -885,7 +885,7 @@ int bench_command(int argc, char** argv) {
       "%s: %zu particles (%zu bulk, %zu bottom wall, %zu top wall), "
       "dt %g, skin %g, sample interval %g, force kernel %s\n",
       system_name.c_str(), result.particles, result.bulk, result.bottom_wall, result.top_wall,
-      spec.dt, NeighborList::kDefaultSkin, spec.sample_interval,
+      spec.dt, NeighborList::skin_for(spec.dt), spec.sample_interval,
       to_string(ForceCompute::best_kernel()));
   std::printf(
       "prepared in %.2f s; %zu timed runs of %llu steps after %llu warm-up steps; "

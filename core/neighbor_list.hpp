@@ -18,6 +18,12 @@ namespace shearflow {
 class NeighborList {
  public:
   static constexpr double kDefaultSkin = 0.3;
+  // The skin a run at time step dt uses: kDefaultSkin up to dt = 0.05, 6 dt above. A
+  // larger step moves the disks further per step, so more steps end in a rebuild, and
+  // a larger skin trades rebuilds for pairs: at dt = 0.1 a run is 13 % (the standard
+  // cell) to 17 % (a vibrated wall) cheaper with 0.6 than with 0.3, and costs more again
+  // at 0.8 and 1.0 (2026-12-22). Every dt up to 0.05 keeps 0.3, and so its runs' bits.
+  static double skin_for(double dt) { return dt > 0.05 ? 6.0 * dt : kDefaultSkin; }
 
   explicit NeighborList(double skin = kDefaultSkin) : skin_(skin) {}
 

@@ -100,6 +100,7 @@ struct Simulation::Impl {
 
   explicit Impl(SimulationState initial)
       : state(std::move(initial)),
+        list(NeighborList::skin_for(state.spec.dt)),
         forces(state.spec.protocol == Protocol::Shear ? state.spec.b_n : 0.0, state.spec.b_t),
         walls(state.spec, state.system),
         accumulator(state.spec, walls.bulk_count()),

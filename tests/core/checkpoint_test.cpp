@@ -87,6 +87,16 @@ TEST(Checkpoint, ResumeIsBitExactWithVibrationAndStressMode) {
   expect_resume_is_bit_exact(stress, 401);
 }
 
+// At the largest dt (the planar and vibrated sweeps' 0.1, with its larger skin).
+TEST(Checkpoint, ResumeIsBitExactAtTheLargestDt) {
+  ExperimentSpec spec = short_run(60.0);
+  spec.dt = kMaxDt;
+  expect_resume_is_bit_exact(spec, 313);
+  spec.vibrated_wall = VibratedWall::Top;
+  spec.omega = 1.8;
+  expect_resume_is_bit_exact(spec, 287);
+}
+
 // The running sums of a vibrated run stopped mid-interval, and its checkpoint.
 struct VibratedMidInterval {
   ExperimentSpec spec = short_run(6.0);

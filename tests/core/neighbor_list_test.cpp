@@ -5,6 +5,7 @@
 #include <set>
 #include <utility>
 
+#include "spec.hpp"
 #include "test_systems.hpp"
 
 namespace shearflow {
@@ -115,6 +116,34 @@ TEST(NeighborList, EqualsBruteForceWithMovingWalls) {
     }
   }
   EXPECT_GT(list.builds(), 5u);
+}
+
+// The skin of a large time step (NeighborList::skin_for) lists every touching pair too.
+TEST(NeighborList, EqualsBruteForceWithTheSkinOfTheLargestDt) {
+  EXPECT_EQ(NeighborList::skin_for(0.01), NeighborList::kDefaultSkin);
+  EXPECT_EQ(NeighborList::skin_for(0.05), NeighborList::kDefaultSkin);
+  EXPECT_DOUBLE_EQ(NeighborList::skin_for(kMaxDt), 0.6);
+  ParticleSystem system = testing::random_disks(600, 0.85, 11);
+  system.periodic_y = false;
+  for (std::size_t i = 0; i < system.size(); ++i) {
+    if (system.y[i] < 2.5) system.role[i] = ParticleRole::BottomWall;
+    if (system.y[i] > system.box_y - 2.5) system.role[i] = ParticleRole::TopWall;
+  }
+  NeighborList list(NeighborList::skin_for(kMaxDt));
+  list.build(system);
+  Rng rng(5);
+  for (int round = 0; round < 60; ++round) {
+    jiggle(system, rng, 0.15);
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      if (system.role[i] == ParticleRole::TopWall) system.x[i] += 0.1;
+    }
+    list.update(system);
+    bool duplicate;
+    EXPECT_EQ(listed_contacts(system, list, duplicate), brute_force_contacts(system))
+        << "round " << round;
+    EXPECT_FALSE(duplicate);
+  }
+  EXPECT_GT(list.builds(), 3u);
 }
 
 // A common drift (the top wall sliding with the bulk that follows it) is no reason to
