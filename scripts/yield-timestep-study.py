@@ -77,7 +77,8 @@ def main():
 
     rows = {}  # (stress, dt) -> row
     for phi, b_n, dt in sorted(points):
-        query = urllib.parse.urlencode({"phi": phi, "b_n": b_n, "dt": dt, "sweep": sweep_id})
+        # The route takes no sweep; the seeds are matched to this sweep's jobs below.
+        query = urllib.parse.urlencode({"phi": phi, "b_n": b_n, "dt": dt})
         curves = get(f"{api}/curves/strain?{query}")
         for series in curves["series"]:
             stress = series["stress"]
