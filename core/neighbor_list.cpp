@@ -155,10 +155,7 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     return;
   }
 
-  // Plain loops of std::min and std::max (branch-free, where std::max_element's and
-  // std::minmax_element's branches mispredict on positions in no order): the same values.
-  max_diameter_ = system.diameter[0];
-  for (std::size_t i = 1; i < n; ++i) max_diameter_ = std::max(max_diameter_, system.diameter[i]);
+  max_diameter_ = *std::max_element(system.diameter.begin(), system.diameter.end());
   const double reach = max_diameter_ + skin_;
   const double lx = system.box_x;
   const int nx = std::max(1, static_cast<int>(std::floor(lx / reach)));
@@ -169,13 +166,9 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     span_y = system.box_y;
     ny = std::max(1, static_cast<int>(std::floor(span_y / reach)));
   } else {
-    double lo = y_ref_[0], hi = y_ref_[0];
-    for (std::size_t i = 1; i < n; ++i) {
-      lo = std::min(lo, y_ref_[i]);
-      hi = std::max(hi, y_ref_[i]);
-    }
-    y_min = lo;
-    span_y = hi - lo;
+    const auto [lo, hi] = std::minmax_element(y_ref_.begin(), y_ref_.end());
+    y_min = *lo;
+    span_y = *hi - *lo;
     ny = static_cast<int>(std::floor(span_y / reach)) + 1;
   }
   const double cell_w = lx / nx;
@@ -189,19 +182,13 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     int bands = std::max(1, static_cast<int>(std::floor(span_y / band_height)));
     if (system.periodic_y && bands < 3) bands = 1;
     const double per_height = bands / std::max(span_y, band_height);
-    // The band index truncated rather than floored: the same index once clamped (the
-    // two differ only below 0, where both clamp to band 0), in a loop the compiler
-    // vectorises; then the counts.
     std::vector<std::int32_t> band_of(n);
-    {
-      const double* __restrict y_ref = y_ref_.data();
-      std::int32_t* __restrict band = band_of.data();
-      for (std::size_t i = 0; i < n; ++i) {
-        band[i] = std::clamp(static_cast<int>((y_ref[i] - y_min) * per_height), 0, bands - 1);
-      }
-    }
     band_start_.assign(bands + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) ++band_start_[band_of[i] + 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      band_of[i] =
+          std::clamp(static_cast<int>(std::floor((y_ref_[i] - y_min) * per_height)), 0, bands - 1);
+      ++band_start_[band_of[i] + 1];
+    }
     for (int b = 0; b < bands; ++b) band_start_[b + 1] += band_start_[b];
     band_members_.resize(n);
     std::vector<std::int32_t> next(band_start_.begin(), band_start_.end() - 1);
@@ -321,49 +308,28 @@ void NeighborList::list_pairs(const ParticleSystem& system) {
     const double* __restrict diameter = cell_diameter_.data();
     const std::uint8_t* __restrict wall = cell_wall_.data();
     const double skin = skin_;
-    if (shifted) {
-      for (int a = cell_start_[c]; a < c_end; ++a) {
-        const double xi = x_ref[a] + sx;
-        const double yi = y_ref[a] + sy;
-        for (int b = o_begin; b < o_end; ++b) {
-          const double dx = xi - x_ref[b];
-          const double dy = yi - y_ref[b];
-          const double sij = 0.5 * (diameter[a] + diameter[b]);
-          const double cutoff = sij + skin;
-          if (!(wall[a] & wall[b]) && dx * dx + dy * dy < cutoff * cutoff) {
-            wrapped_.push_back({particles[a], particles[b], sx, sy, sij});
-          }
+    std::size_t count = listed;
+    for (int a = cell_start_[c]; a < c_end; ++a) {
+      const int i = particles[a];
+      const double xi = x_ref[a] + sx;
+      const double yi = y_ref[a] + sy;
+      const double di = diameter[a];
+      const std::uint8_t wall_i = wall[a];
+      for (int b = o == c ? a + 1 : o_begin; b < o_end; ++b) {
+        const double dx = xi - x_ref[b];
+        const double dy = yi - y_ref[b];
+        const double sij = 0.5 * (di + diameter[b]);
+        const double cutoff = sij + skin;
+        const bool near = !(wall_i & wall[b]) & (dx * dx + dy * dy < cutoff * cutoff);
+        if (shifted) {
+          if (near) wrapped_.push_back({i, particles[b], sx, sy, sij});
+        } else {
+          first_out[count] = i;
+          second_out[count] = particles[b];
+          sigma_out[count] = sij;
+          count += near;
         }
       }
-      return;
-    }
-    // The candidates (a, b) of the two cells, a-major (b > a within one cell), walked in
-    // one loop whose indices advance without a branch: a cell holds two or three disks,
-    // and nested loops of so few trips mispredict their ends. The same pairs in the same
-    // order as the nested loops.
-    const int c_begin = cell_start_[c];
-    const bool same = o == c;
-    const std::size_t n_c = static_cast<std::size_t>(c_end - c_begin);
-    const std::size_t n_o = static_cast<std::size_t>(o_end - o_begin);
-    const std::size_t candidates = same ? n_c * (n_c - (n_c > 0)) / 2 : n_c * n_o;
-    std::size_t count = listed;
-    int a = c_begin;
-    int b = same ? a + 1 : o_begin;
-    for (std::size_t k = 0; k < candidates; ++k) {
-      const double dx = x_ref[a] - x_ref[b];
-      const double dy = y_ref[a] - y_ref[b];
-      const double sij = 0.5 * (diameter[a] + diameter[b]);
-      const double cutoff = sij + skin;
-      const bool near = !(wall[a] & wall[b]) & (dx * dx + dy * dy < cutoff * cutoff);
-      first_out[count] = particles[a];
-      second_out[count] = particles[b];
-      sigma_out[count] = sij;
-      count += near;
-      const int next = b + 1;
-      const bool wrap = next == o_end;
-      a += wrap;
-      const int restart = same ? a + 1 : o_begin;
-      b = wrap ? restart : next;
     }
     listed = count;
   };

@@ -14,8 +14,7 @@ void PairIncidence::build(const std::vector<std::int32_t>& first,
     ++count[first[p]];
     ++count[second[p]];
   }
-  std::int32_t most = 0;  // a plain loop: std::max_element's branch mispredicts here
-  for (std::size_t i = 0; i < n; ++i) most = std::max(most, count[i]);
+  const std::int32_t most = n == 0 ? 0 : *std::max_element(count.begin(), count.end());
   // Block by block of `order`, the particles by their number of pairs (stable).
   members.resize(n);
   group_pairs.clear();
