@@ -7,8 +7,9 @@ Reads the jobs of the study's sweep (examples/studies/timestep.json, or
 examples/studies/timestep-large.json with --sweep; by default the sweep named "timestep
 study...") and each job's samples up to the sweep's t_end, so that a job extended
 later by another sweep (the ensemble at the chosen dt shares its trajectories) is
-compared over the same run length as the others. Per dt and case (u, and the vibrated
-wall with its omega where one vibrates), over the seeds:
+compared over the same run length as the others. Per dt and case (u, the vibrated wall
+with its omega where one vibrates, and whichever of phi, b_n, L_y, b_t and the bulk
+thermostat's T the sweep varies), over the seeds:
 - the steady <sigma_xy>_t (virial, Eq. 4) and wall stress |F_x| / L_x (mean of the two
   walls), each seed's average over t >= t_end / 2, as the server's steady state;
 - the steady profiles v_x/u, phi and <dv_y^2> over the same window, and for a vibrated
@@ -36,6 +37,7 @@ from seed_statistics import mean, standard_error
 
 THRESHOLD = 0.05
 PROFILES = ("v_x_over_u", "phi", "dvy2", "dvy2_phase")  # dvy2_phase: vibrated cases only
+CASE_KEYS = {"phi": "phi", "b_n": "b_n", "L_y": "L_y", "b_t": "b_t", "bulk_temperature": "T"}
 SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
 REFERENCE_FRACTION = 0.25
 
@@ -106,6 +108,9 @@ def main():
     t_end = (t_end.get("request") or {}).get("base", {}).get("t_end") or 20000.0
     jobs = get(f"{api}/jobs?sweep={sweep_id}&limit=1000")["jobs"]
 
+    # The keys besides dt, u and the vibrated wall that the sweep varies name its cases too.
+    varying = [key for key in CASE_KEYS
+               if len({json.dumps(job["spec"].get(key)) for job in jobs}) > 1]
     runs = {}  # (dt, case) -> list of per-seed dicts
     for job in jobs:
         spec = job["spec"]
@@ -117,6 +122,7 @@ def main():
         u = spec["u"]
         wall = spec.get("vibrated_wall", "none")
         case = f"{u:g}" if wall == "none" else f"{u:g} {wall} omega {spec['omega']:g}"
+        case += "".join(f" {CASE_KEYS[key]} {spec[key]:g}" for key in varying)
         seed = {
             "stress": mean([s["shear_stress"] for s in steady]),
             "wall_stress": mean([0.5 * (abs(s["wall_stress_top"]) + abs(s["wall_stress_bottom"]))
