@@ -31,9 +31,9 @@ import json
 import math
 import os
 import sys
-import urllib.request
 
 from seed_statistics import mean, standard_error
+from timestep_verdict import find_sweep, fmt, get, largest_agreeing_dt
 
 THRESHOLD = 0.05
 PROFILES = ("v_x_over_u", "phi", "dvy2", "dvy2_phase")  # dvy2_phase: vibrated cases only
@@ -41,10 +41,6 @@ CASE_KEYS = {"phi": "phi", "b_n": "b_n", "L_y": "L_y", "b_t": "b_t", "bulk_tempe
 SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
 REFERENCE_FRACTION = 0.25
 
-
-def get(url):
-    with urllib.request.urlopen(url, timeout=300) as answer:
-        return json.load(answer)
 
 
 def pooled(errors):
@@ -88,9 +84,6 @@ def jackknife(seeds, estimate):
     return full, math.sqrt((g - 1) / g * sum((r - m) ** 2 for r in replicates))
 
 
-def fmt(value, digits=4):
-    return "" if value is None else f"{value:.{digits}g}"
-
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -100,10 +93,7 @@ def main():
     parser.add_argument("--name", default="timestep", help="the CSV's name in OUT_DIR, without .csv")
     args = parser.parse_args()
     api = f"{args.url.rstrip('/')}/api/v1"
-    sweeps = get(f"{api}/sweeps")["sweeps"]
-    sweep = next(s for s in sweeps if (s.get("id") == args.sweep if args.sweep
-                                      else s["name"].startswith("timestep study")))
-    sweep_id = sweep["id"]
+    sweep_id = find_sweep(api, args.sweep, "timestep study")["id"]
     t_end = get(f"{api}/sweeps/{sweep_id}")
     t_end = (t_end.get("request") or {}).get("base", {}).get("t_end") or 20000.0
     jobs = get(f"{api}/jobs?sweep={sweep_id}&limit=1000")["jobs"]
@@ -207,10 +197,7 @@ def main():
               f"{fmt(chi2['dvy2'], 2)}"
               + (f", {fmt(chi2['dvy2_phase'], 2)}" if "dvy2_phase" in chi2 else "")
               + f" | {'yes' if agrees else 'no'} |")
-    chosen = reference_dt
-    for dt in dts:
-        if all(verdict.get((d, u), False) for d in dts if d <= dt for u in us):
-            chosen = dt
+    chosen = largest_agreeing_dt(verdict, dts, us)
     print(f"\nlargest dt that agrees with dt = {reference_dt:g} (and every smaller dt too): {chosen:g}")
     return 0
 

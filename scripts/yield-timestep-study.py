@@ -18,23 +18,15 @@ shares are 0 or 1). A dt agrees when every |z| < 3. Writes OUT_DIR/timestep_yiel
 and prints the table in Markdown. Standard library only.
 """
 import argparse
-import json
 import math
 import os
 import sys
 import urllib.parse
-import urllib.request
 
 from seed_statistics import mean, standard_error
+from timestep_verdict import find_sweep, fmt, get, largest_agreeing_dt
 
 
-def get(url):
-    with urllib.request.urlopen(url, timeout=300) as answer:
-        return json.load(answer)
-
-
-def fmt(value, digits=4):
-    return "" if value is None else f"{value:.{digits}g}"
 
 
 def z_of_means(a, a_error, b, b_error):
@@ -59,10 +51,7 @@ def main():
     parser.add_argument("--sweep", help="sweep id (default: the sweep named 'timestep study of the yield runs...')")
     args = parser.parse_args()
     api = f"{args.url.rstrip('/')}/api/v1"
-    sweeps = get(f"{api}/sweeps")["sweeps"]
-    sweep = next(s for s in sweeps if (s.get("id") == args.sweep if args.sweep
-                                      else s["name"].startswith("timestep study of the yield runs")))
-    sweep_id = sweep["id"]
+    sweep_id = find_sweep(api, args.sweep, "timestep study of the yield runs")["id"]
     jobs = get(f"{api}/jobs?sweep={sweep_id}&limit=1000")["jobs"]
     if any(job["state"] != "completed" for job in jobs):
         print("warning: some jobs of the sweep have not completed; they are left out", file=sys.stderr)
@@ -139,10 +128,7 @@ def main():
               f"{fmt(row['flow_time_error'], 2)} | {fmt(z['flow_time'], 2)} | "
               f"{fmt(row['rest_strain'])} +- {fmt(row['rest_strain_error'], 2)} | "
               f"{fmt(z['rest_strain'], 2)} | {'yes' if agrees else 'no'} |")
-    chosen = reference_dt
-    for dt in dts:
-        if all(verdict.get((s, d), False) for d in dts if d <= dt for s in stresses):
-            chosen = dt
+    chosen = largest_agreeing_dt({(d, st): v for (st, d), v in verdict.items()}, dts, stresses)
     print(f"\nlargest dt that agrees with dt = {reference_dt:g} (and every smaller dt too): {chosen:g}")
     return 0
 
