@@ -16,8 +16,9 @@ of the bench most like the job: each BENCH.json records its spec, and a job is p
 by the bench with the same observation_interval (0.2 unless a spec says otherwise; a
 run observed every 0.2 spends a fifth of its time on the observables) that shares most
 of what sets the cost of a step (the time step, then geometry, protocol, mode, a
-vibrated wall, friction, a bulk thermostat; then the cell's size), the rate per particle-step of a small cell
-or of a thermostat being up to three times the standard one's. A Couette job has the
+vibrated wall, friction, a bulk thermostat; then the cell's size), the rate per
+particle-step of a small cell or of a thermostat being up to three times the standard
+one's. A Couette job has the
 particles of its bench. LAMMPS is priced by the most alike bench that ran it (it
 cannot run the vibrated wall, stress mode, glass, shear waves or the Couette cell with
 the bench's input). Each file's row names the benches that priced it.

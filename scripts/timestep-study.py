@@ -33,14 +33,13 @@ import os
 import sys
 
 from seed_statistics import mean, standard_error
-from timestep_verdict import find_sweep, fmt, get, largest_agreeing_dt
+from timestep_verdict import against_reference, csv_row, find_sweep, fmt, get, largest_agreeing_dt
 
 THRESHOLD = 0.05
 PROFILES = ("v_x_over_u", "phi", "dvy2", "dvy2_phase")  # dvy2_phase: vibrated cases only
 CASE_KEYS = {"phi": "phi", "b_n": "b_n", "L_y": "L_y", "b_t": "b_t", "bulk_temperature": "T"}
 SMOOTHING = 0.3  # relative width of the averaging window in time (t +- 15 %)
 REFERENCE_FRACTION = 0.25
-
 
 
 def pooled(errors):
@@ -82,7 +81,6 @@ def jackknife(seeds, estimate):
     m = mean(replicates)
     g = len(replicates)
     return full, math.sqrt((g - 1) / g * sum((r - m) ** 2 for r in replicates))
-
 
 
 def main():
@@ -128,7 +126,7 @@ def main():
         runs.setdefault((spec["dt"], case), []).append(seed)
 
     dts = sorted({dt for dt, _ in runs})
-    us = sorted({u for _, u in runs}, key=lambda c: (len(c), c))
+    cases = sorted({case for _, case in runs}, key=lambda c: (len(c), c))
     table = {}
     for key, seeds in runs.items():
         row = {"seeds": len(seeds)}
@@ -147,57 +145,51 @@ def main():
 
     rows, verdict = [], {}
     reference_dt = dts[0]
-    for u in us:
-        ref = table.get((reference_dt, u))
-        for dt in dts:
-            row = table.get((dt, u))
-            if row is None or ref is None:
+    for case, dt, row, ref in against_reference(table, dts, cases):
+        z = {}
+        for name in ("stress", "wall_stress", "t_l"):
+            error = pooled([table[(d, case)][name + "_error"] for d in dts if (d, case) in table])
+            z[name] = (None if row[name] is None or ref[name] is None or not error
+                       else (row[name] - ref[name]) / (math.sqrt(2) * error))
+        chi2 = {}
+        for name in PROFILES:
+            if name not in row:
                 continue
-            z = {}
-            for name in ("stress", "wall_stress", "t_l"):
-                error = pooled([table[(d, u)][name + "_error"] for d in dts if (d, u) in table])
-                z[name] = (None if row[name] is None or ref[name] is None or not error
-                           else (row[name] - ref[name]) / (math.sqrt(2) * error))
-            chi2 = {}
-            for name in PROFILES:
-                if name not in row:
-                    continue
-                terms = []
-                for b in range(1, len(row[name]) - 1):
-                    error = pooled([table[(d, u)][name + "_error"][b] for d in dts if (d, u) in table])
-                    if error:
-                        terms.append((row[name][b] - ref[name][b]) ** 2 / (2 * error * error))
-                chi2[name] = sum(terms) / len(terms) if terms else None
-            agrees = dt == reference_dt or (all(abs(v) < 3 for v in z.values() if v is not None)
-                                            and all(v is not None and v < 2 for v in chi2.values()))
-            verdict[(dt, u)] = agrees
-            rows.append((dt, u, row, z, chi2, agrees))
+            terms = []
+            for b in range(1, len(row[name]) - 1):
+                error = pooled([table[(d, case)][name + "_error"][b] for d in dts if (d, case) in table])
+                if error:
+                    terms.append((row[name][b] - ref[name][b]) ** 2 / (2 * error * error))
+            chi2[name] = sum(terms) / len(terms) if terms else None
+        agrees = dt == reference_dt or (all(abs(v) < 3 for v in z.values() if v is not None)
+                                        and all(v is not None and v < 2 for v in chi2.values()))
+        verdict[(dt, case)] = agrees
+        rows.append((dt, case, row, z, chi2, agrees))
 
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, args.name + ".csv"), "w") as out:
         out.write("dt,case,seeds,stress,stress_error,stress_z,wall_stress,wall_stress_error,"
                   "wall_stress_z,t_l,t_l_error,t_l_z,v_x_chi2_per_bin,phi_chi2_per_bin,"
                   "dvy2_chi2_per_bin,dvy2_phase_chi2_per_bin,agrees\n")
-        for dt, u, row, z, chi2, agrees in rows:
-            values = [dt, u, row["seeds"], row["stress"], row["stress_error"], z["stress"],
+        for dt, case, row, z, chi2, agrees in rows:
+            values = [dt, case, row["seeds"], row["stress"], row["stress_error"], z["stress"],
                       row["wall_stress"], row["wall_stress_error"], z["wall_stress"], row["t_l"],
                       row["t_l_error"], z["t_l"], chi2["v_x_over_u"], chi2["phi"], chi2["dvy2"],
                       chi2.get("dvy2_phase")]
-            out.write(",".join(fmt(v, 7) if isinstance(v, float) else ("" if v is None else str(v))
-                               for v in values) + f",{'yes' if agrees else 'no'}\n")
+            out.write(csv_row(values, agrees))
     print(f"sweep {sweep_id}, samples up to t = {t_end:g}")
     print("| dt | case (u) | seeds | <sigma_xy>_t (virial) | z | wall stress | z | t_l | z "
           f"| chi2/bin v_x, phi, dvy2 (, dvy2_phase) | agrees with dt = {reference_dt:g} |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for dt, u, row, z, chi2, agrees in rows:
-        print(f"| {dt:g} | {u} | {row['seeds']} | {fmt(row['stress'])} +- {fmt(row['stress_error'], 2)} "
+    for dt, case, row, z, chi2, agrees in rows:
+        print(f"| {dt:g} | {case} | {row['seeds']} | {fmt(row['stress'])} +- {fmt(row['stress_error'], 2)} "
               f"| {fmt(z['stress'], 2)} | {fmt(row['wall_stress'])} +- {fmt(row['wall_stress_error'], 2)} "
               f"| {fmt(z['wall_stress'], 2)} | {fmt(row['t_l'])} +- {fmt(row['t_l_error'], 2)} "
               f"| {fmt(z['t_l'], 2)} | {fmt(chi2['v_x_over_u'], 2)}, {fmt(chi2['phi'], 2)}, "
               f"{fmt(chi2['dvy2'], 2)}"
               + (f", {fmt(chi2['dvy2_phase'], 2)}" if "dvy2_phase" in chi2 else "")
               + f" | {'yes' if agrees else 'no'} |")
-    chosen = largest_agreeing_dt(verdict, dts, us)
+    chosen = largest_agreeing_dt(verdict, dts, cases)
     print(f"\nlargest dt that agrees with dt = {reference_dt:g} (and every smaller dt too): {chosen:g}")
     return 0
 

@@ -24,7 +24,7 @@ import sys
 import urllib.parse
 
 from seed_statistics import mean, standard_error
-from timestep_verdict import find_sweep, fmt, get, largest_agreeing_dt
+from timestep_verdict import against_reference, csv_row, find_sweep, fmt, get, largest_agreeing_dt
 
 
 
@@ -64,7 +64,7 @@ def main():
             end_time[(spec["stress"], spec["dt"], job["seed"])] = (
                 job["samples_stored"] * spec["sample_interval"])
 
-    rows = {}  # (stress, dt) -> row
+    rows = {}  # (dt, stress) -> row
     for phi, b_n, dt in sorted(points):
         # The route takes no sweep; the seeds are matched to this sweep's jobs below.
         query = urllib.parse.urlencode({"phi": phi, "b_n": b_n, "dt": dt})
@@ -76,7 +76,7 @@ def main():
             flow_times = [end_time[(stress, dt, o["seed"])] for o in outcomes
                           if o["outcome"] == "flows"]
             rest_strains = [abs(o["final_strain"]) for o in outcomes if o["outcome"] == "stopped"]
-            rows[(stress, dt)] = {
+            rows[(dt, stress)] = {
                 "seeds": len(outcomes),
                 "flows": sum(o["outcome"] == "flows" for o in outcomes),
                 "stopped": sum(o["outcome"] == "stopped" for o in outcomes),
@@ -87,26 +87,21 @@ def main():
                 "rest_strain_error": standard_error(rest_strains) if len(rest_strains) > 1 else None,
             }
 
-    dts = sorted({dt for _, dt in rows})
-    stresses = sorted({stress for stress, _ in rows})
+    dts = sorted({dt for dt, _ in rows})
+    stresses = sorted({stress for _, stress in rows})
     reference_dt = dts[0]
     table, verdict = [], {}
-    for stress in stresses:
-        ref = rows.get((stress, reference_dt))
-        for dt in dts:
-            row = rows.get((stress, dt))
-            if row is None or ref is None:
-                continue
-            z = {
-                "flows": z_of_shares(row["flows"], row["seeds"], ref["flows"], ref["seeds"]),
-                "flow_time": z_of_means(row["flow_time"], row["flow_time_error"],
-                                        ref["flow_time"], ref["flow_time_error"]),
-                "rest_strain": z_of_means(row["rest_strain"], row["rest_strain_error"],
-                                          ref["rest_strain"], ref["rest_strain_error"]),
-            }
-            agrees = dt == reference_dt or all(abs(v) < 3 for v in z.values() if v is not None)
-            verdict[(stress, dt)] = agrees
-            table.append((stress, dt, row, z, agrees))
+    for stress, dt, row, ref in against_reference(rows, dts, stresses):
+        z = {
+            "flows": z_of_shares(row["flows"], row["seeds"], ref["flows"], ref["seeds"]),
+            "flow_time": z_of_means(row["flow_time"], row["flow_time_error"],
+                                    ref["flow_time"], ref["flow_time_error"]),
+            "rest_strain": z_of_means(row["rest_strain"], row["rest_strain_error"],
+                                      ref["rest_strain"], ref["rest_strain_error"]),
+        }
+        agrees = dt == reference_dt or all(abs(v) < 3 for v in z.values() if v is not None)
+        verdict[(dt, stress)] = agrees
+        table.append((stress, dt, row, z, agrees))
 
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "timestep_yield.csv"), "w") as out:
@@ -116,8 +111,7 @@ def main():
             values = [stress, dt, row["seeds"], row["flows"], row["stopped"], row["undecided"],
                       z["flows"], row["flow_time"], row["flow_time_error"], z["flow_time"],
                       row["rest_strain"], row["rest_strain_error"], z["rest_strain"]]
-            out.write(",".join(fmt(v, 7) if isinstance(v, float) else ("" if v is None else str(v))
-                               for v in values) + f",{'yes' if agrees else 'no'}\n")
+            out.write(csv_row(values, agrees))
     print(f"sweep {sweep_id}")
     print("| stress | dt | seeds | flows / stopped / undecided | z | end of the flowing runs | z "
           f"| strain at rest | z | agrees with dt = {reference_dt:g} |")
@@ -128,7 +122,7 @@ def main():
               f"{fmt(row['flow_time_error'], 2)} | {fmt(z['flow_time'], 2)} | "
               f"{fmt(row['rest_strain'])} +- {fmt(row['rest_strain_error'], 2)} | "
               f"{fmt(z['rest_strain'], 2)} | {'yes' if agrees else 'no'} |")
-    chosen = largest_agreeing_dt({(d, st): v for (st, d), v in verdict.items()}, dts, stresses)
+    chosen = largest_agreeing_dt(verdict, dts, stresses)
     print(f"\nlargest dt that agrees with dt = {reference_dt:g} (and every smaller dt too): {chosen:g}")
     return 0
 

@@ -87,7 +87,7 @@ TEST(Checkpoint, ResumeIsBitExactWithVibrationAndStressMode) {
   expect_resume_is_bit_exact(stress, 401);
 }
 
-// At the largest dt (the planar and vibrated sweeps' 0.1, with its larger skin).
+// At the largest dt (the sweep files' 0.1, with its larger skin).
 TEST(Checkpoint, ResumeIsBitExactAtTheLargestDt) {
   ExperimentSpec spec = short_run(60.0);
   spec.dt = kMaxDt;

@@ -55,9 +55,9 @@ SteadyStress steady_stress(double dt) {
   return result;
 }
 
-// The timestep studies' stress comparison (README, "The time step"): the planar and
-// vibrated sweeps run at dt = 0.1, the others at 0.04; the steady stress at either
-// agrees with dt = 0.005's within 3 combined errors.
+// The timestep studies' stress comparison (README, "The time step"): every sweep file
+// runs at dt = 0.1 (at 0.04 until 2026-12-22); the steady stress at either agrees with
+// dt = 0.005's within 3 combined errors.
 TEST(SlowTimestep, SteadyStressAtTheChosenDtAgreesWithTheSmallestDt) {
   const SteadyStress fine = steady_stress(0.005);
   for (double dt : {0.04, 0.1}) {
